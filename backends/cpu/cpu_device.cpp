@@ -1,0 +1,386 @@
+#include "backends/cpu/cpu_device.h"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <new>
+#include <stdexcept>
+#include <thread>
+
+#include "engine/error.h"
+
+namespace hg {
+namespace {
+
+class CpuBuffer final : public Buffer {
+ public:
+  explicit CpuBuffer(const BufferDesc& desc)
+      : Buffer(desc),
+        data_(static_cast<unsigned char*>(::operator new(std::max<size_t>(desc.size, 1),
+                                                          std::align_val_t{64}))) {
+    std::memset(data_, 0, std::max<size_t>(desc.size, 1));
+  }
+  ~CpuBuffer() override { ::operator delete(data_, std::align_val_t{64}); }
+  void* mapped() override { return usage() == BufferUsage::DeviceLocal ? nullptr : data_; }
+  unsigned char* data() { return data_; }
+
+ private:
+  unsigned char* data_;
+};
+
+CpuBuffer& cpuBuffer(Buffer& b) {
+  auto* cb = dynamic_cast<CpuBuffer*>(&b);
+  if (!cb) throw std::invalid_argument("buffer '" + b.name() + "' belongs to another device");
+  return *cb;
+}
+
+void checkRange(const Buffer& b, size_t offset, size_t bytes, const char* what) {
+  if (offset > b.size() || bytes > b.size() - offset)
+    throw std::out_of_range(std::string(what) + ": range [" + std::to_string(offset) + ", +" +
+                            std::to_string(bytes) + ") outside buffer '" + b.name() + "' of " +
+                            std::to_string(b.size()) + " bytes");
+}
+
+class CpuKernel final : public Kernel {
+ public:
+  explicit CpuKernel(const KernelDesc& d)
+      : Kernel(d), fn(d.cpuFast ? d.cpuFast : d.cpuReference) {}
+  CpuKernelFn fn;
+};
+
+// Runs fn(begin, end) over [0, n) split into one contiguous chunk per thread. Worker threads
+// stay alive for the device's lifetime; the submitting thread takes the first chunk itself.
+class ThreadPool {
+ public:
+  explicit ThreadPool(unsigned threads) {
+    for (unsigned i = 1; i < threads; ++i) workers_.emplace_back([this, i] { loop(i); });
+  }
+  ~ThreadPool() {
+    {
+      std::lock_guard lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    for (auto& t : workers_) t.join();
+  }
+  unsigned size() const { return static_cast<unsigned>(workers_.size()) + 1; }
+
+  void parallelFor(uint32_t n, const std::function<void(uint32_t, uint32_t)>& fn) {
+    const unsigned chunks = std::min<uint32_t>(size(), n);
+    if (chunks <= 1) {
+      if (n) fn(0, n);
+      return;
+    }
+    {
+      std::lock_guard lock(mu_);
+      job_ = &fn;
+      n_ = n;
+      chunks_ = chunks;
+      pending_ = chunks - 1;
+      error_ = nullptr;
+      ++generation_;
+    }
+    cv_.notify_all();
+    std::exception_ptr mine;
+    try {
+      fn(0, chunkEnd(0));
+    } catch (...) {
+      mine = std::current_exception();
+    }
+    std::unique_lock lock(mu_);
+    done_.wait(lock, [&] { return pending_ == 0; });
+    job_ = nullptr;
+    if (mine) std::rethrow_exception(mine);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  uint32_t chunkEnd(unsigned c) const {
+    return static_cast<uint32_t>(uint64_t(n_) * (c + 1) / chunks_);
+  }
+  void loop(unsigned index) {
+    uint64_t seen = 0;
+    for (;;) {
+      std::unique_lock lock(mu_);
+      cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      if (index >= chunks_) continue;
+      const auto* fn = job_;
+      const uint32_t begin = static_cast<uint32_t>(uint64_t(n_) * index / chunks_);
+      const uint32_t end = chunkEnd(index);
+      lock.unlock();
+      std::exception_ptr err;
+      try {
+        (*fn)(begin, end);
+      } catch (...) {
+        err = std::current_exception();
+      }
+      lock.lock();
+      if (err && !error_) error_ = err;
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mu_;
+  std::condition_variable cv_, done_;
+  const std::function<void(uint32_t, uint32_t)>* job_ = nullptr;
+  uint32_t n_ = 0;
+  unsigned chunks_ = 0, pending_ = 0;
+  uint64_t generation_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+using Clock = std::chrono::steady_clock;
+
+class CpuCommandList final : public CommandList {
+ public:
+  explicit CpuCommandList(ThreadPool& pool) : pool_(pool) {}
+
+  void dispatch(const Kernel& kernel, Groups groups, std::span<Buffer* const> buffers,
+                const void* params, size_t paramBytes, std::string_view label) override {
+    auto views = bind(kernel, buffers, paramBytes);
+    std::vector<unsigned char> p(static_cast<const unsigned char*>(params),
+                                 static_cast<const unsigned char*>(params) + paramBytes);
+    const auto& k = static_cast<const CpuKernel&>(kernel);
+    record(label.empty() ? kernel.desc().name : std::string(label),
+           [this, &k, groups, views = std::move(views), p = std::move(p)] {
+             run(k, groups, views, p);
+           });
+  }
+
+  void dispatchIndirect(const Kernel& kernel, Buffer& args, size_t offset,
+                        std::span<Buffer* const> buffers, const void* params, size_t paramBytes,
+                        std::string_view label) override {
+    checkRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
+    auto views = bind(kernel, buffers, paramBytes);
+    std::vector<unsigned char> p(static_cast<const unsigned char*>(params),
+                                 static_cast<const unsigned char*>(params) + paramBytes);
+    const auto& k = static_cast<const CpuKernel&>(kernel);
+    unsigned char* a = cpuBuffer(args).data() + offset;
+    record(label.empty() ? kernel.desc().name : std::string(label),
+           [this, &k, a, views = std::move(views), p = std::move(p)] {
+             IndirectGroups g;
+             std::memcpy(&g, a, sizeof g);
+             run(k, {g.x, g.y, g.z}, views, p);
+           });
+  }
+
+  void barrier(std::span<const BufferBarrier> barriers) override {
+    // Commands run one after another, so every barrier already holds; only validate.
+    for (const auto& b : barriers) cpuBuffer(*b.buffer);
+  }
+
+  void copy(Buffer& src, size_t srcOffset, Buffer& dst, size_t dstOffset, size_t bytes) override {
+    checkRange(src, srcOffset, bytes, "copy source");
+    checkRange(dst, dstOffset, bytes, "copy destination");
+    unsigned char* s = cpuBuffer(src).data() + srcOffset;
+    unsigned char* d = cpuBuffer(dst).data() + dstOffset;
+    record("copy", [s, d, bytes] { std::memmove(d, s, bytes); });
+  }
+
+  void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
+    checkRange(dst, offset, bytes, "upload");
+    unsigned char* d = cpuBuffer(dst).data() + offset;
+    std::vector<unsigned char> copy(static_cast<const unsigned char*>(data),
+                                    static_cast<const unsigned char*>(data) + bytes);
+    record("upload", [d, copy = std::move(copy)] { std::memcpy(d, copy.data(), copy.size()); });
+  }
+
+  void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
+    checkRange(src, offset, bytes, "download");
+    unsigned char* s = cpuBuffer(src).data() + offset;
+    record("download", [s, dst, bytes] { std::memcpy(dst, s, bytes); });
+  }
+
+  void fill(Buffer& dst, size_t offset, size_t bytes, uint32_t value) override {
+    if (offset % 4 || bytes % 4) throw std::invalid_argument("fill: offset and size must be multiples of 4");
+    checkRange(dst, offset, bytes, "fill");
+    unsigned char* d = cpuBuffer(dst).data() + offset;
+    record("fill", [d, bytes, value] {
+      for (size_t i = 0; i < bytes; i += 4) std::memcpy(d + i, &value, 4);
+    });
+  }
+
+  std::vector<CommandTiming> timings() const override { return timings_; }
+
+  void execute() {
+    timings_.clear();
+    const auto t0 = Clock::now();
+    for (auto& [label, op] : ops_) {
+      const auto a = Clock::now();
+      op();
+      const auto b = Clock::now();
+      timings_.push_back({label, std::chrono::duration<double, std::nano>(a - t0).count(),
+                          std::chrono::duration<double, std::nano>(b - t0).count()});
+    }
+  }
+
+ private:
+  std::vector<CpuBufferView> bind(const Kernel& kernel, std::span<Buffer* const> buffers,
+                                  size_t paramBytes) {
+    const KernelDesc& d = kernel.desc();
+    if (buffers.size() != d.bufferCount)
+      throw std::invalid_argument(d.name + ": expects " + std::to_string(d.bufferCount) +
+                                  " buffers, got " + std::to_string(buffers.size()));
+    if (paramBytes != d.paramBytes)
+      throw std::invalid_argument(d.name + ": expects a " + std::to_string(d.paramBytes) +
+                                  "-byte parameter block, got " + std::to_string(paramBytes));
+    std::vector<CpuBufferView> views;
+    for (Buffer* b : buffers) {
+      if (b->usage() == BufferUsage::Staging)
+        throw std::invalid_argument(d.name + ": staging buffer '" + b->name() + "' bound to a kernel");
+      views.push_back({cpuBuffer(*b).data(), b->size()});
+    }
+    return views;
+  }
+
+  void run(const CpuKernel& k, Groups groups, const std::vector<CpuBufferView>& views,
+           const std::vector<unsigned char>& params) {
+    const uint64_t total = uint64_t(groups[0]) * groups[1] * groups[2];
+    if (total == 0) return;
+    if (total > UINT32_MAX) throw std::invalid_argument(k.desc().name + ": too many workgroups");
+    CpuKernelArgs base;
+    base.groups = groups;
+    base.localSize = k.desc().localSize;
+    base.buffers = views;
+    base.params = params.data();
+    pool_.parallelFor(static_cast<uint32_t>(total), [&](uint32_t begin, uint32_t end) {
+      CpuKernelArgs a = base;
+      a.groupBegin = begin;
+      a.groupEnd = end;
+      k.fn(a);
+    });
+  }
+
+  void record(std::string label, std::function<void()> op) {
+    ops_.emplace_back(std::move(label), std::move(op));
+    ++commands_;
+  }
+
+  ThreadPool& pool_;
+  std::vector<std::pair<std::string, std::function<void()>>> ops_;
+  std::vector<CommandTiming> timings_;
+};
+
+// Submissions run in order on one queue thread, so submit() returns at once like a GPU queue.
+class CpuDevice final : public Device {
+ public:
+  explicit CpuDevice(unsigned threads) : pool_(threads) {
+    info_.backend = BackendKind::Cpu;
+    info_.deviceName = "host CPU (" + std::to_string(pool_.size()) + " threads)";
+    info_.driver = "hullgraph reference kernels";
+    info_.api = "C++20";
+    info_.computeUnits = pool_.size();
+    queue_ = std::thread([this] { queueLoop(); });
+  }
+  ~CpuDevice() override {
+    {
+      std::lock_guard lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    queue_.join();
+  }
+
+  const DeviceInfo& info() const override { return info_; }
+
+  BufferPtr createBuffer(const BufferDesc& desc) override {
+    return std::make_shared<CpuBuffer>(desc);
+  }
+  void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
+    checkRange(dst, offset, bytes, "upload");
+    std::memcpy(cpuBuffer(dst).data() + offset, data, bytes);
+  }
+  void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
+    checkRange(src, offset, bytes, "download");
+    std::memcpy(dst, cpuBuffer(src).data() + offset, bytes);
+  }
+
+  const Kernel& kernel(std::string_view name) override {
+    std::lock_guard lock(kernelsMu_);
+    auto it = kernels_.find(name);
+    if (it != kernels_.end()) return *it->second;
+    const KernelDesc& d = KernelRegistry::global().get(name);
+    return *kernels_.emplace(d.name, std::make_unique<CpuKernel>(d)).first->second;
+  }
+
+  std::unique_ptr<CommandList> createCommandList() override {
+    return std::make_unique<CpuCommandList>(pool_);
+  }
+
+  SubmitTicket submit(CommandList& list) override {
+    auto* cl = dynamic_cast<CpuCommandList*>(&list);
+    if (!cl) throw std::invalid_argument("command list belongs to another device");
+    std::lock_guard lock(mu_);
+    const SubmitTicket t = ++submitted_;
+    pending_.push_back({t, cl});
+    cv_.notify_all();
+    return t;
+  }
+
+  void wait(SubmitTicket ticket) override {
+    std::unique_lock lock(mu_);
+    doneCv_.wait(lock, [&] { return completed_ >= ticket; });
+    auto it = errors_.find(ticket);
+    if (it != errors_.end()) {
+      auto err = it->second;
+      errors_.erase(it);
+      std::rethrow_exception(err);
+    }
+  }
+
+  bool nativeIndirectDispatch() const override { return true; }
+
+ private:
+  void queueLoop() {
+    for (;;) {
+      std::unique_lock lock(mu_);
+      cv_.wait(lock, [&] { return stop_ || !pending_.empty(); });
+      if (pending_.empty()) return;
+      auto [ticket, list] = pending_.front();
+      pending_.pop_front();
+      lock.unlock();
+      std::exception_ptr err;
+      try {
+        list->execute();
+      } catch (...) {
+        err = std::current_exception();
+      }
+      lock.lock();
+      if (err) errors_[ticket] = err;
+      completed_ = ticket;
+      doneCv_.notify_all();
+    }
+  }
+
+  DeviceInfo info_;
+  ThreadPool pool_;
+  std::mutex kernelsMu_;
+  std::map<std::string, std::unique_ptr<CpuKernel>, std::less<>> kernels_;
+
+  std::mutex mu_;
+  std::condition_variable cv_, doneCv_;
+  std::deque<std::pair<SubmitTicket, CpuCommandList*>> pending_;
+  std::map<SubmitTicket, std::exception_ptr> errors_;
+  SubmitTicket submitted_ = 0, completed_ = 0;
+  bool stop_ = false;
+  std::thread queue_;
+};
+
+}  // namespace
+
+std::unique_ptr<Device> createCpuDevice(const BackendOptions& options) {
+  unsigned threads = options.cpuThreads;
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  return std::make_unique<CpuDevice>(threads);
+}
+
+}  // namespace hg

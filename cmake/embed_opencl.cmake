@@ -1,0 +1,36 @@
+# Run with cmake -P: inlines the #include "..." lines of an OpenCL C file (searched in the
+# file's own folder, then INCLUDE_DIR) and writes a header holding the result as a
+# NUL-terminated char array named VAR, so the binary carries its OpenCL sources.
+# Arguments: -DINPUT=... -DOUTPUT=... -DVAR=... -DINCLUDE_DIR=...
+cmake_minimum_required(VERSION 3.22)
+
+function(resolve_includes path out_var depth)
+  if(depth GREATER 8)
+    message(FATAL_ERROR "include nesting too deep at ${path}")
+  endif()
+  file(STRINGS "${path}" lines NEWLINE_CONSUME)
+  file(READ "${path}" text)
+  get_filename_component(dir "${path}" DIRECTORY)
+  string(REGEX MATCHALL "#include \"[^\"]+\"" incs "${text}")
+  foreach(inc IN LISTS incs)
+    string(REGEX REPLACE "#include \"([^\"]+)\"" "\\1" name "${inc}")
+    if(EXISTS "${dir}/${name}")
+      set(found "${dir}/${name}")
+    elseif(EXISTS "${INCLUDE_DIR}/${name}")
+      set(found "${INCLUDE_DIR}/${name}")
+    else()
+      message(FATAL_ERROR "${path}: cannot find include ${name}")
+    endif()
+    resolve_includes("${found}" body ${depth}+1)
+    string(REPLACE "${inc}" "${body}" text "${text}")
+  endforeach()
+  set(${out_var} "${text}" PARENT_SCOPE)
+endfunction()
+
+resolve_includes("${INPUT}" source 0)
+file(WRITE "${OUTPUT}.tmp.cl" "${source}")
+file(READ "${OUTPUT}.tmp.cl" hex HEX)
+file(REMOVE "${OUTPUT}.tmp.cl")
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," hex "${hex}")
+string(REGEX REPLACE "(0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,)" "\\1\n" hex "${hex}")
+file(WRITE "${OUTPUT}" "// Generated from ${INPUT}; do not edit.\n#pragma once\ninline constexpr char ${VAR}[] = {\n${hex}0x00};\n")

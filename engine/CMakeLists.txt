@@ -1,0 +1,7 @@
+add_library(hg_engine STATIC
+  device.cpp
+  disk_cache.cpp
+  frame_graph.cpp
+  kernel_registry.cpp)
+target_include_directories(hg_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hg_engine PUBLIC Threads::Threads)

@@ -1,0 +1,39 @@
+#include "engine/kernel_registry.h"
+
+#include <set>
+#include <stdexcept>
+
+namespace hg {
+
+void KernelRegistry::add(KernelDesc desc) {
+  if (desc.paramBytes > 128)
+    throw std::logic_error("kernel " + desc.name + ": parameter block over 128 bytes");
+  if (!desc.cpuReference) throw std::logic_error("kernel " + desc.name + ": no CPU reference");
+  std::string name = desc.name;
+  if (!kernels_.emplace(name, std::move(desc)).second)
+    throw std::logic_error("kernel registered twice: " + name);
+}
+
+const KernelDesc* KernelRegistry::find(std::string_view name) const {
+  auto it = kernels_.find(name);
+  return it == kernels_.end() ? nullptr : &it->second;
+}
+
+const KernelDesc& KernelRegistry::get(std::string_view name) const {
+  if (const KernelDesc* d = find(name)) return *d;
+  throw std::out_of_range("unknown kernel '" + std::string(name) + "'");
+}
+
+std::vector<std::string> KernelRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& [name, desc] : kernels_) out.push_back(name);
+  return out;
+}
+
+std::vector<std::string> KernelRegistry::families() const {
+  std::set<std::string> fams;
+  for (const auto& [name, desc] : kernels_) fams.insert(name.substr(0, name.find('.')));
+  return {fams.begin(), fams.end()};
+}
+
+}  // namespace hg

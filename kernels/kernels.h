@@ -1,0 +1,8 @@
+#pragma once
+// Registration of every kernel family into the global registry.
+#include "engine/kernel_registry.h"
+
+namespace hg {
+void registerUtilKernels(KernelRegistry& registry);
+void registerQuadtreeKernels(KernelRegistry& registry);
+}  // namespace hg

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian package hullgraph needs. Idempotent: skips apt entirely
+# when everything is already present, so the README commands stay fast on re-runs.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev nlohmann-json3-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # Vulkan: loader, headers, lavapipe (mesa), validation layers, GLSL compiler
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools vulkan-tools
+  # OpenCL: ICD loader, headers, PoCL CPU driver
+  ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+echo "installing: ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

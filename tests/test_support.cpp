@@ -1,0 +1,65 @@
+#include "tests/test_support.h"
+
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+namespace hg::test {
+
+bool backendRequired(BackendKind kind) {
+  const char* env = std::getenv("HULLGRAPH_REQUIRE_BACKENDS");
+  if (!env) return false;
+  std::stringstream ss(env);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (item == backendName(kind)) return true;
+  return false;
+}
+
+Device* sharedDevice(BackendKind kind, std::string* whyNot) {
+  struct Slot {
+    std::unique_ptr<Device> device;
+    std::string reason;
+    bool tried = false;
+  };
+  static std::mutex mu;
+  static std::map<BackendKind, Slot> slots;
+  std::lock_guard lock(mu);
+  Slot& s = slots[kind];
+  if (!s.tried) {
+    s.tried = true;
+    BackendOptions opt;
+    opt.vulkanValidation = true;
+    try {
+      s.device = createDevice(kind, opt);
+    } catch (const std::exception& e) {
+      s.reason = e.what();
+    }
+  }
+  if (!s.device && whyNot) *whyNot = s.reason;
+  return s.device.get();
+}
+
+std::string backendParamName(const testing::TestParamInfo<BackendKind>& info) {
+  return std::string(backendName(info.param));
+}
+
+void BackendTest::SetUp() {
+  std::string why;
+  device_ = sharedDevice(GetParam(), &why);
+  if (!device_) {
+    if (backendRequired(GetParam())) FAIL() << "required backend unavailable: " << why;
+    GTEST_SKIP() << "backend unavailable: " << why;
+  }
+  messagesBefore_ = device_->debugMessages().size();
+}
+
+void BackendTest::TearDown() {
+  if (!device_) return;
+  auto messages = device_->debugMessages();
+  for (size_t i = messagesBefore_; i < messages.size(); ++i)
+    ADD_FAILURE() << "device debug/validation message: " << messages[i];
+}
+
+}  // namespace hg::test
