@@ -8,7 +8,7 @@ const KernelRegistry& KernelRegistry::global() {
   static const KernelRegistry registry = [] {
     KernelRegistry r;
     registerUtilKernels(r);
-    //registerQuadtreeKernels(r);
+    registerQuadtreeKernels(r);
     return r;
   }();
   return registry;
