@@ -28,3 +28,4 @@ if(HG_HAVE_OPENCL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_opencl_backend.cpp
   target_link_libraries(test_opencl_backend PRIVATE OpenCL::OpenCL)
 endif()
 hg_test(test_frame_graph unit test_frame_graph.cpp)
+hg_test(test_quadtree unit test_quadtree.cpp)

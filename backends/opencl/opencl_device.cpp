@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -820,9 +822,11 @@ class OpenCLDevice final : public Device {
       switch (op.kind) {
         case OpenCLCommandList::Op::Barrier:
           for (OpenCLBuffer* b : op.buffers) {
-            Track& t = track(b);
+            auto it = tracks.find(b);
             // With nothing new since the previous barrier, its dependencies still stand.
-            if (!t.pending.empty()) t.deps = std::move(t.pending), t.pending.clear();
+            if (it == tracks.end() || it->second.pending.empty()) continue;
+            it->second.deps = std::move(it->second.pending);
+            it->second.pending.clear();
           }
           break;
 
