@@ -1,1 +1,8 @@
+add_library(hg_host STATIC
+  conformance/conformance.cpp
+  conformance/fault_injection.cpp
+  cli/progress.cpp)
+target_link_libraries(hg_host PUBLIC hg_backends hg_kernels hg_engine nlohmann_json::nlohmann_json)
 
+add_executable(hullgraph cli/main.cpp)
+target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

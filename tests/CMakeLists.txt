@@ -29,3 +29,31 @@ if(HG_HAVE_OPENCL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_opencl_backend.cpp
 endif()
 hg_test(test_frame_graph unit test_frame_graph.cpp)
 hg_test(test_quadtree unit test_quadtree.cpp)
+
+add_executable(test_conformance test_conformance.cpp)
+target_link_libraries(test_conformance PRIVATE hg_test_support hg_host GTest::gtest_main)
+gtest_discover_tests(test_conformance
+  TEST_FILTER "AllBackends*"
+  PROPERTIES LABELS "conformance" ENVIRONMENT "${HG_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_conformance
+  TEST_FILTER "ConformanceHarness*"
+  PROPERTIES LABELS "unit;conformance" ENVIRONMENT "${HG_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# The CLI's contract: exit codes and one-line errors.
+add_test(NAME cli.help COMMAND hullgraph --help)
+add_test(NAME cli.devices COMMAND hullgraph devices)
+add_test(NAME cli.bad_subcommand COMMAND hullgraph frobnicate)
+add_test(NAME cli.bad_backend COMMAND hullgraph quadtree --backend metal --frames 1)
+add_test(NAME cli.bad_option COMMAND hullgraph quadtree --width -5)
+add_test(NAME cli.bad_family COMMAND hullgraph conformance --kernel nosuch)
+add_test(NAME cli.quadtree_small COMMAND hullgraph quadtree --width 97 --height 61 --frames 3)
+add_test(NAME cli.conformance_detects_fault COMMAND hullgraph conformance --backend cpu --kernel quadtree --inject-fault)
+set_tests_properties(cli.bad_subcommand cli.bad_backend cli.bad_option cli.bad_family
+  PROPERTIES PASS_REGULAR_EXPRESSION "hullgraph: error: " LABELS "unit;cli")
+set_tests_properties(cli.help cli.devices cli.quadtree_small PROPERTIES LABELS "unit;cli")
+# Exits non-zero, and must say so in its summary rather than crash.
+set_tests_properties(cli.conformance_detects_fault PROPERTIES
+  PASS_REGULAR_EXPRESSION "conformance: [0-9]+ passed, [1-9][0-9]* failed" LABELS "unit;cli")
+set_tests_properties(cli.help cli.devices cli.bad_subcommand cli.bad_backend cli.bad_option
+  cli.bad_family cli.quadtree_small cli.conformance_detects_fault
+  PROPERTIES ENVIRONMENT "${HG_TEST_ENV}")

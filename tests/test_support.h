@@ -8,6 +8,11 @@
 
 #include "backends/backends.h"
 
+namespace hg {
+// Readable parameter values in test names and failure messages.
+inline void PrintTo(BackendKind kind, std::ostream* os) { *os << backendName(kind); }
+}  // namespace hg
+
 namespace hg::test {
 
 // True when $HULLGRAPH_REQUIRE_BACKENDS (comma-separated, e.g. "cpu,vulkan,opencl") names it.
