@@ -1,6 +1,7 @@
 #include "backends/cpu/cpu_device.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -16,6 +17,14 @@
 
 namespace hg {
 namespace {
+
+inline void cpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
 
 class CpuBuffer final : public Buffer {
  public:
@@ -64,6 +73,7 @@ class ThreadPool {
     {
       std::lock_guard lock(mu_);
       stop_ = true;
+      published_.store(~0ull, std::memory_order_release);
     }
     cv_.notify_all();
     for (auto& t : workers_) t.join();
@@ -84,6 +94,7 @@ class ThreadPool {
       pending_ = chunks - 1;
       error_ = nullptr;
       ++generation_;
+      published_.store(generation_, std::memory_order_release);
     }
     cv_.notify_all();
     std::exception_ptr mine;
@@ -106,6 +117,10 @@ class ThreadPool {
   void loop(unsigned index) {
     uint64_t seen = 0;
     for (;;) {
+      // Dispatches come in bursts (one per pyramid level); spinning briefly before sleeping
+      // saves a wake-up per dispatch, which costs more than the small dispatches themselves.
+      for (int spin = 0; spin < 20000 && published_.load(std::memory_order_acquire) == seen; ++spin)
+        cpuRelax();
       std::unique_lock lock(mu_);
       cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
@@ -134,6 +149,7 @@ class ThreadPool {
   uint32_t n_ = 0;
   unsigned chunks_ = 0, pending_ = 0;
   uint64_t generation_ = 0;
+  std::atomic<uint64_t> published_{0};
   bool stop_ = false;
   std::exception_ptr error_;
 };
@@ -328,6 +344,17 @@ class CpuDevice final : public Device {
 
   void wait(SubmitTicket ticket) override {
     std::unique_lock lock(mu_);
+    // Waiting on work the queue thread has not started: run it here instead of paying two
+    // thread hand-offs. Only the front of the queue, and only while nothing runs, so
+    // submissions still execute one at a time in order.
+    while (completed_ < ticket && !running_ && !pending_.empty() && pending_.front().first <= ticket) {
+      auto [t, list] = pending_.front();
+      pending_.pop_front();
+      running_ = true;
+      lock.unlock();
+      runOne(t, list);
+      lock.lock();
+    }
     doneCv_.wait(lock, [&] { return completed_ >= ticket; });
     auto it = errors_.find(ticket);
     if (it != errors_.end()) {
@@ -343,22 +370,29 @@ class CpuDevice final : public Device {
   void queueLoop() {
     for (;;) {
       std::unique_lock lock(mu_);
-      cv_.wait(lock, [&] { return stop_ || !pending_.empty(); });
+      cv_.wait(lock, [&] { return stop_ || (!pending_.empty() && !running_); });
       if (pending_.empty()) return;
       auto [ticket, list] = pending_.front();
       pending_.pop_front();
+      running_ = true;
       lock.unlock();
-      std::exception_ptr err;
-      try {
-        list->execute();
-      } catch (...) {
-        err = std::current_exception();
-      }
-      lock.lock();
-      if (err) errors_[ticket] = err;
-      completed_ = ticket;
-      doneCv_.notify_all();
+      runOne(ticket, list);
     }
+  }
+
+  void runOne(SubmitTicket ticket, CpuCommandList* list) {
+    std::exception_ptr err;
+    try {
+      list->execute();
+    } catch (...) {
+      err = std::current_exception();
+    }
+    std::lock_guard lock(mu_);
+    if (err) errors_[ticket] = err;
+    completed_ = ticket;
+    running_ = false;
+    doneCv_.notify_all();
+    cv_.notify_all();
   }
 
   DeviceInfo info_;
@@ -371,6 +405,7 @@ class CpuDevice final : public Device {
   std::deque<std::pair<SubmitTicket, CpuCommandList*>> pending_;
   std::map<SubmitTicket, std::exception_ptr> errors_;
   SubmitTicket submitted_ = 0, completed_ = 0;
+  bool running_ = false;
   bool stop_ = false;
   std::thread queue_;
 };

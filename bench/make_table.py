@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Turns Google Benchmark JSON from hullgraph_bench into the markdown table of bench/README.md:
+each figure with its ratio to the memory-copy baseline and to the CPU backend of the same run."""
+import json
+import sys
+
+
+def us(b):
+    scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[b.get("time_unit", "ns")]
+    return b["real_time"] * scale
+
+
+def main(path):
+    with open(path) as f:
+        data = json.load(f)
+    rows = [b for b in data["benchmarks"] if b.get("run_type", "iteration") == "iteration"
+            and not b.get("error_occurred")]
+    by_name = {b["name"]: b for b in rows}
+    memcpy = next((us(b) for b in rows if b["name"].startswith("memcpy_mask")), None)
+    ctx = data.get("context", {})
+    print(f"Machine: {ctx.get('host_name', '?')}, {ctx.get('num_cpus', '?')} CPUs @ "
+          f"{ctx.get('mhz_per_cpu', '?')} MHz, library build {ctx.get('library_build_type', '?')}, "
+          f"run {ctx.get('date', '?')}\n")
+    print("| benchmark | backend | time (µs) | × memcpy of the mask | × cpu backend | note |")
+    print("|---|---|---:|---:|---:|---|")
+    for b in rows:
+        name = b["name"].replace("/manual_time", "").replace("/real_time", "")
+        parts = name.split("/")
+        kind, backend = parts[0], (parts[1] if len(parts) > 1 else "-")
+        t = us(b)
+        vs_copy = f"{t / memcpy:.1f}" if memcpy and kind.startswith("quadtree") else ""
+        cpu_name = "/".join([parts[0], "cpu"] + parts[2:]) if len(parts) > 1 else None
+        suffix = b["name"][len(name):]  # "/manual_time" or "/real_time", kept by the twin too
+        cpu_name = cpu_name + suffix if cpu_name else None
+        vs_cpu = ""
+        if backend not in ("-", "cpu") and cpu_name in by_name:
+            vs_cpu = f"{t / us(by_name[cpu_name]):.2f}"
+        note = ""
+        if "items_per_second" in b:
+            note = f"{1e6 / b['items_per_second']:.2f} µs per dispatch"
+        elif "bytes_per_second" in b:
+            note = f"{b['bytes_per_second'] / 1e9:.2f} GB/s of mask"
+        print(f"| {kind} | {backend} | {t:.1f} | {vs_copy} | {vs_cpu} | {note} |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "build/bench.json")
