@@ -268,6 +268,17 @@ class CpuCommandList final : public CommandList {
     base.localSize = k.desc().localSize;
     base.buffers = views;
     base.params = params.data();
+    // Fanning out costs a few microseconds; below this many invocations one thread wins.
+    constexpr uint64_t kMinParallelInvocations = 8192;
+    const uint64_t invocations =
+        total * k.desc().localSize[0] * k.desc().localSize[1] * k.desc().localSize[2];
+    if (invocations < kMinParallelInvocations) {
+      CpuKernelArgs a = base;
+      a.groupBegin = 0;
+      a.groupEnd = static_cast<uint32_t>(total);
+      k.fn(a);
+      return;
+    }
     pool_.parallelFor(static_cast<uint32_t>(total), [&](uint32_t begin, uint32_t end) {
       CpuKernelArgs a = base;
       a.groupBegin = begin;

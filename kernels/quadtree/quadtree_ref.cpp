@@ -13,6 +13,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace hg {
 namespace {
@@ -116,31 +119,111 @@ uint32_t packNonZero32(const uint8_t* m) {
 #endif
 }
 
+// Level 0 of one row: words [wx0, wx1) of row y, all of them whole (32 in-image pixels).
+// Compiled twice: for the baseline ISA and for AVX2, chosen at run time (one 32-byte compare
+// per word instead of two 16-byte ones).
+#define HG_BASE_ROW_BODY                                                         \
+  for (uint32_t wx = wx0; wx < wx1; ++wx) {                                      \
+    const uint32_t set = PACK(row + size_t(wx) * 32);                            \
+    out[wx] = set;                                                               \
+    outAll[wx] = set;                                                            \
+    outChg[wx] = prev ? (set ^ prev[wx]) : 0xffffffffu;                          \
+  }
+
+#define PACK packNonZero32
+void baseRowsGeneric(const uint8_t* row, const uint32_t* prev, uint32_t* out, uint32_t* outAll,
+                     uint32_t* outChg, uint32_t wx0, uint32_t wx1) {
+  HG_BASE_ROW_BODY
+}
+#undef PACK
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) inline uint32_t packNonZero32Avx2(const uint8_t* m) {
+  const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(m));
+  return ~static_cast<uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(v, _mm256_setzero_si256())));
+}
+#define PACK packNonZero32Avx2
+__attribute__((target("avx2"))) void baseRowsAvx2(const uint8_t* row, const uint32_t* prev,
+                                                  uint32_t* out, uint32_t* outAll,
+                                                  uint32_t* outChg, uint32_t wx0, uint32_t wx1) {
+  HG_BASE_ROW_BODY
+}
+#undef PACK
+#endif
+#undef HG_BASE_ROW_BODY
+
+using BaseRowsFn = void (*)(const uint8_t*, const uint32_t*, uint32_t*, uint32_t*, uint32_t*,
+                            uint32_t, uint32_t);
+BaseRowsFn pickBaseRows() {
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2")) return baseRowsAvx2;
+#endif
+  return baseRowsGeneric;
+}
+
 void baseFast(const CpuKernelArgs& a) {
+  static const BaseRowsFn baseRows = pickBaseRows();
   const auto& p = a.param<QuadtreeBaseParams>();
   const uint8_t* mask = a.buffers[0].as<const uint8_t>();
   const uint32_t* prev = a.buffers[1].as<const uint32_t>();
   uint32_t* out = a.buffers[2].as<uint32_t>();
   const uint32_t fullWords = p.width / 32;
-  // Whole rows per workgroup row-band keep the loads sequential.
   for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
     const auto id = a.groupId(g);
     const uint32_t wx0 = id[0] * a.localSize[0];
     const uint32_t wx1 = std::min(p.pitch, wx0 + a.localSize[0]);
+    const uint32_t whole = std::min(wx1, std::max(wx0, fullWords));
     for (uint32_t ly = 0; ly < a.localSize[1]; ++ly) {
       const uint32_t y = id[1] * a.localSize[1] + ly;
       if (y >= p.height) break;
-      const uint8_t* row = mask + size_t(y) * p.width;
-      for (uint32_t wx = wx0; wx < wx1; ++wx) {
-        if (wx >= fullWords) {
-          baseInvocation(p, mask, prev, out, wx, y);
-          continue;
+      const size_t w0 = size_t(y) * p.pitch;
+      baseRows(mask + size_t(y) * p.width, p.hasPrevious ? prev + w0 : nullptr, out + w0,
+               out + p.plane + w0, out + 2 * p.plane + w0, wx0, whole);
+      for (uint32_t wx = whole; wx < wx1; ++wx) baseInvocation(p, mask, prev, out, wx, y);
+    }
+  }
+}
+
+// Even bits of a 64-bit word gathered into 32: one output word from both source words at once.
+uint32_t evenBits64(uint64_t x) {
+  x &= 0x5555555555555555ull;
+  x = (x | (x >> 1)) & 0x3333333333333333ull;
+  x = (x | (x >> 2)) & 0x0f0f0f0f0f0f0f0full;
+  x = (x | (x >> 4)) & 0x00ff00ff00ff00ffull;
+  x = (x | (x >> 8)) & 0x0000ffff0000ffffull;
+  x = (x | (x >> 16)) & 0x00000000ffffffffull;
+  return static_cast<uint32_t>(x);
+}
+
+// The same reduction row by row with the two source words of an output word as one 64-bit
+// value; bounds are handled once per row instead of once per load.
+void reduceFast(const CpuKernelArgs& a) {
+  const auto& p = a.param<QuadtreeReduceParams>();
+  uint32_t* pyr = a.buffers[0].as<uint32_t>();
+  for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
+    const auto id = a.groupId(g);
+    const uint32_t wx0 = id[0] * a.localSize[0];
+    const uint32_t wx1 = std::min(p.dstPitch, wx0 + a.localSize[0]);
+    for (uint32_t ly = 0; ly < a.localSize[1]; ++ly) {
+      const uint32_t y = id[1] * a.localSize[1] + ly;
+      if (y >= p.dstHeight) break;
+      const bool hasRow1 = 2 * y + 1 < p.srcHeight;
+      for (uint32_t plane = 0; plane < 3; ++plane) {
+        const bool isAll = plane == 1;
+        const uint32_t neutral = isAll ? 0xffffffffu : 0u;
+        const uint32_t* r0 = pyr + p.srcOffset + plane * p.srcPlane + 2 * y * p.srcPitch;
+        const uint32_t* r1 = r0 + p.srcPitch;
+        uint32_t* out = pyr + p.dstOffset + plane * p.dstPlane + y * p.dstPitch;
+        for (uint32_t wx = wx0; wx < wx1; ++wx) {
+          const uint32_t sx = 2 * wx;
+          const bool hasHi = sx + 1 < p.srcPitch;
+          uint64_t v0 = r0[sx] | (uint64_t(hasHi ? r0[sx + 1] : neutral) << 32);
+          uint64_t v1 = hasRow1 ? (r1[sx] | (uint64_t(hasHi ? r1[sx + 1] : neutral) << 32))
+                                : (uint64_t(neutral) << 32 | neutral);
+          uint64_t v = isAll ? (v0 & v1) : (v0 | v1);
+          v = isAll ? (v & (v >> 1)) : (v | (v >> 1));
+          out[wx] = evenBits64(v);
         }
-        const uint32_t set = packNonZero32(row + wx * 32);
-        const uint32_t word = y * p.pitch + wx;
-        out[word] = set;
-        out[p.plane + word] = set;
-        out[2 * p.plane + word] = p.hasPrevious ? (set ^ prev[word]) : 0xffffffffu;
       }
     }
   }
@@ -179,7 +262,7 @@ void registerQuadtreeKernels(KernelRegistry& r) {
   reduce.bufferCount = 1;
   reduce.paramBytes = sizeof(QuadtreeReduceParams);
   reduce.cpuReference = reduceRef;
-  reduce.cpuFast = nullptr;
+  reduce.cpuFast = reduceFast;
   reduce.openclEntry = "quadtree_reduce";
 #if HG_HAVE_SPIRV
   base.spirv = hg_spv_quadtree_base;
