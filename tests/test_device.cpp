@@ -164,6 +164,13 @@ TEST_P(DeviceTest, MisuseIsRejectedWithoutCrashing) {
   EXPECT_ANY_THROW(cl->dispatch(device().kernel("util.iota"), {1, 1, 1}, bufs, &p, 4));
 }
 
+TEST_P(DeviceTest, AListIsSubmittedOnce) {
+  auto cl = device().createCommandList();
+  cl->dispatch(device().kernel("util.empty"), {1, 1, 1}, {}, nullptr, 0);
+  device().submitAndWait(*cl);
+  EXPECT_THROW(device().submit(*cl), std::logic_error);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, DeviceTest, HG_ALL_BACKENDS);
 
 }  // namespace

@@ -227,6 +227,8 @@ class CpuCommandList final : public CommandList {
 
   std::vector<CommandTiming> timings() const override { return timings_; }
 
+  bool submitted = false;
+
   void execute() {
     timings_.clear();
     const auto t0 = Clock::now();
@@ -346,6 +348,9 @@ class CpuDevice final : public Device {
   SubmitTicket submit(CommandList& list) override {
     auto* cl = dynamic_cast<CpuCommandList*>(&list);
     if (!cl) throw std::invalid_argument("command list belongs to another device");
+    // Same rule as the GPU backends: a list is recorded once and submitted once.
+    if (cl->submitted) throw std::logic_error("command list submitted twice");
+    cl->submitted = true;
     std::lock_guard lock(mu_);
     const SubmitTicket t = ++submitted_;
     pending_.push_back({t, cl});

@@ -194,7 +194,8 @@ std::vector<cl_device_id> listDevices(cl_platform_id p) {
 std::string describeSystem(const std::vector<cl_platform_id>& platforms) {
   std::string s;
   for (size_t i = 0; i < platforms.size(); ++i) {
-    s += "\n  platform " + std::to_string(i) + ": " + platformString(platforms[i], CL_PLATFORM_NAME);
+    s +=
+        "\n  platform " + std::to_string(i) + ": " + platformString(platforms[i], CL_PLATFORM_NAME);
     const auto devices = listDevices(platforms[i]);
     if (devices.empty()) s += " (no devices)";
     for (size_t j = 0; j < devices.size(); ++j)
@@ -209,8 +210,8 @@ struct Selection {
 };
 
 Selection selectDevice(const BackendOptions& options) {
-  const int wantPlatform = options.openclPlatform >= 0 ? options.openclPlatform
-                                                       : envInt("HULLGRAPH_CL_PLATFORM", -1);
+  const int wantPlatform =
+      options.openclPlatform >= 0 ? options.openclPlatform : envInt("HULLGRAPH_CL_PLATFORM", -1);
   const int wantDevice =
       options.openclDevice >= 0 ? options.openclDevice : envInt("HULLGRAPH_CL_DEVICE", -1);
   const auto platforms = listPlatforms();
@@ -236,8 +237,9 @@ Selection selectDevice(const BackendOptions& options) {
   }
   const size_t d = wantDevice >= 0 ? static_cast<size_t>(wantDevice) : 0;
   if (d >= devices.size())
-    throw BackendUnavailable("opencl: device index " + std::to_string(d) + " out of range on platform " +
-                             std::to_string(p) + "; available:" + describeSystem(platforms));
+    throw BackendUnavailable("opencl: device index " + std::to_string(d) +
+                             " out of range on platform " + std::to_string(p) +
+                             "; available:" + describeSystem(platforms));
   return {platforms[p], devices[d]};
 }
 
@@ -248,12 +250,16 @@ void checkRange(const Buffer& b, size_t offset, size_t bytes, const char* what) 
                             std::to_string(b.size()) + " bytes");
 }
 
+// Identifies the device objects belong to; unlike its address, never reused by a later device.
+using DeviceId = uint64_t;
+std::atomic<DeviceId> nextDeviceId{1};
+
 void CL_CALLBACK freeHostMemory(cl_mem, void* p) { std::free(p); }
 
 class OpenCLBuffer final : public Buffer {
  public:
-  OpenCLBuffer(const BufferDesc& desc, const void* owner, cl_context context,
-               cl_command_queue queue, size_t hostAlign)
+  OpenCLBuffer(const BufferDesc& desc, DeviceId owner, cl_context context, cl_command_queue queue,
+               size_t hostAlign)
       : Buffer(desc), owner_(owner) {
     // CL buffers cannot be empty, and a size rounded to 4 lets fill() cover the whole buffer.
     clSize_ = std::max<size_t>(4, (desc.size + 3) & ~size_t{3});
@@ -296,10 +302,10 @@ class OpenCLBuffer final : public Buffer {
   unsigned char* host() const { return static_cast<unsigned char*>(host_); }
   cl_mem mem() const { return mem_.get(); }
   size_t clSize() const { return clSize_; }
-  const void* owner() const { return owner_; }
+  DeviceId owner() const { return owner_; }
 
  private:
-  const void* owner_;
+  DeviceId owner_;
   size_t clSize_ = 0;
   void* host_ = nullptr;
   bool freeByDriver_ = false;
@@ -308,13 +314,13 @@ class OpenCLBuffer final : public Buffer {
 
 class OpenCLKernel final : public Kernel {
  public:
-  OpenCLKernel(const KernelDesc& d, const void* owner, KernelHandle k)
+  OpenCLKernel(const KernelDesc& d, DeviceId owner, KernelHandle k)
       : Kernel(d), owner_(owner), kernel_(std::move(k)) {}
   cl_kernel handle() const { return kernel_.get(); }
-  const void* owner() const { return owner_; }
+  DeviceId owner() const { return owner_; }
 
  private:
-  const void* owner_;
+  DeviceId owner_;
   KernelHandle kernel_;
 };
 
@@ -340,7 +346,7 @@ struct Submission {
 
 class OpenCLCommandList final : public CommandList {
  public:
-  explicit OpenCLCommandList(const void* owner) : owner_(owner) {}
+  explicit OpenCLCommandList(DeviceId owner) : owner_(owner) {}
   ~OpenCLCommandList() override;
 
   void dispatch(const Kernel& kernel, Groups groups, std::span<Buffer* const> buffers,
@@ -452,8 +458,8 @@ class OpenCLCommandList final : public CommandList {
     return *cb;
   }
 
-  Op bind(Op::Kind kind, const Kernel& kernel, std::span<Buffer* const> buffers,
-          const void* params, size_t paramBytes, std::string_view label) const {
+  Op bind(Op::Kind kind, const Kernel& kernel, std::span<Buffer* const> buffers, const void* params,
+          size_t paramBytes, std::string_view label) const {
     const KernelDesc& d = kernel.desc();
     const auto* k = dynamic_cast<const OpenCLKernel*>(&kernel);
     if (!k || k->owner() != owner_)
@@ -472,7 +478,8 @@ class OpenCLCommandList final : public CommandList {
     for (Buffer* b : buffers) {
       if (!b) throw std::invalid_argument(d.name + ": null buffer");
       if (b->usage() == BufferUsage::Staging)
-        throw std::invalid_argument(d.name + ": staging buffer '" + b->name() + "' bound to a kernel");
+        throw std::invalid_argument(d.name + ": staging buffer '" + b->name() +
+                                    "' bound to a kernel");
       op.buffers.push_back(&own(*b));
     }
     op.bytes.assign(static_cast<const unsigned char*>(params),
@@ -485,7 +492,7 @@ class OpenCLCommandList final : public CommandList {
     ++commands_;
   }
 
-  const void* owner_;
+  DeviceId owner_;
   std::vector<Op> ops_;
   std::vector<CommandTiming> timings_;
   bool submitted_ = false;
@@ -521,8 +528,9 @@ std::string describeFailure(const Submission& s, cl_int waitErr) {
 // the events; the caller holds s.mu. Errors are kept for wait() to report.
 void finishLocked(Submission& s) {
   if (s.done) return;
-  const cl_int err =
-      s.events.empty() ? CL_SUCCESS : clWaitForEvents(static_cast<cl_uint>(s.events.size()), s.events.data());
+  const cl_int err = s.events.empty()
+                         ? CL_SUCCESS
+                         : clWaitForEvents(static_cast<cl_uint>(s.events.size()), s.events.data());
   if (err != CL_SUCCESS) {
     s.error = describeFailure(s, err);
   } else {
@@ -586,11 +594,12 @@ class OpenCLDevice final : public Device {
     info_.computeUnits = deviceValue<cl_uint>(device_, CL_DEVICE_MAX_COMPUTE_UNITS, 0);
     // USE_HOST_PTR memory is only used in place (no hidden copy) when it is aligned as the
     // device wants; a page satisfies every driver we know of.
-    hostAlign_ = std::max<size_t>(4096, deviceValue<cl_uint>(device_, CL_DEVICE_MEM_BASE_ADDR_ALIGN, 0) / 8);
+    hostAlign_ =
+        std::max<size_t>(4096, deviceValue<cl_uint>(device_, CL_DEVICE_MEM_BASE_ADDR_ALIGN, 0) / 8);
 
     cl_int err = CL_SUCCESS;
-    const cl_context_properties props[] = {
-        CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(platform_), 0};
+    const cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
+                                           reinterpret_cast<cl_context_properties>(platform_), 0};
     context_ = ContextHandle(clCreateContext(props, 1, &device_, nullptr, nullptr, &err));
     if (err != CL_SUCCESS)
       throw BackendUnavailable("opencl: clCreateContext on '" + info_.deviceName +
@@ -616,13 +625,13 @@ class OpenCLDevice final : public Device {
       finishLocked(*s);
     }
     subs_.clear();
-    // Kernels, programs, the queue and the context go in member order after this.
+    // Kernels, programs, the queue and the context follow, in reverse member order.
   }
 
   const DeviceInfo& info() const override { return info_; }
 
   BufferPtr createBuffer(const BufferDesc& desc) override {
-    return std::make_shared<OpenCLBuffer>(desc, this, context_.get(), queue_.get(), hostAlign_);
+    return std::make_shared<OpenCLBuffer>(desc, id_, context_.get(), queue_.get(), hostAlign_);
   }
 
   // Host-backed buffers are authoritative in host memory between submissions (see the header),
@@ -636,7 +645,8 @@ class OpenCLDevice final : public Device {
       std::memcpy(b.host() + offset, data, bytes);
       return;
     }
-    check(clEnqueueWriteBuffer(queue_.get(), b.mem(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
+    check(clEnqueueWriteBuffer(queue_.get(), b.mem(), CL_TRUE, offset, bytes, data, 0, nullptr,
+                               nullptr),
           "clEnqueueWriteBuffer", dst.name());
   }
 
@@ -649,7 +659,8 @@ class OpenCLDevice final : public Device {
       std::memcpy(dst, b.host() + offset, bytes);
       return;
     }
-    check(clEnqueueReadBuffer(queue_.get(), b.mem(), CL_TRUE, offset, bytes, dst, 0, nullptr, nullptr),
+    check(clEnqueueReadBuffer(queue_.get(), b.mem(), CL_TRUE, offset, bytes, dst, 0, nullptr,
+                              nullptr),
           "clEnqueueReadBuffer", src.name());
   }
 
@@ -674,17 +685,17 @@ class OpenCLDevice final : public Device {
     }
     std::lock_guard lock(kernelsMu_);
     if (auto it = kernels_.find(name); it != kernels_.end()) return *it->second;
-    auto k = std::make_unique<OpenCLKernel>(d, this, createKernel(program, d));
+    auto k = std::make_unique<OpenCLKernel>(d, id_, createKernel(program, d));
     return *kernels_.emplace(d.name, std::move(k)).first->second;
   }
 
   std::unique_ptr<CommandList> createCommandList() override {
-    return std::make_unique<OpenCLCommandList>(this);
+    return std::make_unique<OpenCLCommandList>(id_);
   }
 
   SubmitTicket submit(CommandList& list) override {
     auto* l = dynamic_cast<OpenCLCommandList*>(&list);
-    if (!l || l->owner_ != this)
+    if (!l || l->owner_ != id_)
       throw std::invalid_argument("opencl: command list belongs to another device");
     std::lock_guard lock(submitMu_);
     if (l->submitted_)
@@ -703,7 +714,8 @@ class OpenCLDevice final : public Device {
     l->submission_ = s;
     std::lock_guard slock(subsMu_);
     // Records whose list finished them (its destructor ran) need no wait any more.
-    for (auto it = subs_.begin(); it != subs_.end();) it = it->second->done ? subs_.erase(it) : std::next(it);
+    for (auto it = subs_.begin(); it != subs_.end();)
+      it = it->second->done ? subs_.erase(it) : std::next(it);
     const SubmitTicket t = ++lastTicket_;
     subs_.emplace(t, std::move(s));
     return t;
@@ -740,7 +752,7 @@ class OpenCLDevice final : public Device {
 
   OpenCLProgramStats stats() const { return {builtFromSource_.load(), loadedFromCache_.load()}; }
   bool outOfOrder() const { return outOfOrder_; }
-  void compileForTest(const std::string& source) { buildProgram(source, "test", "(test source)"); }
+  void compileForTest(const std::string& source) { buildProgram(source, "test", "a test source"); }
 
  private:
   struct ProgramSlot {
@@ -757,7 +769,7 @@ class OpenCLDevice final : public Device {
 
   OpenCLBuffer& own(Buffer& b) {
     auto* cb = dynamic_cast<OpenCLBuffer*>(&b);
-    if (!cb || cb->owner() != this)
+    if (!cb || cb->owner() != id_)
       throw std::invalid_argument("buffer '" + b.name() + "' belongs to another device");
     return *cb;
   }
@@ -852,10 +864,12 @@ class OpenCLDevice final : public Device {
           cl_kernel k = op.kernel->handle();
           for (size_t i = 0; i < op.buffers.size(); ++i) {
             cl_mem m = op.buffers[i]->mem();
-            check(clSetKernelArg(k, static_cast<cl_uint>(i), sizeof m, &m), "clSetKernelArg", d.name);
+            check(clSetKernelArg(k, static_cast<cl_uint>(i), sizeof m, &m), "clSetKernelArg",
+                  d.name);
           }
           if (!op.bytes.empty())
-            check(clSetKernelArg(k, static_cast<cl_uint>(op.buffers.size()), op.bytes.size(), op.bytes.data()),
+            check(clSetKernelArg(k, static_cast<cl_uint>(op.buffers.size()), op.bytes.size(),
+                                 op.bytes.data()),
                   "clSetKernelArg", d.name);
           size_t global[3], local[3];
           for (int i = 0; i < 3; ++i) {
@@ -889,7 +903,8 @@ class OpenCLDevice final : public Device {
           } else {
             // CL rejects overlapping copies; go through a scratch buffer for memmove semantics.
             cl_int err = CL_SUCCESS;
-            MemHandle tmp(clCreateBuffer(context_.get(), CL_MEM_READ_WRITE, op.size, nullptr, &err));
+            MemHandle tmp(
+                clCreateBuffer(context_.get(), CL_MEM_READ_WRITE, op.size, nullptr, &err));
             check(err, "clCreateBuffer", "scratch of an overlapping copy");
             check(clEnqueueCopyBuffer(q, op.src->mem(), tmp.get(), op.srcOffset, 0, op.size,
                                       count(w), ptr(w), &first),
@@ -930,8 +945,8 @@ class OpenCLDevice final : public Device {
           }
           const auto w = waitList({op.src});
           cl_event ev = nullptr;
-          check(clEnqueueReadBuffer(q, op.src->mem(), CL_FALSE, op.srcOffset, op.size,
-                                    op.hostDst, count(w), ptr(w), &ev),
+          check(clEnqueueReadBuffer(q, op.src->mem(), CL_FALSE, op.srcOffset, op.size, op.hostDst,
+                                    count(w), ptr(w), &ev),
                 "clEnqueueReadBuffer", op.src->name());
           touched(event(ev), op.src, false);
           timed(op.label, ev, ev);
@@ -969,8 +984,8 @@ class OpenCLDevice final : public Device {
                                    ptr(w), &mapEv, &err);
       check(err, "clEnqueueMapBuffer", b->name());
       event(mapEv);
-      check(clEnqueueUnmapMemObject(q, b->mem(), p, 1, &mapEv, &unmapEv),
-            "clEnqueueUnmapMemObject", b->name());
+      check(clEnqueueUnmapMemObject(q, b->mem(), p, 1, &mapEv, &unmapEv), "clEnqueueUnmapMemObject",
+            b->name());
       event(unmapEv);
     }
   }
@@ -988,10 +1003,12 @@ class OpenCLDevice final : public Device {
 
   std::string buildLog(cl_program p) const {
     size_t n = 0;
-    if (clGetProgramBuildInfo(p, device_, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n) != CL_SUCCESS || n == 0)
+    if (clGetProgramBuildInfo(p, device_, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n) != CL_SUCCESS ||
+        n == 0)
       return {};
     std::string log(n, '\0');
-    if (clGetProgramBuildInfo(p, device_, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr) != CL_SUCCESS)
+    if (clGetProgramBuildInfo(p, device_, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr) !=
+        CL_SUCCESS)
       return {};
     return trimNul(std::move(log));
   }
@@ -1013,7 +1030,8 @@ class OpenCLDevice final : public Device {
     const unsigned char* data = bytes->data();
     const size_t size = bytes->size();
     cl_int status = CL_SUCCESS, err = CL_SUCCESS;
-    ProgramHandle p(clCreateProgramWithBinary(context_.get(), 1, &device_, &size, &data, &status, &err));
+    ProgramHandle p(
+        clCreateProgramWithBinary(context_.get(), 1, &device_, &size, &data, &status, &err));
     if (err != CL_SUCCESS || status != CL_SUCCESS || !p) return {};
     if (clBuildProgram(p.get(), 1, &device_, kBuildOptions.c_str(), nullptr, nullptr) != CL_SUCCESS)
       return {};
@@ -1022,7 +1040,8 @@ class OpenCLDevice final : public Device {
 
   void storeCached(cl_program p, const std::filesystem::path& file) const {
     size_t size = 0;
-    if (clGetProgramInfo(p, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr) != CL_SUCCESS || size == 0)
+    if (clGetProgramInfo(p, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr) != CL_SUCCESS ||
+        size == 0)
       return;
     std::vector<unsigned char> binary(size);
     unsigned char* data = binary.data();
@@ -1051,8 +1070,8 @@ class OpenCLDevice final : public Device {
     if (err != CL_SUCCESS) {
       const std::string log = buildLog(p.get());
       throw DeviceError("opencl: building the program of kernel family '" + family + "' (for " +
-                        forKernel + ") on '" + info_.deviceName + "' failed: " + clErrorString(err) +
-                        "\nbuild log:\n" + (log.empty() ? "(empty)" : log));
+                        forKernel + ") on '" + info_.deviceName + "' failed: " +
+                        clErrorString(err) + "\nbuild log:\n" + (log.empty() ? "(empty)" : log));
     }
     ++builtFromSource_;
     if (!file.empty()) {
@@ -1103,6 +1122,7 @@ class OpenCLDevice final : public Device {
     return k;
   }
 
+  const DeviceId id_ = nextDeviceId++;
   cl_platform_id platform_ = nullptr;
   cl_device_id device_ = nullptr;
   std::string platformName_, platformVersion_, deviceVersion_, driverVersion_;

@@ -2,19 +2,37 @@
 // for the reference these must match bit for bit.
 #include "quadtree/quadtree_params.h"
 
+// One bit per non-zero byte of w, in byte order: the high bit of each byte after adding 0x7f
+// to its low seven bits, gathered to bits 21..24 by a carry-free multiply.
+inline uint nonZeroBytes(uint w) {
+  const uint t = ((((w & 0x7f7f7f7fu) + 0x7f7f7f7fu) | w) & 0x80808080u) >> 7;
+  return ((t * 0x00204081u) >> 21) & 0xfu;
+}
+
 __attribute__((reqd_work_group_size(HG_QUADTREE_LOCAL_X, HG_QUADTREE_LOCAL_Y, 1)))
-kernel void quadtree_base(global const uchar* mask, global const uint* prevWords,
+kernel void quadtree_base(global const uint* maskWords, global const uint* prevWords,
                           global uint* outWords, const QuadtreeBaseParams p) {
   const uint wx = get_global_id(0);
   const uint y = get_global_id(1);
   if (wx >= p.pitch || y >= p.height) return;
   const uint x0 = wx * 32u;
   const uint n = min(32u, p.width - x0);
-  global const uchar* row = mask + (size_t)y * p.width + x0;
+  // The 32 bytes start anywhere in a word (odd widths); funnel-shift pairs of words into place.
+  // Bytes past the row are masked off below; reads past the mask's last word return 0.
+  const uint first = y * p.width + x0;
+  const uint lastWord = (p.width * p.height - 1u) >> 2;
+  const uint w0 = first >> 2;
+  const uint shift = (first & 3u) * 8u;
   uint setBits = 0u;
-  for (uint i = 0u; i < n; ++i)
-    if (row[i] != 0) setBits |= 1u << i;
+  uint cur = maskWords[w0];
+  for (uint k = 0u; k < 8u; ++k) {
+    const uint next = w0 + k + 1u <= lastWord ? maskWords[w0 + k + 1u] : 0u;
+    const uint w = shift == 0u ? cur : ((cur >> shift) | (next << (32u - shift)));
+    setBits |= nonZeroBytes(w) << (4u * k);
+    cur = next;
+  }
   const uint valid = n == 32u ? 0xffffffffu : ((1u << n) - 1u);
+  setBits &= valid;
   const uint word = y * p.pitch + wx;
   outWords[word] = setBits;
   outWords[p.plane + word] = setBits | ~valid;

@@ -12,26 +12,37 @@ layout(std430, binding = 1) readonly buffer Prev { uint prevWords[]; };
 layout(std430, binding = 2) writeonly buffer Out { uint outWords[]; };
 layout(push_constant) uniform P { QuadtreeBaseParams p; };
 
+// One bit per non-zero byte of w, in byte order: the high bit of each byte after adding 0x7f
+// to its low seven bits, gathered to bits 21..24 by a carry-free multiply.
+uint nonZeroBytes(uint w) {
+  const uint t = ((((w & 0x7f7f7f7fu) + 0x7f7f7f7fu) | w) & 0x80808080u) >> 7;
+  return ((t * 0x00204081u) >> 21) & 0xfu;
+}
+
+uint maskWord(uint i, uint lastWord) { return i <= lastWord ? maskWords[i] : 0u; }
+
 void main() {
   const uint wx = gl_GlobalInvocationID.x;
   const uint y = gl_GlobalInvocationID.y;
   if (wx >= p.pitch || y >= p.height) return;
   const uint x0 = wx * 32u;
   const uint n = min(32u, p.width - x0);
-  uint setBits = 0u;
-  // The mask is bytes; the row start is rarely word aligned, so walk the covering words.
+  // The 32 bytes start anywhere in a word (odd widths); funnel-shift pairs of words into place.
+  // Bytes past the row are masked off below; reads past the mask's last word return 0.
   const uint first = y * p.width + x0;
-  uint i = 0u;
-  while (i < n) {
-    const uint idx = first + i;
-    const uint w = maskWords[idx >> 2];
-    const uint shift = idx & 3u;
-    const uint take = min(4u - shift, n - i);
-    for (uint k = 0u; k < take; ++k)
-      if (((w >> ((shift + k) * 8u)) & 0xffu) != 0u) setBits |= 1u << (i + k);
-    i += take;
+  const uint lastWord = (p.width * p.height - 1u) >> 2;
+  const uint w0 = first >> 2;
+  const uint shift = (first & 3u) * 8u;
+  uint setBits = 0u;
+  uint cur = maskWord(w0, lastWord);
+  for (uint k = 0u; k < 8u; ++k) {
+    const uint next = maskWord(w0 + k + 1u, lastWord);
+    const uint w = shift == 0u ? cur : ((cur >> shift) | (next << (32u - shift)));
+    setBits |= nonZeroBytes(w) << (4u * k);
+    cur = next;
   }
   const uint valid = n == 32u ? 0xffffffffu : ((1u << n) - 1u);
+  setBits &= valid;
   const uint word = y * p.pitch + wx;
   outWords[word] = setBits;
   outWords[p.plane + word] = setBits | ~valid;
