@@ -195,9 +195,64 @@ uint32_t evenBits64(uint64_t x) {
   return static_cast<uint32_t>(x);
 }
 
-// The same reduction row by row with the two source words of an output word as one 64-bit
-// value; bounds are handled once per row instead of once per load.
+// One plane of one destination row. A missing second source row behaves like a copy of the
+// first (x|x = x, x&x = x), which keeps the interior loop free of branches so the compiler
+// vectorises it; only a trailing odd source word needs the neutral value.
+template <bool All>
+__attribute__((always_inline)) inline void reduceRow(const uint32_t* r0, const uint32_t* r1,
+                                                     uint32_t* out, uint32_t wx0, uint32_t wx1,
+                                                     uint32_t srcPitch) {
+  const uint32_t interior = std::min(wx1, srcPitch / 2);
+  for (uint32_t wx = wx0; wx < interior; ++wx) {
+    uint64_t a, b;
+    std::memcpy(&a, r0 + 2 * wx, 8);
+    std::memcpy(&b, r1 + 2 * wx, 8);
+    uint64_t v = All ? (a & b) : (a | b);
+    v = All ? (v & (v >> 1)) : (v | (v >> 1));
+    out[wx] = evenBits64(v);
+  }
+  for (uint32_t wx = std::max(wx0, interior); wx < wx1; ++wx) {
+    const uint64_t neutralHi = All ? 0xffffffff00000000ull : 0;
+    const uint64_t a = r0[2 * wx] | neutralHi, b = r1[2 * wx] | neutralHi;
+    uint64_t v = All ? (a & b) : (a | b);
+    v = All ? (v & (v >> 1)) : (v | (v >> 1));
+    out[wx] = evenBits64(v);
+  }
+}
+
+#define HG_REDUCE_ROWS_BODY                                                           \
+  for (uint32_t plane = 0; plane < 3; ++plane) {                                      \
+    const uint32_t* r0 = pyr + p.srcOffset + plane * p.srcPlane + 2 * y * p.srcPitch; \
+    const uint32_t* r1 = 2 * y + 1 < p.srcHeight ? r0 + p.srcPitch : r0;              \
+    uint32_t* out = pyr + p.dstOffset + plane * p.dstPlane + y * p.dstPitch;          \
+    if (plane == 1)                                                                   \
+      reduceRow<true>(r0, r1, out, wx0, wx1, p.srcPitch);                             \
+    else                                                                              \
+      reduceRow<false>(r0, r1, out, wx0, wx1, p.srcPitch);                            \
+  }
+
+void reduceRowsGeneric(const QuadtreeReduceParams& p, uint32_t* pyr, uint32_t y, uint32_t wx0,
+                       uint32_t wx1) {
+  HG_REDUCE_ROWS_BODY
+}
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) void reduceRowsAvx2(const QuadtreeReduceParams& p, uint32_t* pyr,
+                                                    uint32_t y, uint32_t wx0, uint32_t wx1) {
+  HG_REDUCE_ROWS_BODY
+}
+#endif
+#undef HG_REDUCE_ROWS_BODY
+
+using ReduceRowsFn = void (*)(const QuadtreeReduceParams&, uint32_t*, uint32_t, uint32_t, uint32_t);
+ReduceRowsFn pickReduceRows() {
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2")) return reduceRowsAvx2;
+#endif
+  return reduceRowsGeneric;
+}
+
 void reduceFast(const CpuKernelArgs& a) {
+  static const ReduceRowsFn reduceRows = pickReduceRows();
   const auto& p = a.param<QuadtreeReduceParams>();
   uint32_t* pyr = a.buffers[0].as<uint32_t>();
   for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
@@ -207,24 +262,7 @@ void reduceFast(const CpuKernelArgs& a) {
     for (uint32_t ly = 0; ly < a.localSize[1]; ++ly) {
       const uint32_t y = id[1] * a.localSize[1] + ly;
       if (y >= p.dstHeight) break;
-      const bool hasRow1 = 2 * y + 1 < p.srcHeight;
-      for (uint32_t plane = 0; plane < 3; ++plane) {
-        const bool isAll = plane == 1;
-        const uint32_t neutral = isAll ? 0xffffffffu : 0u;
-        const uint32_t* r0 = pyr + p.srcOffset + plane * p.srcPlane + 2 * y * p.srcPitch;
-        const uint32_t* r1 = r0 + p.srcPitch;
-        uint32_t* out = pyr + p.dstOffset + plane * p.dstPlane + y * p.dstPitch;
-        for (uint32_t wx = wx0; wx < wx1; ++wx) {
-          const uint32_t sx = 2 * wx;
-          const bool hasHi = sx + 1 < p.srcPitch;
-          uint64_t v0 = r0[sx] | (uint64_t(hasHi ? r0[sx + 1] : neutral) << 32);
-          uint64_t v1 = hasRow1 ? (r1[sx] | (uint64_t(hasHi ? r1[sx + 1] : neutral) << 32))
-                                : (uint64_t(neutral) << 32 | neutral);
-          uint64_t v = isAll ? (v0 & v1) : (v0 | v1);
-          v = isAll ? (v & (v >> 1)) : (v | (v >> 1));
-          out[wx] = evenBits64(v);
-        }
-      }
+      reduceRows(p, pyr, y, wx0, wx1);
     }
   }
 }
