@@ -6,7 +6,14 @@
 
 namespace hg::bench {
 
-// The backend's device, or nullptr after marking the benchmark skipped with the reason.
+// The backend's device, or nullptr after marking the benchmark skipped with the reason. Only
+// one backend's device is alive at a time: lavapipe's and PoCL's worker threads would
+// otherwise compete with whichever backend is being measured.
 Device* deviceOrSkip(BackendKind kind, benchmark::State& state);
 
 }  // namespace hg::bench
+
+namespace hg {
+void registerQuadtreeBenchmarks(BackendKind kind);
+void registerDispatchBenchmarks(BackendKind kind);
+}  // namespace hg

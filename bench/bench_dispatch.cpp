@@ -31,18 +31,16 @@ void BM_EmptyBatched(benchmark::State& state, BackendKind kind) {
   state.SetItemsProcessed(int64_t(state.iterations()) * n);
 }
 
-void registerAll() {
-  for (BackendKind k : kAllBackends) {
-    const std::string n(backendName(k));
-    benchmark::RegisterBenchmark(("empty_dispatch_roundtrip/" + n).c_str(), BM_EmptyRoundTrip, k)
-        ->UseRealTime()
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("empty_dispatch_batched256/" + n).c_str(), BM_EmptyBatched, k)
-        ->UseRealTime()
-        ->Unit(benchmark::kMicrosecond);
-  }
-}
-const bool registered = (registerAll(), true);
-
 }  // namespace
+
+void registerDispatchBenchmarks(BackendKind k) {
+  const std::string n(backendName(k));
+  benchmark::RegisterBenchmark(("empty_dispatch_roundtrip/" + n).c_str(), BM_EmptyRoundTrip, k)
+      ->UseRealTime()
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark(("empty_dispatch_batched256/" + n).c_str(), BM_EmptyBatched, k)
+      ->UseRealTime()
+      ->Unit(benchmark::kMicrosecond);
+}
+
 }  // namespace hg

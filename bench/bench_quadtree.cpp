@@ -36,7 +36,7 @@ void BM_MemcpyMask(benchmark::State& state) {
   }
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(dst.size()));
 }
-BENCHMARK(BM_MemcpyMask)->Name("memcpy_mask/1920x1080");
+BENCHMARK(BM_MemcpyMask)->Name("memcpy_mask/1920x1080");  // registered first: runs first
 
 // Device time of the build passes only (base + every level), from the per-pass timestamps.
 void BM_QuadtreeBuild(benchmark::State& state, BackendKind kind) {
@@ -68,18 +68,16 @@ void BM_QuadtreeFrame(benchmark::State& state, BackendKind kind) {
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(kW) * kH);
 }
 
-void registerAll() {
-  for (BackendKind k : kAllBackends) {
-    const std::string n(backendName(k));
-    benchmark::RegisterBenchmark(("quadtree_build/" + n + "/1920x1080").c_str(), BM_QuadtreeBuild, k)
-        ->UseManualTime()
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("quadtree_frame/" + n + "/1920x1080").c_str(), BM_QuadtreeFrame, k)
-        ->UseRealTime()
-        ->Unit(benchmark::kMicrosecond);
-  }
-}
-const bool registered = (registerAll(), true);
-
 }  // namespace
+
+void registerQuadtreeBenchmarks(BackendKind k) {
+  const std::string n(backendName(k));
+  benchmark::RegisterBenchmark(("quadtree_build/" + n + "/1920x1080").c_str(), BM_QuadtreeBuild, k)
+      ->UseManualTime()
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark(("quadtree_frame/" + n + "/1920x1080").c_str(), BM_QuadtreeFrame, k)
+      ->UseRealTime()
+      ->Unit(benchmark::kMicrosecond);
+}
+
 }  // namespace hg

@@ -13,8 +13,15 @@ def us(b):
 def main(path):
     with open(path) as f:
         data = json.load(f)
-    rows = [b for b in data["benchmarks"] if b.get("run_type", "iteration") == "iteration"
-            and not b.get("error_occurred")]
+    bench = [b for b in data["benchmarks"] if not b.get("error_occurred")]
+    # With --benchmark_repetitions, report the median of the repetitions.
+    medians = [b for b in bench if b.get("aggregate_name") == "median"]
+    if medians:
+        for b in medians:
+            b["name"] = b["run_name"]
+        rows = medians
+    else:
+        rows = [b for b in bench if b.get("run_type", "iteration") == "iteration"]
     by_name = {b["name"]: b for b in rows}
     memcpy = next((us(b) for b in rows if b["name"].startswith("memcpy_mask")), None)
     ctx = data.get("context", {})

@@ -177,4 +177,11 @@ class Device {
   virtual std::vector<std::string> debugMessages() const { return {}; }
 };
 
+// Argument checks every backend makes before recording, so misuse fails the same way
+// everywhere: std::invalid_argument for bad bindings, std::out_of_range for bad ranges.
+void checkDispatchArgs(const KernelDesc& kernel, std::span<Buffer* const> buffers,
+                       const void* params, size_t paramBytes);
+void checkBufferRange(const Buffer& buffer, size_t offset, size_t bytes, const char* what);
+void checkFillRange(const Buffer& buffer, size_t offset, size_t bytes);
+
 }  // namespace hg

@@ -3,7 +3,9 @@
 // (or failed when $HULLGRAPH_REQUIRE_BACKENDS names it), and validation messages as failures.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "backends/backends.h"
@@ -35,6 +37,33 @@ class BackendTest : public testing::TestWithParam<BackendKind> {
  private:
   Device* device_ = nullptr;
   size_t messagesBefore_ = 0;
+};
+
+// Sets an environment variable for the scope and puts the old value back.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value);
+  ~ScopedEnv();
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+  std::optional<std::string> old_;
+};
+
+// A fresh folder under the system temp dir, removed with the object (even if a test made it
+// read-only).
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
 };
 
 #define HG_ALL_BACKENDS                                                                    \

@@ -48,13 +48,6 @@ CpuBuffer& cpuBuffer(Buffer& b) {
   return *cb;
 }
 
-void checkRange(const Buffer& b, size_t offset, size_t bytes, const char* what) {
-  if (offset > b.size() || bytes > b.size() - offset)
-    throw std::out_of_range(std::string(what) + ": range [" + std::to_string(offset) + ", +" +
-                            std::to_string(bytes) + ") outside buffer '" + b.name() + "' of " +
-                            std::to_string(b.size()) + " bytes");
-}
-
 class CpuKernel final : public Kernel {
  public:
   explicit CpuKernel(const KernelDesc& d)
@@ -162,7 +155,7 @@ class CpuCommandList final : public CommandList {
 
   void dispatch(const Kernel& kernel, Groups groups, std::span<Buffer* const> buffers,
                 const void* params, size_t paramBytes, std::string_view label) override {
-    auto views = bind(kernel, buffers, paramBytes);
+    auto views = bind(kernel, buffers, params, paramBytes);
     std::vector<unsigned char> p(static_cast<const unsigned char*>(params),
                                  static_cast<const unsigned char*>(params) + paramBytes);
     const auto& k = static_cast<const CpuKernel&>(kernel);
@@ -175,8 +168,8 @@ class CpuCommandList final : public CommandList {
   void dispatchIndirect(const Kernel& kernel, Buffer& args, size_t offset,
                         std::span<Buffer* const> buffers, const void* params, size_t paramBytes,
                         std::string_view label) override {
-    checkRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
-    auto views = bind(kernel, buffers, paramBytes);
+    checkBufferRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
+    auto views = bind(kernel, buffers, params, paramBytes);
     std::vector<unsigned char> p(static_cast<const unsigned char*>(params),
                                  static_cast<const unsigned char*>(params) + paramBytes);
     const auto& k = static_cast<const CpuKernel&>(kernel);
@@ -195,15 +188,15 @@ class CpuCommandList final : public CommandList {
   }
 
   void copy(Buffer& src, size_t srcOffset, Buffer& dst, size_t dstOffset, size_t bytes) override {
-    checkRange(src, srcOffset, bytes, "copy source");
-    checkRange(dst, dstOffset, bytes, "copy destination");
+    checkBufferRange(src, srcOffset, bytes, "copy source");
+    checkBufferRange(dst, dstOffset, bytes, "copy destination");
     unsigned char* s = cpuBuffer(src).data() + srcOffset;
     unsigned char* d = cpuBuffer(dst).data() + dstOffset;
     record("copy", [s, d, bytes] { std::memmove(d, s, bytes); });
   }
 
   void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
-    checkRange(dst, offset, bytes, "upload");
+    checkBufferRange(dst, offset, bytes, "upload");
     unsigned char* d = cpuBuffer(dst).data() + offset;
     std::vector<unsigned char> copy(static_cast<const unsigned char*>(data),
                                     static_cast<const unsigned char*>(data) + bytes);
@@ -211,14 +204,13 @@ class CpuCommandList final : public CommandList {
   }
 
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
-    checkRange(src, offset, bytes, "download");
+    checkBufferRange(src, offset, bytes, "download");
     unsigned char* s = cpuBuffer(src).data() + offset;
     record("download", [s, dst, bytes] { std::memcpy(dst, s, bytes); });
   }
 
   void fill(Buffer& dst, size_t offset, size_t bytes, uint32_t value) override {
-    if (offset % 4 || bytes % 4) throw std::invalid_argument("fill: offset and size must be multiples of 4");
-    checkRange(dst, offset, bytes, "fill");
+    checkFillRange(dst, offset, bytes);
     unsigned char* d = cpuBuffer(dst).data() + offset;
     record("fill", [d, bytes, value] {
       for (size_t i = 0; i < bytes; i += 4) std::memcpy(d + i, &value, 4);
@@ -243,20 +235,10 @@ class CpuCommandList final : public CommandList {
 
  private:
   std::vector<CpuBufferView> bind(const Kernel& kernel, std::span<Buffer* const> buffers,
-                                  size_t paramBytes) {
-    const KernelDesc& d = kernel.desc();
-    if (buffers.size() != d.bufferCount)
-      throw std::invalid_argument(d.name + ": expects " + std::to_string(d.bufferCount) +
-                                  " buffers, got " + std::to_string(buffers.size()));
-    if (paramBytes != d.paramBytes)
-      throw std::invalid_argument(d.name + ": expects a " + std::to_string(d.paramBytes) +
-                                  "-byte parameter block, got " + std::to_string(paramBytes));
+                                  const void* params, size_t paramBytes) {
+    checkDispatchArgs(kernel.desc(), buffers, params, paramBytes);
     std::vector<CpuBufferView> views;
-    for (Buffer* b : buffers) {
-      if (b->usage() == BufferUsage::Staging)
-        throw std::invalid_argument(d.name + ": staging buffer '" + b->name() + "' bound to a kernel");
-      views.push_back({cpuBuffer(*b).data(), b->size()});
-    }
+    for (Buffer* b : buffers) views.push_back({cpuBuffer(*b).data(), b->size()});
     return views;
   }
 
@@ -325,11 +307,11 @@ class CpuDevice final : public Device {
     return std::make_shared<CpuBuffer>(desc);
   }
   void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
-    checkRange(dst, offset, bytes, "upload");
+    checkBufferRange(dst, offset, bytes, "upload");
     std::memcpy(cpuBuffer(dst).data() + offset, data, bytes);
   }
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
-    checkRange(src, offset, bytes, "download");
+    checkBufferRange(src, offset, bytes, "download");
     std::memcpy(dst, cpuBuffer(src).data() + offset, bytes);
   }
 

@@ -243,13 +243,6 @@ Selection selectDevice(const BackendOptions& options) {
   return {platforms[p], devices[d]};
 }
 
-void checkRange(const Buffer& b, size_t offset, size_t bytes, const char* what) {
-  if (offset > b.size() || bytes > b.size() - offset)
-    throw std::out_of_range(std::string(what) + ": range [" + std::to_string(offset) + ", +" +
-                            std::to_string(bytes) + ") outside buffer '" + b.name() + "' of " +
-                            std::to_string(b.size()) + " bytes");
-}
-
 // Identifies the device objects belong to; unlike its address, never reused by a later device.
 using DeviceId = uint64_t;
 std::atomic<DeviceId> nextDeviceId{1};
@@ -359,7 +352,7 @@ class OpenCLCommandList final : public CommandList {
   void dispatchIndirect(const Kernel& kernel, Buffer& args, size_t offset,
                         std::span<Buffer* const> buffers, const void* params, size_t paramBytes,
                         std::string_view label) override {
-    checkRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
+    checkBufferRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
     Op op = bind(Op::DispatchIndirect, kernel, buffers, params, paramBytes, label);
     op.src = &own(args);
     op.srcOffset = offset;
@@ -377,8 +370,8 @@ class OpenCLCommandList final : public CommandList {
   }
 
   void copy(Buffer& src, size_t srcOffset, Buffer& dst, size_t dstOffset, size_t bytes) override {
-    checkRange(src, srcOffset, bytes, "copy source");
-    checkRange(dst, dstOffset, bytes, "copy destination");
+    checkBufferRange(src, srcOffset, bytes, "copy source");
+    checkBufferRange(dst, dstOffset, bytes, "copy destination");
     Op op;
     op.kind = Op::Copy;
     op.label = "copy";
@@ -391,7 +384,7 @@ class OpenCLCommandList final : public CommandList {
   }
 
   void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
-    checkRange(dst, offset, bytes, "upload");
+    checkBufferRange(dst, offset, bytes, "upload");
     if (bytes && !data) throw std::invalid_argument("upload: null data");
     Op op;
     op.kind = Op::Upload;
@@ -405,7 +398,7 @@ class OpenCLCommandList final : public CommandList {
   }
 
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
-    checkRange(src, offset, bytes, "download");
+    checkBufferRange(src, offset, bytes, "download");
     if (bytes && !dst) throw std::invalid_argument("download: null destination");
     Op op;
     op.kind = Op::Download;
@@ -418,9 +411,7 @@ class OpenCLCommandList final : public CommandList {
   }
 
   void fill(Buffer& dst, size_t offset, size_t bytes, uint32_t value) override {
-    if (offset % 4 || bytes % 4)
-      throw std::invalid_argument("fill: offset and size must be multiples of 4");
-    checkRange(dst, offset, bytes, "fill");
+    checkFillRange(dst, offset, bytes);
     Op op;
     op.kind = Op::Fill;
     op.label = "fill";
@@ -464,24 +455,12 @@ class OpenCLCommandList final : public CommandList {
     const auto* k = dynamic_cast<const OpenCLKernel*>(&kernel);
     if (!k || k->owner() != owner_)
       throw std::invalid_argument(d.name + ": kernel belongs to another device");
-    if (buffers.size() != d.bufferCount)
-      throw std::invalid_argument(d.name + ": expects " + std::to_string(d.bufferCount) +
-                                  " buffers, got " + std::to_string(buffers.size()));
-    if (paramBytes != d.paramBytes)
-      throw std::invalid_argument(d.name + ": expects a " + std::to_string(d.paramBytes) +
-                                  "-byte parameter block, got " + std::to_string(paramBytes));
-    if (paramBytes && !params) throw std::invalid_argument(d.name + ": null parameter block");
+    checkDispatchArgs(d, buffers, params, paramBytes);
     Op op;
     op.kind = kind;
     op.label = label.empty() ? d.name : std::string(label);
     op.kernel = k;
-    for (Buffer* b : buffers) {
-      if (!b) throw std::invalid_argument(d.name + ": null buffer");
-      if (b->usage() == BufferUsage::Staging)
-        throw std::invalid_argument(d.name + ": staging buffer '" + b->name() +
-                                    "' bound to a kernel");
-      op.buffers.push_back(&own(*b));
-    }
+    for (Buffer* b : buffers) op.buffers.push_back(&own(*b));
     op.bytes.assign(static_cast<const unsigned char*>(params),
                     static_cast<const unsigned char*>(params) + paramBytes);
     return op;
@@ -638,7 +617,7 @@ class OpenCLDevice final : public Device {
   // so synchronous transfers on them are plain copies.
   void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
     OpenCLBuffer& b = own(dst);
-    checkRange(dst, offset, bytes, "upload");
+    checkBufferRange(dst, offset, bytes, "upload");
     if (bytes == 0) return;
     if (!data) throw std::invalid_argument("upload: null data");
     if (b.hostBacked()) {
@@ -652,7 +631,7 @@ class OpenCLDevice final : public Device {
 
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
     OpenCLBuffer& b = own(src);
-    checkRange(src, offset, bytes, "download");
+    checkBufferRange(src, offset, bytes, "download");
     if (bytes == 0) return;
     if (!dst) throw std::invalid_argument("download: null destination");
     if (b.hostBacked()) {

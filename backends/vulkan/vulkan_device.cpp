@@ -548,13 +548,6 @@ class VulkanBuffer final : public Buffer {
   RawBuffer raw_;
 };
 
-void checkRange(const Buffer& b, size_t offset, size_t bytes, const char* what) {
-  if (offset > b.size() || bytes > b.size() - offset)
-    throw std::out_of_range(std::string(what) + ": range [" + std::to_string(offset) + ", +" +
-                            std::to_string(bytes) + ") outside buffer '" + b.name() + "' of " +
-                            std::to_string(b.size()) + " bytes");
-}
-
 VulkanBuffer& vulkanBuffer(Buffer& b, const Core& core) {
   auto* vb = dynamic_cast<VulkanBuffer*>(&b);
   if (!vb || vb->core() != &core)
@@ -747,7 +740,7 @@ class VulkanCommandList final : public CommandList {
     requireRecording();
     const VulkanKernel& k = vulkanKernel(kernel);
     VulkanBuffer& a = vulkanBuffer(args, *core_);
-    checkRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
+    checkBufferRange(args, offset, sizeof(IndirectGroups), "dispatchIndirect");
     if (offset % 4) throw std::invalid_argument("dispatchIndirect: offset must be a multiple of 4");
     if (args.usage() == BufferUsage::Staging)
       throw std::invalid_argument("dispatchIndirect: staging buffer '" + args.name() +
@@ -791,8 +784,8 @@ class VulkanCommandList final : public CommandList {
     requireRecording();
     VulkanBuffer& s = vulkanBuffer(src, *core_);
     VulkanBuffer& d = vulkanBuffer(dst, *core_);
-    checkRange(src, srcOffset, bytes, "copy source");
-    checkRange(dst, dstOffset, bytes, "copy destination");
+    checkBufferRange(src, srcOffset, bytes, "copy source");
+    checkBufferRange(dst, dstOffset, bytes, "copy destination");
     if (&s == &d && srcOffset < dstOffset + bytes && dstOffset < srcOffset + bytes)
       throw std::invalid_argument("copy: source and destination ranges overlap in buffer '" +
                                   src.name() + "'");
@@ -807,7 +800,7 @@ class VulkanCommandList final : public CommandList {
   void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
     requireRecording();
     VulkanBuffer& d = vulkanBuffer(dst, *core_);
-    checkRange(dst, offset, bytes, "upload");
+    checkBufferRange(dst, offset, bytes, "upload");
     if (bytes && !data) throw std::invalid_argument("upload: null data");
     // Host writes before vkQueueSubmit are visible to the device without a barrier.
     Slice slice;
@@ -826,7 +819,7 @@ class VulkanCommandList final : public CommandList {
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
     requireRecording();
     VulkanBuffer& s = vulkanBuffer(src, *core_);
-    checkRange(src, offset, bytes, "download");
+    checkBufferRange(src, offset, bytes, "download");
     if (bytes && !dst) throw std::invalid_argument("download: null destination");
     Slice slice;
     if (bytes) {
@@ -858,9 +851,7 @@ class VulkanCommandList final : public CommandList {
   void fill(Buffer& dst, size_t offset, size_t bytes, uint32_t value) override {
     requireRecording();
     VulkanBuffer& d = vulkanBuffer(dst, *core_);
-    if (offset % 4 || bytes % 4)
-      throw std::invalid_argument("fill: offset and size must be multiples of 4");
-    checkRange(dst, offset, bytes, "fill");
+    checkFillRange(dst, offset, bytes);
     beginCommand("fill");
     if (bytes) vkCmdFillBuffer(cmd_, d.handle(), offset, bytes, value);
     endCommand();
@@ -946,21 +937,11 @@ class VulkanCommandList final : public CommandList {
   VkDescriptorSet bind(const VulkanKernel& k, std::span<Buffer* const> buffers, const void* params,
                        size_t paramBytes) {
     const KernelDesc& d = k.desc();
-    if (buffers.size() != d.bufferCount)
-      throw std::invalid_argument(d.name + ": expects " + std::to_string(d.bufferCount) +
-                                  " buffers, got " + std::to_string(buffers.size()));
-    if (paramBytes != d.paramBytes)
-      throw std::invalid_argument(d.name + ": expects a " + std::to_string(d.paramBytes) +
-                                  "-byte parameter block, got " + std::to_string(paramBytes));
-    if (paramBytes && !params) throw std::invalid_argument(d.name + ": null parameter block");
+    checkDispatchArgs(d, buffers, params, paramBytes);
     const VkDeviceSize maxRange = core_->props.limits.maxStorageBufferRange;
     std::vector<VkDescriptorBufferInfo> infos;
     infos.reserve(buffers.size());
     for (Buffer* b : buffers) {
-      if (!b) throw std::invalid_argument(d.name + ": null buffer bound");
-      if (b->usage() == BufferUsage::Staging)
-        throw std::invalid_argument(d.name + ": staging buffer '" + b->name() +
-                                    "' bound to a kernel");
       const VulkanBuffer& vb = vulkanBuffer(*b, *core_);
       // Binding only a prefix would silently hide the rest of the buffer from the kernel.
       if (vb.allocatedSize() > maxRange)
@@ -1185,7 +1166,7 @@ class VulkanDevice final : public Device {
 
   void upload(Buffer& dst, size_t offset, const void* data, size_t bytes) override {
     VulkanBuffer& d = vulkanBuffer(dst, *core_);
-    checkRange(dst, offset, bytes, "upload");
+    checkBufferRange(dst, offset, bytes, "upload");
     if (!bytes) return;
     if (!data) throw std::invalid_argument("upload: null data");
     if (unsigned char* p = d.host()) {
@@ -1202,7 +1183,7 @@ class VulkanDevice final : public Device {
 
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
     VulkanBuffer& s = vulkanBuffer(src, *core_);
-    checkRange(src, offset, bytes, "download");
+    checkBufferRange(src, offset, bytes, "download");
     if (!bytes) return;
     if (!dst) throw std::invalid_argument("download: null destination");
     if (const unsigned char* p = s.host()) {
