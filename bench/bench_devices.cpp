@@ -6,16 +6,18 @@
 
 namespace hg::bench {
 
-Device* deviceOrSkip(BackendKind kind, benchmark::State& state) {
+Device* deviceOrSkip(BackendKind kind, benchmark::State& state, unsigned cpuThreads) {
   static std::unique_ptr<Device> dev;
-  static std::optional<BackendKind> current;
+  static std::optional<std::pair<BackendKind, unsigned>> current;
   static std::string why;
-  if (current != kind) {
+  if (current != std::make_pair(kind, cpuThreads)) {
     dev.reset();
     why.clear();
-    current = kind;
+    current = {kind, cpuThreads};
     try {
-      dev = createDevice(kind);
+      BackendOptions opt;
+      opt.cpuThreads = cpuThreads;
+      dev = createDevice(kind, opt);
     } catch (const std::exception& e) {
       why = e.what();
     }
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   for (hg::BackendKind k : hg::kAllBackends) {
     hg::registerQuadtreeBenchmarks(k);
     hg::registerDispatchBenchmarks(k);
+    if (k == hg::BackendKind::Cpu) hg::registerQuadtreeBenchmarks(k, 1);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

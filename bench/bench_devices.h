@@ -9,11 +9,12 @@ namespace hg::bench {
 // The backend's device, or nullptr after marking the benchmark skipped with the reason. Only
 // one backend's device is alive at a time: lavapipe's and PoCL's worker threads would
 // otherwise compete with whichever backend is being measured.
-Device* deviceOrSkip(BackendKind kind, benchmark::State& state);
+// `cpuThreads` > 0 asks for a CPU device with that many threads (a separate device).
+Device* deviceOrSkip(BackendKind kind, benchmark::State& state, unsigned cpuThreads = 0);
 
 }  // namespace hg::bench
 
 namespace hg {
-void registerQuadtreeBenchmarks(BackendKind kind);
+void registerQuadtreeBenchmarks(BackendKind kind, unsigned cpuThreads = 0);
 void registerDispatchBenchmarks(BackendKind kind);
 }  // namespace hg

@@ -39,8 +39,8 @@ void BM_MemcpyMask(benchmark::State& state) {
 BENCHMARK(BM_MemcpyMask)->Name("memcpy_mask/1920x1080");  // registered first: runs first
 
 // Device time of the build passes only (base + every level), from the per-pass timestamps.
-void BM_QuadtreeBuild(benchmark::State& state, BackendKind kind) {
-  Device* dev = bench::deviceOrSkip(kind, state);
+void BM_QuadtreeBuild(benchmark::State& state, BackendKind kind, unsigned threads) {
+  Device* dev = bench::deviceOrSkip(kind, state, threads);
   if (!dev) return;
   QuadtreeBuilder b(*dev, kW, kH, /*download=*/false);
   const auto m = masks();
@@ -57,8 +57,8 @@ void BM_QuadtreeBuild(benchmark::State& state, BackendKind kind) {
 }
 
 // Wall time of a whole frame as a camera node runs it: upload, build, download.
-void BM_QuadtreeFrame(benchmark::State& state, BackendKind kind) {
-  Device* dev = bench::deviceOrSkip(kind, state);
+void BM_QuadtreeFrame(benchmark::State& state, BackendKind kind, unsigned threads) {
+  Device* dev = bench::deviceOrSkip(kind, state, threads);
   if (!dev) return;
   QuadtreeBuilder b(*dev, kW, kH, /*download=*/true);
   const auto m = masks();
@@ -70,12 +70,19 @@ void BM_QuadtreeFrame(benchmark::State& state, BackendKind kind) {
 
 }  // namespace
 
-void registerQuadtreeBenchmarks(BackendKind k) {
-  const std::string n(backendName(k));
-  benchmark::RegisterBenchmark(("quadtree_build/" + n + "/1920x1080").c_str(), BM_QuadtreeBuild, k)
+void registerQuadtreeBenchmarks(BackendKind k, unsigned threads) {
+  std::string n(backendName(k));
+  if (threads) {
+    n += '-';
+    n += std::to_string(threads);
+    n += "thread";
+  }
+  benchmark::RegisterBenchmark(("quadtree_build/" + n + "/1920x1080").c_str(), BM_QuadtreeBuild, k,
+                               threads)
       ->UseManualTime()
       ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark(("quadtree_frame/" + n + "/1920x1080").c_str(), BM_QuadtreeFrame, k)
+  benchmark::RegisterBenchmark(("quadtree_frame/" + n + "/1920x1080").c_str(), BM_QuadtreeFrame, k,
+                               threads)
       ->UseRealTime()
       ->Unit(benchmark::kMicrosecond);
 }

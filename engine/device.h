@@ -167,7 +167,9 @@ class Device {
   // Starts execution and returns at once; the list must outlive the wait.
   virtual SubmitTicket submit(CommandList& list) = 0;
   virtual void wait(SubmitTicket ticket) = 0;
-  void submitAndWait(CommandList& list) { wait(submit(list)); }
+  // A backend may run the list on the calling thread here (the CPU backend does, so the data
+  // the caller just wrote stays in its core's cache).
+  virtual void submitAndWait(CommandList& list) { wait(submit(list)); }
 
   // True where the hardware reads group counts itself; otherwise the backend reads them back
   // to the host at that point of the list (correct, but a synchronisation point).

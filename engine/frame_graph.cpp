@@ -509,7 +509,7 @@ void FrameGraph::recordFrame(CommandList& list, Frame& frame) {
 }
 
 void FrameGraph::finishFrame(Frame& frame) {
-  device_.wait(frame.ticket);
+  if (frame.ticket) device_.wait(frame.ticket);  // 0: already waited for by submitAndWait
   const auto t = frame.list->timings();
   timings_.clear();
   for (size_t i = 0; i < frame.passes.size(); ++i) {
@@ -552,8 +552,14 @@ void FrameGraph::execute() {
     ++frame_;
     return;
   }
-  submit();
+  if (!compiled_) compile();
   waitIdle();
+  Frame frame;
+  frame.list = device_.createCommandList();
+  recordFrame(*frame.list, frame);
+  frame.ticket = 0;
+  device_.submitAndWait(*frame.list);
+  finishFrame(frame);
 }
 
 void FrameGraph::runImmediate(uint32_t pi) {

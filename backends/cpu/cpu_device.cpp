@@ -200,13 +200,15 @@ class CpuCommandList final : public CommandList {
     unsigned char* d = cpuBuffer(dst).data() + offset;
     std::vector<unsigned char> copy(static_cast<const unsigned char*>(data),
                                     static_cast<const unsigned char*>(data) + bytes);
-    record("upload", [d, copy = std::move(copy)] { std::memcpy(d, copy.data(), copy.size()); });
+    record("upload", [this, d, copy = std::move(copy)] { parallelCopy(d, copy.data(), copy.size()); });
   }
 
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
     checkBufferRange(src, offset, bytes, "download");
     unsigned char* s = cpuBuffer(src).data() + offset;
-    record("download", [s, dst, bytes] { std::memcpy(dst, s, bytes); });
+    record("download", [this, s, dst, bytes] {
+      parallelCopy(static_cast<unsigned char*>(dst), s, bytes);
+    });
   }
 
   void fill(Buffer& dst, size_t offset, size_t bytes, uint32_t value) override {
@@ -274,6 +276,22 @@ class CpuCommandList final : public CommandList {
   void record(std::string label, std::function<void()> op) {
     ops_.emplace_back(std::move(label), std::move(op));
     ++commands_;
+  }
+
+  // Large transfers are split like dispatches: each thread then copies the part of a buffer
+  // that it will also process, so the bytes are already in its core's cache (moving cache lines
+  // between cores costs more than the copy on machines whose cores share no cache).
+  void parallelCopy(unsigned char* d, const unsigned char* s, size_t bytes) {
+    constexpr size_t kChunk = 64 << 10;
+    if (bytes < 4 * kChunk) {
+      std::memcpy(d, s, bytes);
+      return;
+    }
+    const auto chunks = static_cast<uint32_t>((bytes + kChunk - 1) / kChunk);
+    pool_.parallelFor(chunks, [&](uint32_t begin, uint32_t end) {
+      const size_t from = size_t(begin) * kChunk, to = std::min(bytes, size_t(end) * kChunk);
+      std::memcpy(d + from, s + from, to - from);
+    });
   }
 
   ThreadPool& pool_;
@@ -360,6 +378,21 @@ class CpuDevice final : public Device {
       errors_.erase(it);
       std::rethrow_exception(err);
     }
+  }
+
+  void submitAndWait(CommandList& list) override {
+    auto* cl = dynamic_cast<CpuCommandList*>(&list);
+    if (!cl) throw std::invalid_argument("command list belongs to another device");
+    if (cl->submitted) throw std::logic_error("command list submitted twice");
+    cl->submitted = true;
+    std::unique_lock lock(mu_);
+    // Earlier submissions first, so the order of execution is still the order of submission.
+    doneCv_.wait(lock, [&] { return pending_.empty() && !running_; });
+    const SubmitTicket t = ++submitted_;
+    running_ = true;
+    lock.unlock();
+    runOne(t, cl);
+    wait(t);  // rethrows the list's error, if any
   }
 
   bool nativeIndirectDispatch() const override { return true; }

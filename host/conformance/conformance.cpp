@@ -228,7 +228,10 @@ std::vector<ConformanceCase> conformanceCases(const std::string& family) {
   for (uint32_t c : {0u, 1u, 777u})
     add("util", "indirect count=" + std::to_string(c), [c](Device& d) { return runIndirect(d, c); });
 
-  const std::pair<uint32_t, uint32_t> sizes[] = {{1, 1}, {2, 1}, {641, 479}, {1920, 1080}};
+  // Edge sizes: a single pixel, one row or column, odd word pitches and heights, an exact
+  // power of two, and full HD.
+  const std::pair<uint32_t, uint32_t> sizes[] = {{1, 1},   {2, 1},     {1, 77},    {97, 2},
+                                                 {64, 64}, {641, 479}, {1920, 1080}};
   const Pattern patterns[] = {Pattern::Random,       Pattern::Blobs,       Pattern::AllEmpty,
                               Pattern::AllFull,      Pattern::Checkerboard, Pattern::SinglePixel,
                               Pattern::EmptyToFull};

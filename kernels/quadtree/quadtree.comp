@@ -6,6 +6,26 @@
 
 layout(local_size_x = HG_QUADTREE_LOCAL_X, local_size_y = HG_QUADTREE_LOCAL_Y, local_size_z = 1) in;
 
+// Gathers the even bits of x into the low 16 bits.
+uint evenBits(uint x) {
+  x &= 0x55555555u;
+  x = (x | (x >> 1)) & 0x33333333u;
+  x = (x | (x >> 2)) & 0x0f0f0f0fu;
+  x = (x | (x >> 4)) & 0x00ff00ffu;
+  x = (x | (x >> 8)) & 0x0000ffffu;
+  return x;
+}
+
+// One parent word from its 2x2 child words: `all` (plane 1) combines with AND, `any` and `chg`
+// with OR, vertically, then in horizontal pairs that land on even bits.
+uint parentWord(uint r0lo, uint r0hi, uint r1lo, uint r1hi, bool isAll) {
+  uint lo = isAll ? (r0lo & r1lo) : (r0lo | r1lo);
+  uint hi = isAll ? (r0hi & r1hi) : (r0hi | r1hi);
+  lo = isAll ? (lo & (lo >> 1)) : (lo | (lo >> 1));
+  hi = isAll ? (hi & (hi >> 1)) : (hi | (hi >> 1));
+  return evenBits(lo) | (evenBits(hi) << 16);
+}
+
 #if defined(KERNEL_BASE)
 layout(std430, binding = 0) readonly buffer Mask { uint maskWords[]; };
 layout(std430, binding = 1) readonly buffer Prev { uint prevWords[]; };
@@ -21,10 +41,9 @@ uint nonZeroBytes(uint w) {
 
 uint maskWord(uint i, uint lastWord) { return i <= lastWord ? maskWords[i] : 0u; }
 
-void main() {
-  const uint wx = gl_GlobalInvocationID.x;
-  const uint y = gl_GlobalInvocationID.y;
-  if (wx >= p.pitch || y >= p.height) return;
+// Level-0 word (wx, y) as (any, all, chg), stored; the neutral value outside the level.
+uvec3 level0Word(uint wx, uint y) {
+  if (wx >= p.pitch || y >= p.height) return uvec3(0u, 0xffffffffu, 0u);
   const uint x0 = wx * 32u;
   const uint n = min(32u, p.width - x0);
   // The 32 bytes start anywhere in a word (odd widths); funnel-shift pairs of words into place.
@@ -44,24 +63,33 @@ void main() {
   const uint valid = n == 32u ? 0xffffffffu : ((1u << n) - 1u);
   setBits &= valid;
   const uint word = y * p.pitch + wx;
-  outWords[word] = setBits;
-  outWords[p.plane + word] = setBits | ~valid;
-  outWords[2u * p.plane + word] = p.hasPrevious != 0u ? (setBits ^ prevWords[word]) : valid;
+  const uvec3 r = uvec3(setBits, setBits | ~valid,
+                        p.hasPrevious != 0u ? (setBits ^ prevWords[word]) : valid);
+  outWords[word] = r.x;
+  outWords[p.plane + word] = r.y;
+  outWords[2u * p.plane + word] = r.z;
+  return r;
+}
+
+void main() {
+  const uint wx = gl_GlobalInvocationID.x;
+  const uint y = gl_GlobalInvocationID.y;
+  if (2u * wx >= p.pitch || 2u * y >= p.height) return;
+  const uvec3 a = level0Word(2u * wx, 2u * y);
+  const uvec3 b = level0Word(2u * wx + 1u, 2u * y);
+  const uvec3 c = level0Word(2u * wx, 2u * y + 1u);
+  const uvec3 d = level0Word(2u * wx + 1u, 2u * y + 1u);
+  if (p.level1Pitch == 0u) return;
+  const uint plane1 = p.level1Pitch * p.level1Height;
+  const uint word = p.level1Offset + y * p.level1Pitch + wx;
+  outWords[word] = parentWord(a.x, b.x, c.x, d.x, false);
+  outWords[word + plane1] = parentWord(a.y, b.y, c.y, d.y, true);
+  outWords[word + 2u * plane1] = parentWord(a.z, b.z, c.z, d.z, false);
 }
 
 #elif defined(KERNEL_REDUCE)
 layout(std430, binding = 0) buffer Pyramid { uint pyr[]; };
 layout(push_constant) uniform P { QuadtreeReduceParams p; };
-
-// Gathers the even bits of x into the low 16 bits.
-uint evenBits(uint x) {
-  x &= 0x55555555u;
-  x = (x | (x >> 1)) & 0x33333333u;
-  x = (x | (x >> 2)) & 0x0f0f0f0fu;
-  x = (x | (x >> 4)) & 0x00ff00ffu;
-  x = (x | (x >> 8)) & 0x0000ffffu;
-  return x;
-}
 
 // Word (wx, y) of plane `plane` of the source level, or the neutral value outside it.
 uint srcWord(uint plane, uint wx, uint y, uint neutral) {
@@ -75,16 +103,12 @@ void main() {
   if (wx >= p.dstPitch || y >= p.dstHeight) return;
   uint outv[3];
   for (uint plane = 0u; plane < 3u; ++plane) {
-    const uint neutral = plane == 1u ? 0xffffffffu : 0u;
-    uint half2[2];
-    for (uint h = 0u; h < 2u; ++h) {
-      const uint a = srcWord(plane, 2u * wx + h, 2u * y, neutral);
-      const uint b = srcWord(plane, 2u * wx + h, 2u * y + 1u, neutral);
-      uint v = plane == 1u ? (a & b) : (a | b);
-      v = plane == 1u ? (v & (v >> 1)) : (v | (v >> 1));
-      half2[h] = evenBits(v);
-    }
-    outv[plane] = half2[0] | (half2[1] << 16);
+    const bool isAll = plane == 1u;
+    const uint neutral = isAll ? 0xffffffffu : 0u;
+    outv[plane] = parentWord(srcWord(plane, 2u * wx, 2u * y, neutral),
+                             srcWord(plane, 2u * wx + 1u, 2u * y, neutral),
+                             srcWord(plane, 2u * wx, 2u * y + 1u, neutral),
+                             srcWord(plane, 2u * wx + 1u, 2u * y + 1u, neutral), isAll);
   }
   const uint word = p.dstOffset + y * p.dstPitch + wx;
   pyr[word] = outv[0];

@@ -4,6 +4,7 @@
 // Paper 000 §2.2.2, Figure 7: quadtrees over silhouettes (0 background, 255 foreground) and
 // robot occlusion masks (0 free, 255 robot); nodes are empty, full or mixed, plus a per-node
 // "changed since the previous frame" flag for the incremental octree update.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -41,6 +42,8 @@ class QuadtreeLayout {
   bool operator==(const QuadtreeLayout& o) const { return width_ == o.width_ && height_ == o.height_; }
 
   QuadtreeBaseParams baseParams(bool hasPrevious) const;
+  // Invocations of quadtree.base: one per level-1 word (which builds levels 0 and 1).
+  std::array<uint32_t, 2> baseGrid() const;
   QuadtreeReduceParams reduceParams(uint32_t dstLevel) const;
 
  private:

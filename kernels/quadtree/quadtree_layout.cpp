@@ -35,7 +35,17 @@ QuadtreeLayout::QuadtreeLayout(uint32_t width, uint32_t height) : width_(width),
 
 QuadtreeBaseParams QuadtreeLayout::baseParams(bool hasPrevious) const {
   const QuadtreeLevel& l = levels_.at(0);
-  return {width_, height_, l.pitch, l.plane, hasPrevious ? 1u : 0u, 0, 0, 0};
+  QuadtreeBaseParams p{width_, height_, l.pitch, l.plane, hasPrevious ? 1u : 0u, 0, 0, 0};
+  if (levels_.size() > 1) {
+    p.level1Offset = levels_[1].offset;
+    p.level1Pitch = levels_[1].pitch;
+    p.level1Height = levels_[1].height;
+  }
+  return p;
+}
+
+std::array<uint32_t, 2> QuadtreeLayout::baseGrid() const {
+  return {(levels_[0].pitch + 1) / 2, (height_ + 1) / 2};
 }
 
 QuadtreeReduceParams QuadtreeLayout::reduceParams(uint32_t dstLevel) const {

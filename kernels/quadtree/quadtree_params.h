@@ -18,17 +18,19 @@
 #define HG_QUADTREE_LOCAL_X 16
 #define HG_QUADTREE_LOCAL_Y 4
 
-// quadtree.base: mask bytes (buffer 0) and the previous pyramid (buffer 1) -> level 0 of the
-// pyramid (buffer 2). One invocation per level-0 word: (word x, row y).
+// quadtree.base: mask bytes (buffer 0) and the previous pyramid (buffer 1) -> levels 0 and 1
+// of the pyramid (buffer 2). One invocation per level-1 word (x, y): it builds the 2x2 level-0
+// words under it and reduces them in registers, so level 0 is never read back. Grid:
+// ceil(pitch/2) x ceil(height/2). level1Pitch == 0 means the image has no level 1 (1x1).
 HG_STRUCT(QuadtreeBaseParams) {
   hg_uint width;        // image width in pixels
   hg_uint height;       // image height in pixels
   hg_uint pitch;        // words per row of level 0
   hg_uint plane;        // words per plane of level 0 (pitch * height)
   hg_uint hasPrevious;  // 0: no previous frame, every in-image pixel counts as changed
-  hg_uint pad0;
-  hg_uint pad1;
-  hg_uint pad2;
+  hg_uint level1Offset;
+  hg_uint level1Pitch;
+  hg_uint level1Height;
 };
 
 // quadtree.reduce: level l -> level l+1 within one pyramid buffer (buffer 0). One invocation per

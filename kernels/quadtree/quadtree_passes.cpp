@@ -17,14 +17,15 @@ ResourceHandle addQuadtreePasses(FrameGraph& graph, const std::string& prefix,
         b.kernel("quadtree.base");
       },
       [=](PassContext& ctx) {
-        const QuadtreeLevel& l0 = layout.level(0);
+        const auto grid = layout.baseGrid();
         ctx.dispatch("quadtree.base",
-                     {groupsFor(l0.pitch, HG_QUADTREE_LOCAL_X),
-                      groupsFor(l0.height, HG_QUADTREE_LOCAL_Y), 1},
+                     {groupsFor(grid[0], HG_QUADTREE_LOCAL_X),
+                      groupsFor(grid[1], HG_QUADTREE_LOCAL_Y), 1},
                      {mask, previous, current}, layout.baseParams(ctx.frameIndex() > 0));
       });
-  // One pass per level: each reads the level below, so the graph orders them with barriers.
-  for (uint32_t l = 1; l < layout.levelCount(); ++l) {
+  // Levels 0 and 1 come from the base pass. One pass per further level: each reads the level
+  // below, so the graph orders them with barriers.
+  for (uint32_t l = 2; l < layout.levelCount(); ++l) {
     const ResourceHandle in = current;
     graph.addPass(
         prefix + ".level" + std::to_string(l),

@@ -24,19 +24,24 @@ namespace {
 
 uint32_t validBits(uint32_t n) { return n >= 32 ? 0xffffffffu : ((1u << n) - 1u); }
 
-void baseInvocation(const QuadtreeBaseParams& p, const uint8_t* mask, const uint32_t* prev,
-                    uint32_t* out, uint32_t wx, uint32_t y) {
-  if (wx >= p.pitch || y >= p.height) return;
+struct Word3 {
+  uint32_t any, all, chg;  // the three planes of one word
+};
+constexpr Word3 kNeutral{0u, 0xffffffffu, 0u};
+
+// Level-0 word (wx, y): 32 pixels; the neutral value outside the level.
+Word3 level0Word(const QuadtreeBaseParams& p, const uint8_t* mask, const uint32_t* prev,
+                 uint32_t wx, uint32_t y) {
+  if (wx >= p.pitch || y >= p.height) return kNeutral;
   const uint32_t x0 = wx * 32;
   const uint32_t n = std::min(32u, p.width - x0);
   uint32_t set = 0;
   for (uint32_t i = 0; i < n; ++i)
     if (mask[size_t(y) * p.width + x0 + i] != 0) set |= 1u << i;
   const uint32_t valid = validBits(n);
-  const uint32_t word = y * p.pitch + wx;
-  out[word] = set;                 // any
-  out[p.plane + word] = set | ~valid;  // all: padding is neutral (1)
-  out[2 * p.plane + word] = p.hasPrevious ? (set ^ prev[word]) : valid;  // chg
+  return {set,                                                   // any
+          set | ~valid,                                          // all: padding is neutral (1)
+          p.hasPrevious ? (set ^ prev[y * p.pitch + wx]) : valid};  // chg
 }
 
 // Gathers the even bits of x into the low 16 bits.
@@ -49,30 +54,55 @@ uint32_t evenBits(uint32_t x) {
   return x;
 }
 
+// One parent word from its 2x2 child words (rows r0, r1; lo covers parent nodes 0..15, hi
+// 16..31): `all` combines with AND, `any` and `chg` with OR, vertically then in pairs.
+uint32_t parentWord(uint32_t r0lo, uint32_t r0hi, uint32_t r1lo, uint32_t r1hi, bool isAll) {
+  uint32_t lo = isAll ? (r0lo & r1lo) : (r0lo | r1lo);
+  uint32_t hi = isAll ? (r0hi & r1hi) : (r0hi | r1hi);
+  lo = isAll ? (lo & (lo >> 1)) : (lo | (lo >> 1));  // horizontal pairs land on even bits
+  hi = isAll ? (hi & (hi >> 1)) : (hi | (hi >> 1));
+  return evenBits(lo) | (evenBits(hi) << 16);
+}
+
+Word3 parentWord3(const Word3& a, const Word3& b, const Word3& c, const Word3& d) {
+  return {parentWord(a.any, b.any, c.any, d.any, false), parentWord(a.all, b.all, c.all, d.all, true),
+          parentWord(a.chg, b.chg, c.chg, d.chg, false)};
+}
+
+void store(uint32_t* pyr, uint32_t word, uint32_t plane, const Word3& w) {
+  pyr[word] = w.any;
+  pyr[word + plane] = w.all;
+  pyr[word + 2 * plane] = w.chg;
+}
+
+// Invocation (wx, y) of quadtree.base: level-0 words (2wx..2wx+1, 2y..2y+1) and level-1 word
+// (wx, y) when level 1 exists.
+void baseInvocation(const QuadtreeBaseParams& p, const uint8_t* mask, const uint32_t* prev,
+                    uint32_t* out, uint32_t wx, uint32_t y) {
+  if (wx * 2 >= p.pitch || y * 2 >= p.height) return;
+  Word3 w[2][2];
+  for (uint32_t r = 0; r < 2; ++r)
+    for (uint32_t h = 0; h < 2; ++h) {
+      const uint32_t cx = 2 * wx + h, cy = 2 * y + r;
+      w[r][h] = level0Word(p, mask, prev, cx, cy);
+      if (cx < p.pitch && cy < p.height) store(out, cy * p.pitch + cx, p.plane, w[r][h]);
+    }
+  if (p.level1Pitch == 0) return;
+  store(out, p.level1Offset + y * p.level1Pitch + wx, p.level1Pitch * p.level1Height,
+        parentWord3(w[0][0], w[0][1], w[1][0], w[1][1]));
+}
+
+// Invocation (wx, y) of quadtree.reduce: destination word (wx, y) from the level below.
 void reduceInvocation(const QuadtreeReduceParams& p, uint32_t* pyr, uint32_t wx, uint32_t y) {
   if (wx >= p.dstPitch || y >= p.dstHeight) return;
-  auto src = [&](uint32_t plane, uint32_t sx, uint32_t sy, uint32_t neutral) {
-    if (sx >= p.srcPitch || sy >= p.srcHeight) return neutral;
-    return pyr[p.srcOffset + plane * p.srcPlane + sy * p.srcPitch + sx];
+  auto src = [&](uint32_t sx, uint32_t sy) {
+    if (sx >= p.srcPitch || sy >= p.srcHeight) return kNeutral;
+    const uint32_t i = p.srcOffset + sy * p.srcPitch + sx;
+    return Word3{pyr[i], pyr[i + p.srcPlane], pyr[i + 2 * p.srcPlane]};
   };
-  uint32_t out[3];
-  for (uint32_t plane = 0; plane < 3; ++plane) {
-    const bool isAll = plane == 1;  // `all` combines with AND, `any` and `chg` with OR
-    const uint32_t neutral = isAll ? 0xffffffffu : 0u;
-    uint32_t halves[2];
-    for (uint32_t h = 0; h < 2; ++h) {
-      const uint32_t a = src(plane, 2 * wx + h, 2 * y, neutral);
-      const uint32_t b = src(plane, 2 * wx + h, 2 * y + 1, neutral);
-      uint32_t v = isAll ? (a & b) : (a | b);      // the two child rows
-      v = isAll ? (v & (v >> 1)) : (v | (v >> 1));  // horizontal pairs land on even bits
-      halves[h] = evenBits(v);
-    }
-    out[plane] = halves[0] | (halves[1] << 16);
-  }
-  const uint32_t word = p.dstOffset + y * p.dstPitch + wx;
-  pyr[word] = out[0];
-  pyr[word + p.dstPlane] = out[1];
-  pyr[word + 2 * p.dstPlane] = out[2];
+  store(pyr, p.dstOffset + y * p.dstPitch + wx, p.dstPlane,
+        parentWord3(src(2 * wx, 2 * y), src(2 * wx + 1, 2 * y), src(2 * wx, 2 * y + 1),
+                    src(2 * wx + 1, 2 * y + 1)));
 }
 
 template <class F>
@@ -161,29 +191,6 @@ BaseRowsFn pickBaseRows() {
   return baseRowsGeneric;
 }
 
-void baseFast(const CpuKernelArgs& a) {
-  static const BaseRowsFn baseRows = pickBaseRows();
-  const auto& p = a.param<QuadtreeBaseParams>();
-  const uint8_t* mask = a.buffers[0].as<const uint8_t>();
-  const uint32_t* prev = a.buffers[1].as<const uint32_t>();
-  uint32_t* out = a.buffers[2].as<uint32_t>();
-  const uint32_t fullWords = p.width / 32;
-  for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
-    const auto id = a.groupId(g);
-    const uint32_t wx0 = id[0] * a.localSize[0];
-    const uint32_t wx1 = std::min(p.pitch, wx0 + a.localSize[0]);
-    const uint32_t whole = std::min(wx1, std::max(wx0, fullWords));
-    for (uint32_t ly = 0; ly < a.localSize[1]; ++ly) {
-      const uint32_t y = id[1] * a.localSize[1] + ly;
-      if (y >= p.height) break;
-      const size_t w0 = size_t(y) * p.pitch;
-      baseRows(mask + size_t(y) * p.width, p.hasPrevious ? prev + w0 : nullptr, out + w0,
-               out + p.plane + w0, out + 2 * p.plane + w0, wx0, whole);
-      for (uint32_t wx = whole; wx < wx1; ++wx) baseInvocation(p, mask, prev, out, wx, y);
-    }
-  }
-}
-
 // Even bits of a 64-bit word gathered into 32: one output word from both source words at once.
 uint32_t evenBits64(uint64_t x) {
   x &= 0x5555555555555555ull;
@@ -267,17 +274,51 @@ void reduceFast(const CpuKernelArgs& a) {
   }
 }
 
+// Level 0 a row at a time (whole words packed 32 bytes per compare), then level 1 of the same
+// tile from the words just written, while they are still in L1.
+void baseFast(const CpuKernelArgs& a) {
+  static const BaseRowsFn baseRows = pickBaseRows();
+  static const ReduceRowsFn reduceRows = pickReduceRows();
+  const auto& p = a.param<QuadtreeBaseParams>();
+  const uint8_t* mask = a.buffers[0].as<const uint8_t>();
+  const uint32_t* prev = a.buffers[1].as<const uint32_t>();
+  uint32_t* out = a.buffers[2].as<uint32_t>();
+  const uint32_t fullWords = p.width / 32;
+  const QuadtreeReduceParams level1{0, p.pitch, p.height, p.plane, p.level1Offset,
+                                    p.level1Pitch, p.level1Height,
+                                    p.level1Pitch * p.level1Height};
+  const QuadtreeBaseParams rowParams = p;
+  for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
+    const auto id = a.groupId(g);
+    const uint32_t wx0 = id[0] * a.localSize[0];                     // level-1 words
+    const uint32_t wx1 = std::min((p.pitch + 1) / 2, wx0 + a.localSize[0]);
+    const uint32_t cx0 = 2 * wx0, cx1 = std::min(p.pitch, 2 * wx1);  // level-0 words
+    const uint32_t whole = std::min(cx1, std::max(cx0, fullWords));
+    for (uint32_t ly = 0; ly < a.localSize[1]; ++ly) {
+      const uint32_t y1 = id[1] * a.localSize[1] + ly;
+      if (2 * y1 >= p.height) break;
+      for (uint32_t y = 2 * y1; y < std::min(p.height, 2 * y1 + 2); ++y) {
+        const size_t w0 = size_t(y) * p.pitch;
+        baseRows(mask + size_t(y) * p.width, p.hasPrevious ? prev + w0 : nullptr, out + w0,
+                 out + p.plane + w0, out + 2 * p.plane + w0, cx0, whole);
+        for (uint32_t cx = whole; cx < cx1; ++cx)
+          store(out, uint32_t(w0) + cx, p.plane, level0Word(rowParams, mask, prev, cx, y));
+      }
+      if (p.level1Pitch) reduceRows(level1, out, y1, wx0, wx1);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<uint32_t> quadtreeReference(const QuadtreeLayout& layout, const uint8_t* mask,
                                         const uint32_t* previous) {
   std::vector<uint32_t> out(layout.words(), 0);
   const QuadtreeBaseParams bp = layout.baseParams(previous != nullptr);
-  const QuadtreeLevel& l0 = layout.level(0);
-  for (uint32_t y = 0; y < l0.height; ++y)
-    for (uint32_t wx = 0; wx < l0.pitch; ++wx)
-      baseInvocation(bp, mask, previous, out.data(), wx, y);
-  for (uint32_t l = 1; l < layout.levelCount(); ++l) {
+  const auto grid = layout.baseGrid();
+  for (uint32_t y = 0; y < grid[1]; ++y)
+    for (uint32_t wx = 0; wx < grid[0]; ++wx) baseInvocation(bp, mask, previous, out.data(), wx, y);
+  for (uint32_t l = 2; l < layout.levelCount(); ++l) {
     const QuadtreeReduceParams rp = layout.reduceParams(l);
     for (uint32_t y = 0; y < rp.dstHeight; ++y)
       for (uint32_t wx = 0; wx < rp.dstPitch; ++wx) reduceInvocation(rp, out.data(), wx, y);
