@@ -206,9 +206,8 @@ class CpuCommandList final : public CommandList {
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
     checkBufferRange(src, offset, bytes, "download");
     unsigned char* s = cpuBuffer(src).data() + offset;
-    record("download", [this, s, dst, bytes] {
-      parallelCopy(static_cast<unsigned char*>(dst), s, bytes);
-    });
+    // One thread: the host thread that waits is the one that reads the result next.
+    record("download", [s, dst, bytes] { std::memcpy(dst, s, bytes); });
   }
 
   void fill(Buffer& dst, size_t offset, size_t bytes, uint32_t value) override {
@@ -278,8 +277,8 @@ class CpuCommandList final : public CommandList {
     ++commands_;
   }
 
-  // Large transfers are split like dispatches: each thread then copies the part of a buffer
-  // that it will also process, so the bytes are already in its core's cache (moving cache lines
+  // Large uploads are split like dispatches: each thread then copies the part of a buffer that
+  // it will also process, so the bytes are already in its core's cache (moving cache lines
   // between cores costs more than the copy on machines whose cores share no cache).
   void parallelCopy(unsigned char* d, const unsigned char* s, size_t bytes) {
     constexpr size_t kChunk = 64 << 10;
