@@ -28,6 +28,7 @@ find_program(HG_GLSLANG NAMES glslangValidator)
 find_package(OpenCL QUIET)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
+find_package(PNG REQUIRED)
 
 set(HG_HAVE_VULKAN 0)
 if(Vulkan_FOUND AND HG_GLSLANG)

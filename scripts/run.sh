@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: build, list the backends, and build quadtrees of a generated 1920x1080 mask
-# sequence on every available backend with per-pass timings (reports in build/reports/).
+# sequence on every available backend with per-pass timings (JSON reports and PNG previews in
+# build/reports/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh build
@@ -9,6 +10,6 @@ mkdir -p build/reports
 for backend in cpu vulkan opencl; do
   if ./build/host/hullgraph devices | grep -q "^$backend *available"; then
     ./build/host/hullgraph quadtree --backend "$backend" --width 1920 --height 1080 --frames 30 \
-      --report "build/reports/quadtree-$backend.json"
+      --report "build/reports/quadtree-$backend.json" --preview "build/reports/quadtree-$backend.png"
   fi
 done

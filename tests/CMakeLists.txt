@@ -47,13 +47,18 @@ add_test(NAME cli.bad_backend COMMAND hullgraph quadtree --backend metal --frame
 add_test(NAME cli.bad_option COMMAND hullgraph quadtree --width -5)
 add_test(NAME cli.bad_family COMMAND hullgraph conformance --kernel nosuch)
 add_test(NAME cli.quadtree_small COMMAND hullgraph quadtree --width 97 --height 61 --frames 3)
+add_test(NAME cli.quadtree_preview COMMAND hullgraph quadtree --width 97 --height 61 --frames 2
+  --preview ${CMAKE_CURRENT_BINARY_DIR}/preview.png --report ${CMAKE_CURRENT_BINARY_DIR}/quadtree.json)
+add_test(NAME cli.bad_preview_path COMMAND hullgraph quadtree --width 9 --height 9 --frames 1
+  --preview /nonexistent-dir/preview.png)
 add_test(NAME cli.conformance_detects_fault COMMAND hullgraph conformance --backend cpu --kernel quadtree --inject-fault)
 set_tests_properties(cli.bad_subcommand cli.bad_backend cli.bad_option cli.bad_family
-  PROPERTIES PASS_REGULAR_EXPRESSION "hullgraph: error: " LABELS "unit;cli")
-set_tests_properties(cli.help cli.devices cli.quadtree_small PROPERTIES LABELS "unit;cli")
+  cli.bad_preview_path PROPERTIES PASS_REGULAR_EXPRESSION "hullgraph: error: " LABELS "unit;cli")
+set_tests_properties(cli.help cli.devices cli.quadtree_small cli.quadtree_preview
+  PROPERTIES LABELS "unit;cli")
 # Exits non-zero, and must say so in its summary rather than crash.
 set_tests_properties(cli.conformance_detects_fault PROPERTIES
   PASS_REGULAR_EXPRESSION "conformance: [0-9]+ passed, [1-9][0-9]* failed" LABELS "unit;cli")
 set_tests_properties(cli.help cli.devices cli.bad_subcommand cli.bad_backend cli.bad_option
-  cli.bad_family cli.quadtree_small cli.conformance_detects_fault
-  PROPERTIES ENVIRONMENT "${HG_TEST_ENV}")
+  cli.bad_family cli.quadtree_small cli.conformance_detects_fault cli.quadtree_preview
+  cli.bad_preview_path PROPERTIES ENVIRONMENT "${HG_TEST_ENV}")

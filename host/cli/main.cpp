@@ -13,6 +13,7 @@
 #include "backends/backends.h"
 #include "engine/error.h"
 #include "host/cli/progress.h"
+#include "host/cli/quadtree_preview.h"
 #include "host/conformance/conformance.h"
 #include "host/conformance/fault_injection.h"
 #include "kernels/quadtree/quadtree.h"
@@ -152,7 +153,7 @@ void drawTestMask(std::vector<uint8_t>& m, uint32_t w, uint32_t h, uint32_t fram
 
 int cmdQuadtree(const GlobalOptions& g, const std::string& backend, uint32_t width,
                 uint32_t height, uint32_t frames, const std::string& report,
-                const std::string& dotFile) {
+                const std::string& dotFile, const std::string& preview) {
   if (frames == 0) throw InputError("--frames must be at least 1");
   auto dev = requireDevice(parseBackend(backend), g.backend);
   QuadtreeBuilder builder(*dev, width, height);
@@ -188,6 +189,7 @@ int cmdQuadtree(const GlobalOptions& g, const std::string& backend, uint32_t wid
     bar.update(f + 1);
   }
   bar.finish();
+  if (!preview.empty()) writeQuadtreePreview(preview, builder.pyramid(), 640, 5);
   // The first frame builds pipelines and warms caches; report the steady state when we can.
   const size_t skip = frames > 1 ? 1 : 0;
   std::vector<double> steady(wallMs.begin() + long(skip), wallMs.end());
@@ -209,6 +211,7 @@ int cmdQuadtree(const GlobalOptions& g, const std::string& backend, uint32_t wid
   std::printf("  pyramid %zu bytes raw, %.0f bytes encoded per frame on average\n",
               layout.bytes(), double(encodedBytes) / frames);
   std::printf("  matches the CPU reference: %s\n", verified ? "yes" : "NO");
+  if (!preview.empty()) std::printf("  preview of the last frame: %s\n", preview.c_str());
   json passes = json::object();
   for (const auto& name : passOrder) passes[name] = passNs[name] / frames / 1e6;
   writeReport(report, {{"command", "quadtree"},
@@ -253,7 +256,7 @@ int run(int argc, char** argv) {
   conf->add_flag("--inject-fault", injectFault,
                  "Corrupt one bit of every download, to show that the harness catches it");
 
-  std::string backend = "cpu", dot;
+  std::string backend = "cpu", dot, preview;
   uint32_t width = 1920, height = 1080, frames = 60;
   auto* qt = app.add_subcommand("quadtree",
                                 "Build quadtree pyramids of a generated moving mask and time it");
@@ -263,6 +266,8 @@ int run(int argc, char** argv) {
   qt->add_option("--frames", frames, "Frames to run")->check(CLI::Range(1, 1000000));
   qt->add_option("--report", report, "Write a JSON report to FILE");
   qt->add_option("--dot", dot, "Write the compiled frame graph as graphviz to FILE");
+  qt->add_option("--preview", preview,
+                 "Write a PNG of the last frame: mask, changes (green/red), pyramid level 5");
 
   try {
     app.parse(argc, argv);
@@ -277,7 +282,7 @@ int run(int argc, char** argv) {
   if (g.threads) g.backend.cpuThreads = static_cast<unsigned>(g.threads);
   if (*devices) return cmdDevices(g, report);
   if (*conf) return cmdConformance(g, backends, kernel, injectFault, report);
-  if (*qt) return cmdQuadtree(g, backend, width, height, frames, report, dot);
+  if (*qt) return cmdQuadtree(g, backend, width, height, frames, report, dot, preview);
   return 2;
 }
 
