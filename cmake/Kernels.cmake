@@ -15,7 +15,7 @@ function(hg_kernel_family)
       set(out "${out_dir}/${ARG_NAME}_${k}.spv.h")
       add_custom_command(
         OUTPUT "${out}"
-        COMMAND ${HG_GLSLANG} -V --target-env vulkan1.1 -DKERNEL_${K}
+        COMMAND ${HG_GLSLANG} --quiet -V --target-env vulkan1.1 -DKERNEL_${K}
                 -I${PROJECT_SOURCE_DIR}/kernels --vn hg_spv_${ARG_NAME}_${k}
                 -o "${out}" "${src_dir}/${ARG_NAME}.comp"
         DEPENDS "${src_dir}/${ARG_NAME}.comp" ${deps}
