@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -510,6 +511,38 @@ RawBuffer makeStaging(const Core& core, VkDeviceSize bytes, const std::string& n
                    true, name);
 }
 
+// Staging chunks recycled across command lists. Fresh host memory page-faults on first touch,
+// and for a download that touch is the device's copy: on lavapipe a 1 MiB download into new
+// staging memory took 2.6 ms of device time.
+class StagingPool {
+ public:
+  // The smallest pooled chunk of at least `bytes`, or none.
+  std::optional<RawBuffer> take(VkDeviceSize bytes) {
+    std::lock_guard lock(mu_);
+    auto best = free_.end();
+    for (auto it = free_.begin(); it != free_.end(); ++it)
+      if (it->size() >= bytes && (best == free_.end() || it->size() < best->size())) best = it;
+    if (best == free_.end()) return std::nullopt;
+    RawBuffer b = std::move(*best);
+    free_.erase(best);
+    pooled_ -= b.size();
+    return b;
+  }
+  // Keeps the chunk unless the pool already holds kMaxPooled bytes.
+  void give(RawBuffer b) {
+    std::lock_guard lock(mu_);
+    if (pooled_ + b.size() > kMaxPooled) return;
+    pooled_ += b.size();
+    free_.push_back(std::move(b));
+  }
+
+ private:
+  static constexpr VkDeviceSize kMaxPooled = 256ull << 20;
+  std::mutex mu_;
+  std::vector<RawBuffer> free_;
+  VkDeviceSize pooled_ = 0;
+};
+
 class VulkanBuffer final : public Buffer {
  public:
   VulkanBuffer(std::shared_ptr<Core> core, const BufferDesc& desc)
@@ -675,8 +708,8 @@ StageAccess translate(AccessMask a, bool source) {
 // no sizing up front and recording on several threads needs no shared lock.
 class VulkanCommandList final : public CommandList {
  public:
-  explicit VulkanCommandList(std::shared_ptr<Core> core)
-      : core_(std::move(core)), dev_(core_->device) {
+  VulkanCommandList(std::shared_ptr<Core> core, std::shared_ptr<StagingPool> stagingPool)
+      : core_(std::move(core)), stagingPool_(std::move(stagingPool)), dev_(core_->device) {
     VkCommandPoolCreateInfo pi{};
     pi.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
     pi.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
@@ -713,6 +746,7 @@ class VulkanCommandList final : public CommandList {
       std::lock_guard lock(core_->inFlightMu);
       core_->inFlight.erase(ticket_);
     }
+    for (StagingChunk& c : staging_) stagingPool_->give(std::move(c.buffer));
   }
 
   const Core* core() const { return core_.get(); }
@@ -1018,7 +1052,9 @@ class VulkanCommandList final : public CommandList {
       VkDeviceSize size =
           staging_.empty() ? kFirstChunk : std::min(staging_.back().buffer.size() * 2, kMaxChunk);
       size = std::max(size, roundUp(bytes, kAlign));
-      staging_.push_back({makeStaging(*core_, size, "command list staging"), 0});
+      std::optional<RawBuffer> pooled = stagingPool_->take(size);
+      staging_.push_back(
+          {pooled ? std::move(*pooled) : makeStaging(*core_, size, "command list staging"), 0});
     }
     StagingChunk& c = staging_.back();
     const VkDeviceSize offset = c.used;
@@ -1100,6 +1136,7 @@ class VulkanCommandList final : public CommandList {
   }
 
   std::shared_ptr<Core> core_;  // first, so everything below is destroyed while the device lives
+  std::shared_ptr<StagingPool> stagingPool_;
   VkDevice dev_;
   OwnedCommandPool pool_;
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;  // freed with pool_
@@ -1173,12 +1210,18 @@ class VulkanDevice final : public Device {
       std::memcpy(p + offset, data, bytes);
       return;
     }
-    RawBuffer staging = makeStaging(*core_, bytes, "upload staging");
+    RawBuffer staging = stagingFor(bytes, "upload staging");
     std::memcpy(staging.mapped(), data, bytes);
     oneShot([&](VkCommandBuffer cmd) {
       const VkBufferCopy region{0, offset, bytes};
       vkCmdCopyBuffer(cmd, staging.handle(), d.handle(), 1, &region);
     });
+    stagingPool_->give(std::move(staging));
+  }
+
+  RawBuffer stagingFor(size_t bytes, const char* name) {
+    std::optional<RawBuffer> pooled = stagingPool_->take(bytes);
+    return pooled ? std::move(*pooled) : makeStaging(*core_, bytes, name);
   }
 
   void download(Buffer& src, size_t offset, void* dst, size_t bytes) override {
@@ -1190,12 +1233,13 @@ class VulkanDevice final : public Device {
       std::memcpy(dst, p + offset, bytes);
       return;
     }
-    RawBuffer staging = makeStaging(*core_, bytes, "download staging");
+    RawBuffer staging = stagingFor(bytes, "download staging");
     oneShot([&](VkCommandBuffer cmd) {
       const VkBufferCopy region{offset, 0, bytes};
       vkCmdCopyBuffer(cmd, s.handle(), staging.handle(), 1, &region);
     });
     std::memcpy(dst, staging.mapped(), bytes);
+    stagingPool_->give(std::move(staging));
   }
 
   const Kernel& kernel(std::string_view name) override {
@@ -1207,7 +1251,7 @@ class VulkanDevice final : public Device {
   }
 
   std::unique_ptr<CommandList> createCommandList() override {
-    return std::make_unique<VulkanCommandList>(core_);
+    return std::make_unique<VulkanCommandList>(core_, stagingPool_);
   }
 
   SubmitTicket submit(CommandList& list) override {
@@ -1358,6 +1402,7 @@ class VulkanDevice final : public Device {
   }
 
   std::shared_ptr<Core> core_;  // first, so it outlives every member below
+  std::shared_ptr<StagingPool> stagingPool_ = std::make_shared<StagingPool>();
   DeviceInfo info_;
   std::filesystem::path cachePath_;
   std::vector<unsigned char> loadedCache_;
