@@ -44,6 +44,12 @@ if(OpenCL_FOUND)
 endif()
 message(STATUS "hullgraph backends: cpu=1 vulkan=${HG_HAVE_VULKAN} opencl=${HG_HAVE_OPENCL}")
 
+# The core is shared libraries and each GPU backend a module loaded at run time, so a machine
+# without the Vulkan or OpenCL loader still runs everything else and reports why.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_BUILD_RPATH ${PROJECT_BINARY_DIR}/lib)
+
 include(cmake/Kernels.cmake)
 include(CTest)
 

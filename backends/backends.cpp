@@ -4,16 +4,45 @@
 #include <cctype>
 #include <cstdlib>
 
+#include <dlfcn.h>
+
+#include <filesystem>
+
 #include "backends/cpu/cpu_device.h"
 #include "engine/error.h"
-#if HG_HAVE_VULKAN
-#include "backends/vulkan/vulkan_device.h"
-#endif
-#if HG_HAVE_OPENCL
-#include "backends/opencl/opencl_device.h"
-#endif
 
 namespace hg {
+namespace {
+
+// The folder of the library holding this function: the GPU backend modules sit beside it.
+std::filesystem::path moduleFolder() {
+  if (const char* d = std::getenv("HULLGRAPH_BACKEND_DIR"); d && *d) return d;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&moduleFolder), &info) && info.dli_fname)
+    return std::filesystem::path(info.dli_fname).parent_path();
+  return {};
+}
+
+// Loads libhg_backend_<name>.so and calls its hg_create_<name>_device. The module links the
+// Vulkan or OpenCL loader; when that library is missing, dlopen says so and the backend is
+// reported unavailable instead of the whole program failing to start. Modules stay loaded.
+[[maybe_unused]] std::unique_ptr<Device> createModuleDevice(const std::string& name,
+                                                            const BackendOptions& options) {
+  const std::filesystem::path path = moduleFolder() / ("libhg_backend_" + name + ".so");
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* err = dlerror();
+    throw BackendUnavailable(name + ": cannot load the backend module: " +
+                             (err ? err : path.string()));
+  }
+  using CreateFn = Device* (*)(const BackendOptions*);
+  const std::string symbol = "hg_create_" + name + "_device";
+  auto create = reinterpret_cast<CreateFn>(dlsym(handle, symbol.c_str()));
+  if (!create) throw BackendUnavailable(name + ": " + path.string() + " has no " + symbol);
+  return std::unique_ptr<Device>(create(&options));
+}
+
+}  // namespace
 
 std::unique_ptr<Device> createDevice(BackendKind kind, const BackendOptions& options) {
   switch (kind) {
@@ -21,13 +50,13 @@ std::unique_ptr<Device> createDevice(BackendKind kind, const BackendOptions& opt
       return createCpuDevice(options);
     case BackendKind::Vulkan:
 #if HG_HAVE_VULKAN
-      return createVulkanDevice(options);
+      return createModuleDevice("vulkan", options);
 #else
       throw BackendUnavailable("vulkan: not built in (Vulkan SDK or glslangValidator missing at configure time)");
 #endif
     case BackendKind::OpenCL:
 #if HG_HAVE_OPENCL
-      return createOpenCLDevice(options);
+      return createModuleDevice("opencl", options);
 #else
       throw BackendUnavailable("opencl: not built in (OpenCL headers/loader missing at configure time)");
 #endif

@@ -1,4 +1,4 @@
-add_library(hg_engine STATIC
+add_library(hg_engine SHARED
   device.cpp
   disk_cache.cpp
   frame_graph.cpp

@@ -8,4 +8,5 @@ target_link_libraries(hg_host PUBLIC hg_backends hg_kernels hg_engine nlohmann_j
   PNG::PNG)
 
 add_executable(hullgraph cli/main.cpp)
+add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

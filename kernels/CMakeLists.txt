@@ -4,7 +4,7 @@ hg_kernel_family(NAME quadtree GLSL_KERNELS base reduce OPENCL)
 get_property(blobs GLOBAL PROPERTY HG_KERNEL_BLOBS)
 add_custom_target(hg_kernel_blobs DEPENDS ${blobs})
 
-add_library(hg_kernels STATIC
+add_library(hg_kernels SHARED
   kernels.cpp
   util/util_ref.cpp
   quadtree/quadtree_ref.cpp

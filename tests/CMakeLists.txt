@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_library(hg_test_support STATIC test_support.cpp)
 target_link_libraries(hg_test_support PUBLIC hg_backends GTest::gtest)
+add_dependencies(hg_test_support hg_backend_modules)
 
 # Tests run with Vulkan validation on and a cache folder inside the build tree.
 set(HG_TEST_ENV
@@ -20,12 +21,12 @@ endfunction()
 hg_test(test_device unit test_device.cpp)
 if(HG_HAVE_VULKAN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_vulkan_backend.cpp)
   hg_test(test_vulkan_backend unit test_vulkan_backend.cpp)
-  target_link_libraries(test_vulkan_backend PRIVATE Vulkan::Vulkan)
+  target_link_libraries(test_vulkan_backend PRIVATE hg_backend_vulkan Vulkan::Vulkan)
 endif()
 if(HG_HAVE_OPENCL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_opencl_backend.cpp)
   hg_test(test_opencl_backend unit test_opencl_backend.cpp)
   target_compile_definitions(test_opencl_backend PRIVATE CL_TARGET_OPENCL_VERSION=120)
-  target_link_libraries(test_opencl_backend PRIVATE OpenCL::OpenCL)
+  target_link_libraries(test_opencl_backend PRIVATE hg_backend_opencl OpenCL::OpenCL)
 endif()
 hg_test(test_frame_graph unit test_frame_graph.cpp)
 hg_test(test_quadtree unit test_quadtree.cpp)
@@ -51,6 +52,11 @@ add_test(NAME cli.quadtree_preview COMMAND hullgraph quadtree --width 97 --heigh
   --preview ${CMAKE_CURRENT_BINARY_DIR}/preview.png --report ${CMAKE_CURRENT_BINARY_DIR}/quadtree.json)
 add_test(NAME cli.bad_preview_path COMMAND hullgraph quadtree --width 9 --height 9 --frames 1
   --preview /nonexistent-dir/preview.png)
+# No GPU backend modules (as on a machine without the Vulkan/OpenCL loaders): still runs.
+add_test(NAME cli.devices_without_gpu_modules COMMAND ${CMAKE_COMMAND} -E env
+  HULLGRAPH_BACKEND_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-modules $<TARGET_FILE:hullgraph> devices)
+set_tests_properties(cli.devices_without_gpu_modules PROPERTIES LABELS "unit;cli"
+  PASS_REGULAR_EXPRESSION "cpu +available[^\n]*\nvulkan +unavailable[^\n]*cannot load")
 add_test(NAME cli.conformance_detects_fault COMMAND hullgraph conformance --backend cpu --kernel quadtree --inject-fault)
 set_tests_properties(cli.bad_subcommand cli.bad_backend cli.bad_option cli.bad_family
   cli.bad_preview_path PROPERTIES PASS_REGULAR_EXPRESSION "hullgraph: error: " LABELS "unit;cli")

@@ -1144,3 +1144,9 @@ void openclCompileForTest(Device& device, const std::string& source) {
 }
 
 }  // namespace hg
+
+// The module's entry point, found by createDevice() with dlsym.
+extern "C" __attribute__((visibility("default"))) hg::Device* hg_create_opencl_device(
+    const hg::BackendOptions* options) {
+  return hg::createOpenCLDevice(*options).release();
+}

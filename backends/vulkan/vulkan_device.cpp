@@ -1422,3 +1422,9 @@ std::unique_ptr<Device> createVulkanDevice(const BackendOptions& options) {
 }
 
 }  // namespace hg
+
+// The module's entry point, found by createDevice() with dlsym.
+extern "C" __attribute__((visibility("default"))) hg::Device* hg_create_vulkan_device(
+    const hg::BackendOptions* options) {
+  return hg::createVulkanDevice(*options).release();
+}
