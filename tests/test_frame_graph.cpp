@@ -220,54 +220,81 @@ TEST(FrameGraphExecute, RejectsUndeclaredKernelsAndWrongDirections) {
   EXPECT_THROW(g.execute(), GraphError);
 }
 
-// iota -> add -> download, with a history resource accumulating across frames.
-TEST(FrameGraphExecute, RunsOnTheDeviceWithHistoryAndTimings) {
-  const uint32_t n = 1000;
-  FrameGraph g(cpu());
-  auto ramp = g.createTransient("ramp", n * 4);
-  auto acc = g.createHistory("acc", n * 4);
-  std::vector<uint32_t> result(n);
-  g.addPass("ramp",
-            [&](PassBuilder& b) { ramp = b.write(ramp); b.kernel("util.iota"); },
-            [&, ramp](PassContext& ctx) {
-              ctx.dispatch("util.iota", {groupsFor(n, HG_UTIL_LOCAL_X), 1, 1}, {ramp},
-                           UtilIotaParams{n, 1, 0, 0});
-            });
-  const auto prev = g.previous(acc);
-  ResourceHandle accNew = acc;
-  g.addPass("carry",
-            [&](PassBuilder& b) {
-              b.read(prev, AccessTransferRead);
-              accNew = b.write(acc, AccessTransferWrite);
-            },
-            [&, prev, acc](PassContext& ctx) { ctx.copy(prev, acc, n * 4); });
-  ResourceHandle accSum = accNew;
-  g.addPass("accumulate",
-            [&](PassBuilder& b) {
-              b.read(ramp);
-              accSum = b.readWrite(accNew);
-              b.kernel("util.add");
-            },
-            [&, ramp, accNew](PassContext& ctx) {
-              ctx.dispatch("util.add", {groupsFor(n, HG_UTIL_LOCAL_X), 1, 1}, {ramp, accNew},
-                           UtilCountParams{n, 0, 0, 0});
-            });
-  g.addPass("download",
-            [&](PassBuilder& b) {
-              b.read(accSum, AccessTransferRead);
-              b.sideEffect();
-            },
-            [&, accSum](PassContext& ctx) { ctx.download(accSum, result.data(), n * 4); });
-  g.compile();
-  for (uint32_t frame = 1; frame <= 3; ++frame) {
-    g.execute();
-    for (uint32_t i = 0; i < n; i += 37) ASSERT_EQ(result[i], frame * i) << "frame " << frame;
+// iota -> copy of last frame -> add -> download, with a history resource accumulating across
+// frames, on every backend: the derived barriers must order the passes on Vulkan (validation
+// on) and on OpenCL's out-of-order queue, where a missing one shows up as a wrong sum.
+class FrameGraphOnDevice : public test::BackendTest {
+ protected:
+  struct Chain {
+    std::unique_ptr<FrameGraph> graph;
+    std::vector<uint32_t> result;
+  };
+  static constexpr uint32_t n = 100000;
+
+  Chain build() {
+    Chain c{std::make_unique<FrameGraph>(device()), std::vector<uint32_t>(n)};
+    FrameGraph& g = *c.graph;
+    auto ramp = g.createTransient("ramp", n * 4);
+    auto acc = g.createHistory("acc", n * 4);
+    g.addPass("ramp",
+              [&](PassBuilder& b) { ramp = b.write(ramp); b.kernel("util.iota"); },
+              [ramp](PassContext& ctx) {
+                ctx.dispatch("util.iota", {groupsFor(n, HG_UTIL_LOCAL_X), 1, 1}, {ramp},
+                             UtilIotaParams{n, 1, 0, 0});
+              });
+    const auto prev = g.previous(acc);
+    ResourceHandle accNew = acc;
+    g.addPass("carry",
+              [&](PassBuilder& b) {
+                b.read(prev, AccessTransferRead);
+                accNew = b.write(acc, AccessTransferWrite);
+              },
+              [prev, acc](PassContext& ctx) { ctx.copy(prev, acc, n * 4); });
+    ResourceHandle accSum = accNew;
+    g.addPass("accumulate",
+              [&](PassBuilder& b) {
+                b.read(ramp);
+                accSum = b.readWrite(accNew);
+                b.kernel("util.add");
+              },
+              [ramp, accNew](PassContext& ctx) {
+                ctx.dispatch("util.add", {groupsFor(n, HG_UTIL_LOCAL_X), 1, 1}, {ramp, accNew},
+                             UtilCountParams{n, 0, 0, 0});
+              });
+    uint32_t* out = c.result.data();
+    g.addPass("download",
+              [&](PassBuilder& b) {
+                b.read(accSum, AccessTransferRead);
+                b.sideEffect();
+              },
+              [accSum, out](PassContext& ctx) { ctx.download(accSum, out, n * 4); });
+    g.compile();
+    return c;
   }
-  ASSERT_EQ(g.passTimings().size(), 4u);
-  EXPECT_EQ(g.passTimings()[0].name, "ramp");
-  for (const auto& t : g.passTimings()) EXPECT_GE(t.gpuNs, 0.0);
-  EXPECT_EQ(g.frameIndex(), 3u);
+};
+
+TEST_P(FrameGraphOnDevice, HistoryAccumulatesAcrossFramesWithTimings) {
+  Chain c = build();
+  for (uint32_t frame = 1; frame <= 4; ++frame) {
+    c.graph->execute();
+    for (uint32_t i = 0; i < n; i += 37) ASSERT_EQ(c.result[i], frame * i) << "frame " << frame;
+  }
+  ASSERT_EQ(c.graph->passTimings().size(), 4u);
+  EXPECT_EQ(c.graph->passTimings()[0].name, "ramp");
+  for (const auto& t : c.graph->passTimings()) EXPECT_GE(t.gpuNs, 0.0);
+  EXPECT_EQ(c.graph->frameIndex(), 4u);
 }
+
+TEST_P(FrameGraphOnDevice, AsynchronousFramesGiveTheSameResults) {
+  Chain c = build();
+  for (uint32_t frame = 1; frame <= 3; ++frame) {
+    c.graph->submit();  // waits for the previous frame first, then returns at once
+    c.graph->waitIdle();
+    for (uint32_t i = 0; i < n; i += 101) ASSERT_EQ(c.result[i], frame * i) << "frame " << frame;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, FrameGraphOnDevice, HG_ALL_BACKENDS);
 
 TEST(FrameGraphImmediate, RunsPassesAsAddedAndChecksDeclaredWrites) {
   const uint32_t n = 256;
