@@ -1,12 +1,32 @@
+# The default scene is data, kept as JSON in the tree and embedded so the binary runs anywhere.
+set(HG_DEFAULT_SCENE ${CMAKE_CURRENT_SOURCE_DIR}/synth/default_scene.json)
+set(HG_DEFAULT_SCENE_CPP ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp)
+add_custom_command(OUTPUT ${HG_DEFAULT_SCENE_CPP}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${HG_DEFAULT_SCENE} -DOUTPUT=${HG_DEFAULT_SCENE_CPP}
+    -DSYMBOL=hg_default_scene_json -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${HG_DEFAULT_SCENE} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
+
 add_library(hg_host STATIC
   conformance/conformance.cpp
   conformance/fault_injection.cpp
   cli/progress.cpp
   cli/quadtree_preview.cpp
-  io/png.cpp)
+  cli/report.cpp
+  dataset/dataset.cpp
+  io/camera_yaml.cpp
+  io/mesh_io.cpp
+  io/png.cpp
+  robot/robot.cpp
+  synth/capsule.cpp
+  synth/people.cpp
+  synth/renderer.cpp
+  synth/scene.cpp
+  synth/synth_writer.cpp
+  synth/textures.cpp
+  ${HG_DEFAULT_SCENE_CPP})
 target_link_libraries(hg_host PUBLIC hg_backends hg_kernels hg_engine nlohmann_json::nlohmann_json
-  PNG::PNG)
+  PNG::PNG embree OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 
-add_executable(hullgraph cli/main.cpp)
+add_executable(hullgraph cli/main.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

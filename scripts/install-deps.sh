@@ -11,6 +11,10 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools vulkan-tools
   # OpenCL: ICD loader, headers, PoCL CPU driver
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
+  # Synthetic workcell: Embree ray casting; OpenCV for calibration YAML, images and video;
+  # opencv-doc for the sample calibration files and videos users already know
+  libembree-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libopencv-videoio-dev opencv-doc
 )
 
 missing=()

@@ -43,14 +43,20 @@ gtest_discover_tests(test_conformance
 # The CLI's contract: exit codes and one-line errors.
 add_test(NAME cli.help COMMAND hullgraph --help)
 add_test(NAME cli.devices COMMAND hullgraph devices)
-add_test(NAME cli.bad_subcommand COMMAND hullgraph frobnicate)
-add_test(NAME cli.bad_backend COMMAND hullgraph quadtree --backend metal --frames 1)
-add_test(NAME cli.bad_option COMMAND hullgraph quadtree --width -5)
-add_test(NAME cli.bad_family COMMAND hullgraph conformance --kernel nosuch)
+# Bad input: exit code 2 and one "hullgraph: error:" line (expect.sh checks both).
+set(HG_EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh)
+function(hg_cli_error name)
+  add_test(NAME ${name} COMMAND ${HG_EXPECT} 2 "hullgraph: error: " -- $<TARGET_FILE:hullgraph> ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
+endfunction()
+hg_cli_error(cli.bad_subcommand frobnicate)
+hg_cli_error(cli.bad_backend quadtree --backend metal --frames 1)
+hg_cli_error(cli.bad_option quadtree --width -5)
+hg_cli_error(cli.bad_family conformance --kernel nosuch)
 add_test(NAME cli.quadtree_small COMMAND hullgraph quadtree --width 97 --height 61 --frames 3)
 add_test(NAME cli.quadtree_preview COMMAND hullgraph quadtree --width 97 --height 61 --frames 2
   --preview ${CMAKE_CURRENT_BINARY_DIR}/preview.png --report ${CMAKE_CURRENT_BINARY_DIR}/quadtree.json)
-add_test(NAME cli.bad_preview_path COMMAND hullgraph quadtree --width 9 --height 9 --frames 1
+hg_cli_error(cli.bad_preview_path quadtree --width 9 --height 9 --frames 1
   --preview /nonexistent-dir/preview.png)
 # No GPU backend modules (as on a machine without the Vulkan/OpenCL loaders): still runs.
 add_test(NAME cli.devices_without_gpu_modules COMMAND ${CMAKE_COMMAND} -E env
@@ -58,13 +64,39 @@ add_test(NAME cli.devices_without_gpu_modules COMMAND ${CMAKE_COMMAND} -E env
 set_tests_properties(cli.devices_without_gpu_modules PROPERTIES LABELS "unit;cli"
   PASS_REGULAR_EXPRESSION "cpu +available[^\n]*\nvulkan +unavailable[^\n]*cannot load")
 add_test(NAME cli.conformance_detects_fault COMMAND hullgraph conformance --backend cpu --kernel quadtree --inject-fault)
-set_tests_properties(cli.bad_subcommand cli.bad_backend cli.bad_option cli.bad_family
-  cli.bad_preview_path PROPERTIES PASS_REGULAR_EXPRESSION "hullgraph: error: " LABELS "unit;cli")
 set_tests_properties(cli.help cli.devices cli.quadtree_small cli.quadtree_preview
   PROPERTIES LABELS "unit;cli")
 # Exits non-zero, and must say so in its summary rather than crash.
 set_tests_properties(cli.conformance_detects_fault PROPERTIES
   PASS_REGULAR_EXPRESSION "conformance: [0-9]+ passed, [1-9][0-9]* failed" LABELS "unit;cli")
-set_tests_properties(cli.help cli.devices cli.bad_subcommand cli.bad_backend cli.bad_option
-  cli.bad_family cli.quadtree_small cli.conformance_detects_fault cli.quadtree_preview
-  cli.bad_preview_path PROPERTIES ENVIRONMENT "${HG_TEST_ENV}")
+set_tests_properties(cli.help cli.devices cli.quadtree_small cli.conformance_detects_fault
+  cli.quadtree_preview PROPERTIES ENVIRONMENT "${HG_TEST_ENV}")
+hg_test(test_camera unit test_camera.cpp)
+target_link_libraries(test_camera PRIVATE hg_host)
+hg_test(test_dataset unit test_dataset.cpp)
+target_link_libraries(test_dataset PRIVATE hg_host)
+hg_test(test_synth unit test_synth.cpp)
+target_link_libraries(test_synth PRIVATE hg_host)
+
+# The synthetic workcell end to end: a small dataset, its validation, and each broken variant.
+set(HG_SYNTH_DIR ${CMAKE_CURRENT_BINARY_DIR}/synth-small)
+add_test(NAME cli.synth_small COMMAND ${HG_EXPECT} 0 "wrote .*Mrays/s" -- $<TARGET_FILE:hullgraph>
+  synth --frames 3 --width 64 --height 36 --out ${HG_SYNTH_DIR} --sweep 2
+  --preview ${CMAKE_CURRENT_BINARY_DIR}/synth_preview.png --preview-frame 2
+  --report ${CMAKE_CURRENT_BINARY_DIR}/synth.json)
+set_tests_properties(cli.synth_small PROPERTIES FIXTURES_SETUP synth_small)
+add_test(NAME cli.dataset_valid COMMAND ${HG_EXPECT} 0 "valid" -- $<TARGET_FILE:hullgraph>
+  dataset ${HG_SYNTH_DIR} --report ${CMAKE_CURRENT_BINARY_DIR}/dataset.json)
+add_test(NAME cli.dataset_broken COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/broken_datasets.sh
+  $<TARGET_FILE:hullgraph> ${HG_SYNTH_DIR} ${CMAKE_CURRENT_BINARY_DIR}/broken-datasets)
+set_tests_properties(cli.dataset_valid cli.dataset_broken PROPERTIES FIXTURES_REQUIRED synth_small)
+set_tests_properties(cli.synth_small cli.dataset_valid cli.dataset_broken PROPERTIES
+  LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/malformed_scene.json "{\"robot\": {\"trajectory\": [ }")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_scene.json "{\"robot\": {\"trajectory\": [{\"t\": 0, \"q_deg\": [0, 0]}]}, \"cameras\": {\"ring\": {}}}")
+hg_cli_error(cli.synth_missing_scene synth --scene /nonexistent/scene.json --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+hg_cli_error(cli.synth_malformed_scene synth --scene ${CMAKE_CURRENT_BINARY_DIR}/malformed_scene.json --preview x.png)
+hg_cli_error(cli.synth_bad_scene synth --scene ${CMAKE_CURRENT_BINARY_DIR}/bad_scene.json --preview x.png)
+hg_cli_error(cli.synth_no_output synth --frames 2)
+hg_cli_error(cli.synth_width_only synth --width 64 --preview x.png)
+hg_cli_error(cli.dataset_missing dataset /nonexistent/dataset)

@@ -13,6 +13,8 @@
 #include "backends/backends.h"
 #include "engine/error.h"
 #include "host/cli/progress.h"
+#include "host/cli/report.h"
+#include "host/cli/synth_command.h"
 #include "host/cli/quadtree_preview.h"
 #include "host/conformance/conformance.h"
 #include "host/conformance/fault_injection.h"
@@ -27,14 +29,6 @@ struct GlobalOptions {
   BackendOptions backend;
   int threads = 0;
 };
-
-void writeReport(const std::string& path, const json& j) {
-  if (path.empty()) return;
-  std::ofstream out(path);
-  if (!out) throw InputError("cannot write report file '" + path + "'");
-  out << j.dump(2) << "\n";
-  if (!out) throw InputError("cannot write report file '" + path + "'");
-}
 
 json deviceJson(const DeviceInfo& i) {
   return {{"backend", backendName(i.backend)}, {"device", i.deviceName}, {"driver", i.driver},
@@ -269,6 +263,11 @@ int run(int argc, char** argv) {
   qt->add_option("--preview", preview,
                  "Write a PNG of the last frame: mask, changes (green/red), pyramid level 5");
 
+  SynthArgs synth;
+  auto* synthCmd = addSynthCommand(app, synth);
+  DatasetArgs datasetArgs;
+  auto* datasetCmd = addDatasetCommand(app, datasetArgs);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -283,6 +282,8 @@ int run(int argc, char** argv) {
   if (*devices) return cmdDevices(g, report);
   if (*conf) return cmdConformance(g, backends, kernel, injectFault, report);
   if (*qt) return cmdQuadtree(g, backend, width, height, frames, report, dot, preview);
+  if (*synthCmd) return runSynth(synth, g.threads);
+  if (*datasetCmd) return runDataset(datasetArgs);
   return 2;
 }
 

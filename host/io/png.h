@@ -19,7 +19,13 @@ struct RgbImage {
   }
 };
 
-// Throws InputError naming the file when it cannot be written.
-void writePng(const std::string& path, const RgbImage& image);
+// PNG writers; each throws InputError naming the file when it cannot be written. `level` is
+// zlib's 0..9: bulk dataset output uses 1, where encoding time matters more than size.
+void writePng(const std::string& path, const RgbImage& image, int level = 6);
+void writePngGray(const std::string& path, uint32_t width, uint32_t height,
+                  const std::vector<uint8_t>& pixels, int level = 6);
+// 16-bit grey, e.g. depth in millimetres.
+void writePngGray16(const std::string& path, uint32_t width, uint32_t height,
+                    const std::vector<uint16_t>& pixels, int level = 6);
 
 }  // namespace hg

@@ -1,0 +1,213 @@
+#include "host/io/camera_yaml.h"
+
+#include <filesystem>
+#include <initializer_list>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "engine/error.h"
+
+namespace hg {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw InputError(path + ": " + what);
+}
+
+std::string inQuotes(const std::string& key) { return "'" + key + "'"; }
+
+std::string shape(const cv::Mat& m) {
+  return std::to_string(m.rows) + "x" + std::to_string(m.cols);
+}
+
+bool isVector(const cv::Mat& m, int n) {
+  return (m.rows == n && m.cols == 1) || (m.rows == 1 && m.cols == n);
+}
+
+// The matrix under key as doubles; empty when the key is absent.
+cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
+  const cv::FileNode node = fs[key];
+  if (node.isNone()) return {};
+  if (!node.isMap()) fail(path, inQuotes(key) + " must be an !!opencv-matrix");
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception& e) {
+    fail(path, inQuotes(key) + " is not a valid !!opencv-matrix (" + e.err + ")");
+  }
+  if (m.empty() || m.dims != 2 || m.channels() != 1)
+    fail(path, inQuotes(key) + " must be a non-empty single-channel matrix");
+  m.convertTo(m, CV_64F);
+  if (!cv::checkRange(m)) fail(path, inQuotes(key) + " holds a value that is not finite");
+  return m;
+}
+
+uint32_t readPositiveInt(const cv::FileStorage& fs, const std::string& path, const char* key) {
+  const cv::FileNode node = fs[key];
+  if (node.isNone()) fail(path, std::string("missing required key ") + inQuotes(key));
+  if (!node.isInt() || int(node) <= 0) fail(path, inQuotes(key) + " must be a positive integer");
+  return uint32_t(int(node));
+}
+
+// Which one of several alternative spellings of a key the file uses; empty when none. Two at
+// once are refused: silently preferring one would hide a file that contradicts itself.
+std::string pickKey(const cv::FileStorage& fs, const std::string& path,
+                    std::initializer_list<const char*> keys) {
+  std::string found;
+  for (const char* key : keys) {
+    if (fs[key].isNone()) continue;
+    if (!found.empty()) fail(path, "both " + inQuotes(found) + " and " + inQuotes(key) + " given");
+    found = key;
+  }
+  return found;
+}
+
+Eigen::Matrix3d rodrigues(const Eigen::Vector3d& r) {
+  // Our own instead of cv::Rodrigues: that lives in calib3d, which this project does not link.
+  const double angle = r.norm();
+  if (angle == 0) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+}
+
+void readExtrinsics(const cv::FileStorage& fs, const std::string& path, Camera& cam) {
+  const std::string rKey = pickKey(fs, path, {"rotation_matrix", "R", "rvec"});
+  const std::string tKey = pickKey(fs, path, {"translation_vector", "T", "tvec"});
+  if (rKey.empty() && tKey.empty()) {
+    cam.hasExtrinsics = false;
+    return;
+  }
+  if (rKey.empty())
+    fail(path, inQuotes(tKey) + " given without a rotation (rotation_matrix, R or rvec)");
+  if (tKey.empty())
+    fail(path, inQuotes(rKey) + " given without a translation (translation_vector, T or tvec)");
+
+  const cv::Mat r = readMatrix(fs, path, rKey);
+  if (rKey == "rvec") {
+    if (!isVector(r, 3)) fail(path, "'rvec' must be 3x1, found " + shape(r));
+    cam.R = rodrigues({r.at<double>(0), r.at<double>(1), r.at<double>(2)});
+  } else {
+    if (r.rows != 3 || r.cols != 3) fail(path, inQuotes(rKey) + " must be 3x3, found " + shape(r));
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) cam.R(i, j) = r.at<double>(i, j);
+    // OpenCV writes 16 digits: beyond 1e-6 the matrix is wrong or hand-edited, not rounded.
+    const double err =
+        (cam.R.transpose() * cam.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    const double det = cam.R.determinant();
+    if (err > 1e-6 || det <= 0) {
+      std::ostringstream os;
+      os.precision(3);
+      os << inQuotes(rKey) << " is not a rotation (|R^T R - I| = " << err << ", det = " << det
+         << ")";
+      fail(path, os.str());
+    }
+  }
+  const cv::Mat t = readMatrix(fs, path, tKey);
+  if (!isVector(t, 3)) fail(path, inQuotes(tKey) + " must be 3x1, found " + shape(t));
+  cam.t = {t.at<double>(0), t.at<double>(1), t.at<double>(2)};
+  cam.hasExtrinsics = true;
+}
+
+Camera parse(const cv::FileStorage& fs, const std::string& path) {
+  if (!fs.root().isMap()) fail(path, "not an OpenCV FileStorage file (top level is not a map)");
+  Camera cam;
+  cam.width = readPositiveInt(fs, path, "image_width");
+  cam.height = readPositiveInt(fs, path, "image_height");
+
+  const cv::Mat K = readMatrix(fs, path, "camera_matrix");
+  if (K.empty()) fail(path, "missing required key 'camera_matrix'");
+  if (K.rows != 3 || K.cols != 3) fail(path, "'camera_matrix' must be 3x3, found " + shape(K));
+  // Camera has no skew term; dropping a non-zero one would silently move every projection.
+  if (K.at<double>(0, 1) != 0 || K.at<double>(1, 0) != 0 || K.at<double>(2, 0) != 0 ||
+      K.at<double>(2, 1) != 0 || K.at<double>(2, 2) != 1)
+    fail(path, "'camera_matrix' must have the form [fx 0 cx; 0 fy cy; 0 0 1]");
+  cam.fx = K.at<double>(0, 0);
+  cam.fy = K.at<double>(1, 1);
+  cam.cx = K.at<double>(0, 2);
+  cam.cy = K.at<double>(1, 2);
+  if (cam.fx <= 0 || cam.fy <= 0) fail(path, "'camera_matrix' focal lengths must be positive");
+
+  const cv::Mat d = readMatrix(fs, path, "distortion_coefficients");
+  if (d.empty()) fail(path, "missing required key 'distortion_coefficients'");
+  const int n = int(d.total());
+  if (!(isVector(d, 4) || isVector(d, 5) || isVector(d, 8) || isVector(d, 12) || isVector(d, 14)))
+    fail(path,
+         "'distortion_coefficients' must have 4, 5, 8, 12 or 14 elements in one row or "
+         "column, found " +
+             shape(d));
+  for (int i = 0; i < n; ++i) {
+    const double v = d.at<double>(i);
+    if (i < 5)
+      cam.dist[size_t(i)] = v;
+    else if (v != 0)
+      fail(path, "'distortion_coefficients' has a non-zero coefficient " + std::to_string(i + 1) +
+                     " of " + std::to_string(n) + "; hullgraph supports k1 k2 p1 p2 k3 only");
+  }
+
+  readExtrinsics(fs, path, cam);
+
+  const cv::FileNode name = fs["camera_name"];
+  if (!name.isNone() && !name.isString()) fail(path, "'camera_name' must be a string");
+  cam.name = name.isString() ? std::string(name) : std::string();
+  if (cam.name.empty()) cam.name = std::filesystem::path(path).stem().string();
+  return cam;
+}
+
+// OpenCV's parse errors carry "<path>(<line>): <problem>" in func and the parser's function name
+// in err (the two are swapped in CV_PARSE_ERROR_CPP); other errors describe themselves in err.
+std::string describe(const cv::Exception& e, const std::string& path) {
+  if (e.code != cv::Error::StsParseError) return e.err;
+  const std::string where = e.func;
+  const size_t close = where.find("): ", path.size());
+  if (where.compare(0, path.size() + 1, path + "(") != 0 || close == std::string::npos)
+    return where;
+  return "line " + where.substr(path.size() + 1, close - path.size() - 1) + ": " +
+         where.substr(close + 3);
+}
+
+cv::Mat toMat(const Eigen::MatrixXd& m) {
+  cv::Mat out(int(m.rows()), int(m.cols()), CV_64F);
+  for (int i = 0; i < out.rows; ++i)
+    for (int j = 0; j < out.cols; ++j) out.at<double>(i, j) = m(i, j);
+  return out;
+}
+
+}  // namespace
+
+Camera readCameraYaml(const std::string& path) {
+  // Checked up front: FileStorage reports a missing file only on stderr.
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "not a regular file");
+  if (std::filesystem::file_size(path, ec) == 0) fail(path, "empty file");
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    if (!fs.isOpened()) fail(path, "cannot open for reading");
+    return parse(fs, path);
+  } catch (const cv::Exception& e) {
+    fail(path, "not a valid OpenCV FileStorage YAML file (" + describe(e, path) + ")");
+  }
+}
+
+void writeCameraYaml(const std::string& path, const Camera& cam) {
+  try {
+    cv::FileStorage fs;
+    if (!fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML))
+      fail(path, "cannot open for writing");
+    fs << "image_width" << int(cam.width) << "image_height" << int(cam.height);
+    fs << "camera_name" << cam.name;
+    fs << "camera_matrix" << toMat(cam.cameraMatrix());
+    Eigen::VectorXd dist(5);
+    for (int i = 0; i < 5; ++i) dist[i] = cam.dist[size_t(i)];
+    // FileStorage writes doubles as %.16e: 17 significant digits, enough to round-trip exactly.
+    fs << "distortion_coefficients" << toMat(dist);
+    if (cam.hasExtrinsics) {
+      fs << "rotation_matrix" << toMat(cam.R);
+      fs << "translation_vector" << toMat(cam.t);
+    }
+    fs.release();
+  } catch (const cv::Exception& e) {
+    fail(path, "cannot write (" + e.err + ")");
+  }
+}
+
+}  // namespace hg

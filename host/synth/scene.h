@@ -1,0 +1,88 @@
+#pragma once
+// The synthetic workcell: a JSON scene description (schema in host/synth/README.md) parsed into
+// geometry, robot, people, camera rig, lighting and sensor model.
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "engine/camera.h"
+#include "host/io/mesh_io.h"
+#include "host/robot/robot.h"
+#include "host/synth/capsule.h"
+#include "host/synth/people.h"
+
+namespace hg {
+
+enum class Texture : uint8_t { Flat, Tiles, Plaster, Wood };
+
+struct SurfaceStyle {
+  Eigen::Vector3f color{0.6f, 0.6f, 0.6f};
+  Texture texture = Texture::Flat;
+  float scale = 0.5f;  // metres per tile / noise cell
+};
+
+struct StaticObstacle {
+  PolygonMesh mesh;
+  SurfaceStyle style;
+};
+
+// An opening in one wall: "-x", "+x", "-y" or "+y", spanning [from, to] along the wall and
+// [0, height] up.
+struct Door {
+  std::string wall;
+  double from = 0, to = 0, height = 0;
+};
+
+struct Lighting {
+  Eigen::Vector3d position{0.5, -0.8, 2.45};  // a point lamp under the ceiling, casts shadows
+  double intensity = 1.0;
+  double ambient = 0.35;
+  double drift = 0.15;         // relative amplitude of the slow brightness drift
+  double driftPeriod = 40.0;   // seconds
+};
+
+struct SensorModel {
+  double noiseSigma = 2.0;     // Gaussian noise per channel, 8-bit units
+  double colorDrift = 0.03;    // relative per-camera, per-channel gain drift
+  double driftPeriod = 30.0;   // seconds
+};
+
+struct Scene {
+  std::string name = "workcell";
+  uint64_t seed = 1;
+  double fps = 10;
+  uint32_t frames = 100;
+  Box3 cell{{-2, -2, 0}, {2, 2, 2.5}};
+  SurfaceStyle floor, walls;
+  std::vector<Door> doors;
+  std::vector<StaticObstacle> statics;
+  RobotModel robot;
+  JointTrajectory trajectory;
+  std::vector<PersonSpec> people;
+  std::vector<Camera> cameras;
+  Lighting light;
+  SensorModel sensor;
+
+  double time(uint32_t frame) const { return frame / fps; }
+  std::vector<double> jointsAt(uint32_t frame) const { return trajectory.at(time(frame)); }
+  std::vector<BodyCapsule> peopleAt(uint32_t frame) const;
+  std::vector<Capsule> capsulesAt(uint32_t frame) const;
+  size_t staticFaceCount() const;
+  // Every camera re-sampled to the given image size (intrinsics scaled).
+  void setImageSize(uint32_t width, uint32_t height);
+};
+
+// Parses a scene; relative file names (OBJ, STL, camera YAML) resolve against baseDir. Throws
+// InputError naming `origin` and the JSON path of the first bad value.
+Scene parseScene(const nlohmann::json& j, const std::string& baseDir, const std::string& origin);
+Scene loadScene(const std::string& path);
+// The shipped default (host/synth/default_scene.json, embedded in the binary).
+const char* defaultSceneJson();
+Scene defaultScene();
+
+// A self-contained description of `scene` for a dataset folder: obstacles inline, cameras as
+// the files cameras/cam_XX.yml, so the dataset reloads without the original inputs.
+nlohmann::json sceneToDatasetJson(const Scene& scene, const nlohmann::json& original);
+
+}  // namespace hg
