@@ -100,3 +100,5 @@ hg_cli_error(cli.synth_bad_scene synth --scene ${CMAKE_CURRENT_BINARY_DIR}/bad_s
 hg_cli_error(cli.synth_no_output synth --frames 2)
 hg_cli_error(cli.synth_width_only synth --width 64 --preview x.png)
 hg_cli_error(cli.dataset_missing dataset /nonexistent/dataset)
+hg_test(test_mesh_io unit test_mesh_io.cpp)
+target_link_libraries(test_mesh_io PRIVATE hg_host)

@@ -29,6 +29,9 @@ void writePngRows(const std::string& path, uint32_t width, uint32_t height, int 
   }
   png_init_io(png, f.get());
   png_set_compression_level(png, level);
+  // At the fast levels the adaptive filter search costs more than it saves on noisy camera
+  // images; the cheap SUB filter keeps most of the gain.
+  if (level <= 3) png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_set_IHDR(png, info, width, height, bitDepth, colorType, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);

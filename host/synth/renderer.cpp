@@ -318,6 +318,7 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
   const Eigen::Vector3f lightPos = s.light.position.cast<float>();
   const float sigma = float(s.sensor.noiseSigma);
   const uint64_t noiseSeed = mix64(s.seed * 0x9e37ull + index) ^ (uint64_t(I.frame) << 32);
+  constexpr float inf = std::numeric_limits<float>::infinity();
 
   I.forTiles(W, H, [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint64_t& nrays) {
     RTCIntersectContext ctx;
@@ -354,18 +355,19 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
           const float falloff = 1.0f / (1.0f + 0.08f * dist * dist);
           color = base.cwiseProduct(ambient + lamp * (direct * falloff * 1.6f));
         }
+        // The floor, walls and surroundings enclose everything else, so when they are the first
+        // hit nothing lies further along the ray; otherwise only the stretch beyond the first
+        // hit needs testing for the robot and the static obstacles.
         if (cls == SurfaceClass::Person) out.person[i] = 255;
-        if (cls == SurfaceClass::Robot) {
-          out.robot[i] = 255;
-        } else {
+        if (cls == SurfaceClass::Robot) out.robot[i] = 255;
+        if (cls == SurfaceClass::Static) out.statics[i] = 255;
+        if (cls == SurfaceClass::Person || cls == SurfaceClass::Static) {
           ++nrays;
-          if (Impl::occluded(I.robotOnly, centre, dir, 0.0f, std::numeric_limits<float>::infinity())) out.robot[i] = 255;
+          if (Impl::occluded(I.robotOnly, centre, dir, rh.ray.tfar, inf)) out.robot[i] = 255;
         }
-        if (cls == SurfaceClass::Static) {
-          out.statics[i] = 255;
-        } else {
+        if (cls == SurfaceClass::Person || cls == SurfaceClass::Robot) {
           ++nrays;
-          if (Impl::occluded(I.staticOnly, centre, dir, 0.0f, std::numeric_limits<float>::infinity())) out.statics[i] = 255;
+          if (Impl::occluded(I.staticOnly, centre, dir, rh.ray.tfar, inf)) out.statics[i] = 255;
         }
         // Sensor noise: an Irwin-Hall sum of four uniforms per channel (near-Gaussian, unit
         // variance after scaling), from a hash of seed, camera, frame and pixel.
@@ -377,8 +379,8 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
           float u = 0;
           for (int k = 0; k < 4; ++k) u += float((bits >> (10 * k)) & 1023) * (1.0f / 1024.0f);
           const float noise = (u - 2.0f) * 1.7320508f * sigma;
-          const float v = 255.0f * color[ch] * gain[ch] + noise;
-          px[ch] = uint8_t(std::clamp(std::lround(v), 0L, 255L));
+          const float v = std::clamp(255.0f * color[ch] * gain[ch] + noise, 0.0f, 255.0f);
+          px[ch] = uint8_t(v + 0.5f);  // v >= 0, so truncation after +0.5 rounds
         }
       }
   });

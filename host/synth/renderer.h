@@ -20,6 +20,8 @@ enum class SurfaceClass : uint8_t { Background = 0, Static = 1, Robot = 2, Perso
 //  - robot:  the robot lies anywhere on the ray (what rendering the robot's CAD model gives:
 //    the occlusion mask);
 //  - statics: a static obstacle lies anywhere on the ray.
+// "Anywhere" means inside the enclosure of floor, walls and surroundings: geometry a user puts
+// behind a wall is not reported.
 // depthMm is the first hit's distance along the camera's z axis in millimetres (0 = no hit,
 // saturating at 65535).
 struct CameraImage {
