@@ -81,6 +81,27 @@ struct Reader {
     if (!v || !v->is_array()) fail(path + "." + key, "expected an array");
     return *v;
   }
+  const json& required(const json& j, const std::string& path, const char* key) const {
+    const json* v = find(j, path, key);
+    if (!v) fail(path, std::string("missing ") + key);
+    return *v;
+  }
+  // Calls fn(element, its path, its time) for each element of a non-empty keyframe array whose
+  // times "t" must increase.
+  template <class F>
+  void keyframes(const json& j, const std::string& path, const char* key, F&& fn) const {
+    const json& keys = array(j, path, key);
+    const std::string ap = path + "." + key;
+    if (keys.empty()) fail(ap, "needs at least one keyframe");
+    double last = 0;
+    for (size_t i = 0; i < keys.size(); ++i) {
+      const std::string kp = ap + "[" + std::to_string(i) + "]";
+      const double t = number(keys[i], kp, "t", 0);
+      if (i > 0 && t <= last) fail(kp + ".t", "keyframe times must increase");
+      last = t;
+      fn(keys[i], kp, t);
+    }
+  }
   // Runs a loader of another file; its error keeps its own text, prefixed with where the scene
   // referred to the file.
   template <class F>
@@ -216,25 +237,18 @@ void parseRobot(const Reader& r, const json& j, const std::string& path, Scene& 
   const Eigen::Vector3d base = r.vec3(j, path, "base", {0, 0, 0});
   s.robot.base = Eigen::Translation3d(base) *
                  Eigen::AngleAxisd(r.number(j, path, "base_yaw_deg", 0) * kDeg, Eigen::Vector3d::UnitZ());
-  const json& traj = r.array(j, path, "trajectory");
-  if (traj.empty()) r.fail(path + ".trajectory", "needs at least one keyframe");
-  for (size_t i = 0; i < traj.size(); ++i) {
-    const std::string kp = path + ".trajectory[" + std::to_string(i) + "]";
+  r.keyframes(j, path, "trajectory", [&](const json& e, const std::string& kp, double t) {
     JointKeyframe k;
-    k.time = r.number(traj[i], kp, "t", 0);
-    const json* q = r.find(traj[i], kp, "q_deg");
-    if (!q) r.fail(kp, "missing q_deg");
-    const auto qs = r.numbers(*q, kp + ".q_deg", s.robot.dof());
+    k.time = t;
+    const auto qs = r.numbers(r.required(e, kp, "q_deg"), kp + ".q_deg", s.robot.dof());
     for (size_t a = 0; a < qs.size(); ++a) {
       const double v = qs[a] * kDeg;
       if (v < s.robot.joints[a].qMin - 1e-9 || v > s.robot.joints[a].qMax + 1e-9)
         r.fail(kp + ".q_deg[" + std::to_string(a) + "]", "outside the joint's limits");
       k.q.push_back(v);
     }
-    if (!s.trajectory.keys.empty() && k.time <= s.trajectory.keys.back().time)
-      r.fail(kp + ".t", "keyframe times must increase");
     s.trajectory.keys.push_back(k);
-  }
+  });
 }
 
 PersonSpec parsePerson(const Reader& r, const json& j, const std::string& path) {
@@ -245,22 +259,16 @@ PersonSpec parsePerson(const Reader& r, const json& j, const std::string& path) 
   p.shirt = r.color(j, path, "shirt", p.shirt);
   p.trousers = r.color(j, path, "trousers", p.trousers);
   p.skin = r.color(j, path, "skin", p.skin);
-  const json& keys = r.array(j, path, "path");
-  if (keys.empty()) r.fail(path + ".path", "needs at least one keyframe");
-  for (size_t i = 0; i < keys.size(); ++i) {
-    const std::string kp = path + ".path[" + std::to_string(i) + "]";
+  r.keyframes(j, path, "path", [&](const json& e, const std::string& kp, double t) {
     PersonKeyframe k;
-    k.time = r.number(keys[i], kp, "t", 0);
-    const json* pos = r.find(keys[i], kp, "pos");
-    if (!pos) r.fail(kp, "missing pos");
-    const auto xy = r.numbers(*pos, kp + ".pos", 2);
+    k.time = t;
+    const auto xy = r.numbers(r.required(e, kp, "pos"), kp + ".pos", 2);
     k.position = {xy[0], xy[1]};
-    if (const json* h = r.find(keys[i], kp, "heading_deg")) k.headingDeg = r.number(*h, kp + ".heading_deg");
-    k.reach = r.number(keys[i], kp, "reach", 0);
+    if (const json* h = r.find(e, kp, "heading_deg")) k.headingDeg = r.number(*h, kp + ".heading_deg");
+    k.reach = r.number(e, kp, "reach", 0);
     if (k.reach < 0 || k.reach > 1) r.fail(kp + ".reach", "must lie in [0, 1]");
-    if (!p.path.empty() && k.time <= p.path.back().time) r.fail(kp + ".t", "keyframe times must increase");
     p.path.push_back(k);
-  }
+  });
   return p;
 }
 
