@@ -9,6 +9,8 @@ add_custom_command(OUTPUT ${HG_DEFAULT_SCENE_CPP}
 add_library(hg_host STATIC
   conformance/conformance.cpp
   conformance/fault_injection.cpp
+  conformance/raster_cases.cpp
+  conformance/raster_scenes.cpp
   cli/progress.cpp
   cli/quadtree_preview.cpp
   cli/report.cpp

@@ -1,5 +1,6 @@
 hg_kernel_family(NAME util GLSL_KERNELS empty iota add groups_for OPENCL)
 hg_kernel_family(NAME quadtree GLSL_KERNELS base reduce OPENCL)
+hg_kernel_family(NAME raster GLSL_KERNELS triangles OPENCL)
 
 get_property(blobs GLOBAL PROPERTY HG_KERNEL_BLOBS)
 add_custom_target(hg_kernel_blobs DEPENDS ${blobs})
@@ -11,7 +12,9 @@ add_library(hg_kernels SHARED
   quadtree/quadtree_layout.cpp
   quadtree/quadtree_pyramid.cpp
   quadtree/quadtree_codec.cpp
-  quadtree/quadtree_passes.cpp)
+  quadtree/quadtree_passes.cpp
+  raster/raster_ref.cpp
+  raster/raster_setup.cpp)
 add_dependencies(hg_kernels hg_kernel_blobs)
 target_include_directories(hg_kernels
   PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels

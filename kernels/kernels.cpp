@@ -9,6 +9,7 @@ const KernelRegistry& KernelRegistry::global() {
     KernelRegistry r;
     registerUtilKernels(r);
     registerQuadtreeKernels(r);
+    registerRasterKernels(r);
     return r;
   }();
   return registry;

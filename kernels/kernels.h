@@ -5,4 +5,5 @@
 namespace hg {
 void registerUtilKernels(KernelRegistry& registry);
 void registerQuadtreeKernels(KernelRegistry& registry);
+void registerRasterKernels(KernelRegistry& registry);
 }  // namespace hg

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <random>
 
+#include "host/conformance/conformance_cases.h"
 #include "kernels/quadtree/quadtree.h"
 #include "kernels/util/util_params.h"
 
@@ -208,7 +209,7 @@ std::string firstMismatch(const std::vector<uint32_t>& got, const std::vector<ui
          describe(first) + ": " + hex;
 }
 
-std::vector<std::string> conformanceFamilies() { return {"util", "quadtree"}; }
+std::vector<std::string> conformanceFamilies() { return {"util", "quadtree", "raster"}; }
 
 std::vector<ConformanceCase> conformanceCases(const std::string& family) {
   std::vector<ConformanceCase> cases;
@@ -239,6 +240,7 @@ std::vector<ConformanceCase> conformanceCases(const std::string& family) {
     for (Pattern p : patterns)
       add("quadtree", std::to_string(w) + "x" + std::to_string(h) + " " + patternName(p),
           [w, h, p](Device& d) { return runQuadtree(d, w, h, p); });
+  addRasterCases(add);
   return cases;
 }
 

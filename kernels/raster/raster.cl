@@ -1,0 +1,38 @@
+// The raster family in OpenCL C; see raster_params.h for the record layout and raster_ref.cpp
+// for the reference this must match bit for bit.
+#include "raster/raster_params.h"
+
+inline bool covers(global const int* r, int x, int y) {
+  if (x < r[9] || y < r[10] || x > r[11] || y > r[12]) return false;
+  const int dx = x - r[9], dy = y - r[10];
+  for (uint e = 0u; e < 3u; ++e)
+    if (r[3u * e + 2u] + r[3u * e] * dx + r[3u * e + 1u] * dy < 0) return false;
+  return true;
+}
+
+kernel void raster_triangles(global const int* records, global const uint* ranges,
+                             global const uint* tris, global uint* maskWords,
+                             global uint* depthOut, const RasterParams p) {
+  const uint w = get_global_id(0);
+  if (w >= p.maskWords) return;
+  const uint pixels = p.width * p.height;
+  uint word = 0u;
+  for (uint k = 0u; k < 4u; ++k) {
+    const uint b = 4u * w + k;
+    if (b >= pixels) break;
+    const uint x = b % p.width, y = b / p.width;
+    const uint tile = (y / HG_RASTER_TILE_H) * p.tilesX + x / HG_RASTER_TILE_W;
+    bool covered = false;
+    uint depth = 0xffffffffu;
+    const uint first = ranges[2u * tile], count = ranges[2u * tile + 1u];
+    for (uint j = 0u; j < count; ++j) {
+      global const int* r = records + tris[first + j] * HG_RASTER_RECORD_WORDS;
+      if (!covers(r, (int)x, (int)y)) continue;
+      covered = true;
+      depth = min(depth, (uint)r[HG_RASTER_DEPTH_WORD]);
+    }
+    if (covered) word |= 0xffu << (8u * k);
+    depthOut[b] = covered ? depth : 0u;
+  }
+  maskWords[w] = word;
+}

@@ -1,0 +1,78 @@
+#pragma once
+// Host API of the raster family: silhouettes of triangle meshes (the robot's links, B-Rep faces)
+// in a calibrated camera, as masks and depth, on any backend.
+//
+// Coverage rules (both exact on the snapped triangles, in integer arithmetic):
+//  - PixelCentre: a pixel is covered when its centre lies inside the triangle; a centre exactly
+//    on an edge belongs to the triangle whose edge is a top or left edge, so meshes cover every
+//    pixel once (watertight) — what a GPU rasterizer does.
+//  - Conservative: a pixel is covered when its square, grown by `dilation` pixels on each side,
+//    touches the triangle (separating-axis test: the box, then each edge's normal). Every pixel
+//    whose centre ray hits the surface is covered, so a robot mask never under-covers.
+// Vertices are snapped to 1/2^s pixel (s = 3 up to 2040 pixels, fewer bits for larger images,
+// so every edge function fits in 32 bits); snapping moves a vertex by at most 1/2^(s+1) pixel.
+// Triangles are clipped to the camera's near plane and to a guard band around the image.
+// Pinhole cameras only: straight edges stay straight only without lens distortion, so a
+// distorted camera is refused (undistort the images first).
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "engine/camera.h"
+#include "engine/device.h"
+#include "engine/frame_graph.h"
+#include "raster/raster_params.h"
+
+namespace hg {
+
+enum class RasterCoverage : uint32_t { PixelCentre, Conservative };
+
+struct RasterOptions {
+  RasterCoverage coverage = RasterCoverage::Conservative;
+  uint32_t dilation = 0;    // pixels, conservative mode only
+  double nearPlane = 0.01;  // metres in front of the camera
+};
+
+// Triangles set up for one camera: what the raster.triangles kernel reads.
+struct RasterSetup {
+  uint32_t width = 0, height = 0, tilesX = 0, tilesY = 0, subpixelBits = 0;
+  std::vector<int32_t> records;  // HG_RASTER_RECORD_WORDS per triangle
+  std::vector<uint32_t> tileRanges;
+  std::vector<uint32_t> tileTriangles;
+
+  uint32_t triangleCount() const { return uint32_t(records.size() / HG_RASTER_RECORD_WORDS); }
+  uint32_t maskWords() const { return uint32_t((uint64_t(width) * height + 3) / 4); }
+  RasterParams params() const { return {width, height, tilesX, maskWords()}; }
+};
+
+RasterSetup setupRaster(const Camera& camera, std::span<const Eigen::Vector3f> vertices,
+                        std::span<const std::array<uint32_t, 3>> triangles,
+                        const RasterOptions& options = {});
+
+// The whole family on the host through the CPU reference: mask (width*height bytes, 0/255)
+// and depth (millimetres, 0 = uncovered). The specification the devices are checked against.
+void rasterReference(const RasterSetup& setup, std::vector<uint8_t>& mask, std::vector<uint32_t>& depth);
+
+// Rasterizes set-up triangles on a device through a frame graph (upload, raster.triangles,
+// download). Buffers grow when a frame needs more room; the graph is then rebuilt.
+class Rasterizer {
+ public:
+  Rasterizer(Device& device, uint32_t width, uint32_t height);
+  ~Rasterizer();
+  void run(const RasterSetup& setup, uint8_t* mask, uint32_t* depth);
+  FrameGraph& graph() { return *graph_; }
+
+ private:
+  void rebuild(size_t recordWords, size_t tileWords);
+  Device& device_;
+  uint32_t width_, height_;
+  size_t recordCapacity_ = 0, tileCapacity_ = 0;
+  std::unique_ptr<FrameGraph> graph_;
+  const RasterSetup* setup_ = nullptr;
+  uint8_t* mask_ = nullptr;
+  uint32_t* depth_ = nullptr;
+};
+
+}  // namespace hg

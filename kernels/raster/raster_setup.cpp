@@ -1,0 +1,260 @@
+// Host side of the raster family: triangle setup (clipping, snapping, edge functions, tile
+// binning), the reference pipeline, and the device runner.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "engine/error.h"
+#include "engine/kernel_registry.h"
+#include "raster/raster.h"
+
+namespace hg {
+namespace {
+
+using Poly2 = std::vector<Eigen::Vector2d>;
+
+// Sutherland-Hodgman against one half-plane n . p <= d.
+Poly2 clipHalfPlane(const Poly2& in, const Eigen::Vector2d& n, double d) {
+  Poly2 out;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector2d& a = in[i];
+    const Eigen::Vector2d& b = in[(i + 1) % in.size()];
+    const double da = n.dot(a) - d, db = n.dot(b) - d;
+    if (da <= 0) out.push_back(a);
+    if ((da < 0 && db > 0) || (da > 0 && db < 0)) out.push_back(a + (b - a) * (da / (da - db)));
+  }
+  return out;
+}
+
+struct Setup {
+  const RasterOptions& opt;
+  RasterSetup& out;
+  std::vector<std::vector<uint32_t>>& tiles;
+  int64_t one, half;
+
+  static int32_t fit(int64_t v) {
+    // The subpixel precision is chosen so this never fires; it guards the kernels' int32 math.
+    if (v > (int64_t(1) << 30) || v < -(int64_t(1) << 30)) throw DeviceError("raster: edge function out of range");
+    return int32_t(v);
+  }
+  static int64_t floorDiv(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+  static int64_t ceilDiv(int64_t a, int64_t b) { return -floorDiv(-a, b); }
+
+  void emit(std::array<Eigen::Matrix<int64_t, 2, 1>, 3> v, uint32_t depthMm) {
+    const int64_t area2 = (v[1].x() - v[0].x()) * (v[2].y() - v[0].y()) -
+                          (v[1].y() - v[0].y()) * (v[2].x() - v[0].x());
+    const bool conservative = opt.coverage == RasterCoverage::Conservative;
+    if (area2 == 0 && !conservative) return;  // no pixel centre is strictly inside
+    if (area2 < 0) std::swap(v[1], v[2]);      // interior on the non-negative side of each edge
+    int64_t minX = v[0].x(), maxX = minX, minY = v[0].y(), maxY = minY;
+    for (const auto& p : v) {
+      minX = std::min(minX, p.x()); maxX = std::max(maxX, p.x());
+      minY = std::min(minY, p.y()); maxY = std::max(maxY, p.y());
+    }
+    const int64_t k = opt.dilation;
+    int64_t x0, x1, y0, y1;
+    if (conservative) {  // pixel square [i - k, i + 1 + k] touches [min, max]
+      x0 = ceilDiv(minX, one) - 1 - k; x1 = floorDiv(maxX, one) + k;
+      y0 = ceilDiv(minY, one) - 1 - k; y1 = floorDiv(maxY, one) + k;
+    } else {             // pixel centre i + 1/2 inside [min, max]
+      x0 = ceilDiv(minX - half, one); x1 = floorDiv(maxX - half, one);
+      y0 = ceilDiv(minY - half, one); y1 = floorDiv(maxY - half, one);
+    }
+    x0 = std::max<int64_t>(x0, 0); y0 = std::max<int64_t>(y0, 0);
+    x1 = std::min<int64_t>(x1, out.width - 1); y1 = std::min<int64_t>(y1, out.height - 1);
+    if (x0 > x1 || y0 > y1) return;
+    const uint32_t index = out.triangleCount();
+    out.records.resize(out.records.size() + HG_RASTER_RECORD_WORDS, 0);
+    int32_t* r = &out.records[size_t(index) * HG_RASTER_RECORD_WORDS];
+    const int64_t px = x0 * one + half, py = y0 * one + half;
+    for (int e = 0; e < 3; ++e) {
+      const auto& a = v[e];
+      const auto& b = v[(e + 1) % 3];
+      const int64_t dx = b.x() - a.x(), dy = b.y() - a.y();
+      int64_t ax = -dy * one, by = dx * one;
+      int64_t eb = dx * (py - a.y()) - dy * (px - a.x());
+      if (conservative) {
+        eb += (1 + 2 * k) * (std::abs(ax) + std::abs(by)) / 2;  // exact: `one` is even
+      } else {
+        const bool topLeft = dy < 0 || (dy == 0 && dx > 0);
+        if (!topLeft) eb -= 1;  // a centre on this edge belongs to the neighbour
+      }
+      r[3 * e] = fit(ax);
+      r[3 * e + 1] = fit(by);
+      r[3 * e + 2] = fit(eb);
+    }
+    r[9] = int32_t(x0); r[10] = int32_t(y0); r[11] = int32_t(x1); r[12] = int32_t(y1);
+    r[HG_RASTER_DEPTH_WORD] = int32_t(depthMm);
+    for (int64_t ty = y0 / HG_RASTER_TILE_H; ty <= y1 / HG_RASTER_TILE_H; ++ty)
+      for (int64_t tx = x0 / HG_RASTER_TILE_W; tx <= x1 / HG_RASTER_TILE_W; ++tx)
+        tiles[size_t(ty) * out.tilesX + size_t(tx)].push_back(index);
+  }
+};
+
+}  // namespace
+
+RasterSetup setupRaster(const Camera& cam, std::span<const Eigen::Vector3f> vertices,
+                        std::span<const std::array<uint32_t, 3>> triangles, const RasterOptions& opt) {
+  if (cam.hasDistortion())
+    throw InputError("raster: camera '" + cam.name +
+                     "' has lens distortion; rasterize undistorted images (edges are straight only in a pinhole camera)");
+  if (cam.width == 0 || cam.height == 0) throw InputError("raster: empty image");
+  if (opt.dilation > 64) throw InputError("raster: dilation above 64 pixels");
+  if (!(opt.nearPlane > 0)) throw InputError("raster: the near plane must lie in front of the camera");
+  RasterSetup out;
+  out.width = cam.width;
+  out.height = cam.height;
+  out.tilesX = (cam.width + HG_RASTER_TILE_W - 1) / HG_RASTER_TILE_W;
+  out.tilesY = (cam.height + HG_RASTER_TILE_H - 1) / HG_RASTER_TILE_H;
+  // The guard band keeps clipping away from every pixel a dilated square can reach.
+  const double guard = 2.0 + opt.dilation;
+  const double extent = std::max(cam.width, cam.height) + 2 * guard;
+  int s = 4;
+  while (s >= 1 && extent * double(1 << s) > double(1 << 14)) --s;
+  if (s < 1) throw InputError("raster: images up to 8188 pixels on a side");
+  out.subpixelBits = uint32_t(s);
+  std::vector<std::vector<uint32_t>> tiles(size_t(out.tilesX) * out.tilesY);
+  Setup st{opt, out, tiles, int64_t(1) << s, int64_t(1) << (s - 1)};
+
+  const double scale = double(1 << s);
+  for (const auto& t : triangles) {
+    std::array<Eigen::Vector3d, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      if (t[k] >= vertices.size()) throw InputError("raster: triangle vertex index out of range");
+      c[k] = cam.toCamera(vertices[t[k]].cast<double>());
+    }
+    // Near plane, in camera space.
+    std::vector<Eigen::Vector3d> poly;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d &a = c[k], &b = c[(k + 1) % 3];
+      const double da = a.z() - opt.nearPlane, db = b.z() - opt.nearPlane;
+      if (da >= 0) poly.push_back(a);
+      if ((da < 0 && db > 0) || (da > 0 && db < 0)) poly.push_back(a + (b - a) * (da / (da - db)));
+    }
+    if (poly.size() < 3) continue;
+    double zMin = std::numeric_limits<double>::infinity();
+    Poly2 screen;
+    for (const auto& p : poly) {
+      zMin = std::min(zMin, p.z());
+      // Screen coordinates put pixel i's square at [i, i + 1]: OpenCV's centre is at i.
+      screen.emplace_back(cam.fx * p.x() / p.z() + cam.cx + 0.5, cam.fy * p.y() / p.z() + cam.cy + 0.5);
+    }
+    screen = clipHalfPlane(screen, {-1, 0}, guard);
+    screen = clipHalfPlane(screen, {1, 0}, cam.width + guard);
+    screen = clipHalfPlane(screen, {0, -1}, guard);
+    screen = clipHalfPlane(screen, {0, 1}, cam.height + guard);
+    if (screen.size() < 3) continue;
+    const uint32_t depthMm = uint32_t(std::clamp(std::floor(zMin * 1000.0), 1.0, 2147483647.0));
+    std::vector<Eigen::Matrix<int64_t, 2, 1>> snapped;
+    for (const auto& p : screen) snapped.emplace_back(std::llround(p.x() * scale), std::llround(p.y() * scale));
+    for (size_t k = 1; k + 1 < snapped.size(); ++k) st.emit({snapped[0], snapped[k], snapped[k + 1]}, depthMm);
+  }
+  out.tileRanges.resize(tiles.size() * 2);
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    out.tileRanges[2 * i] = uint32_t(out.tileTriangles.size());
+    out.tileRanges[2 * i + 1] = uint32_t(tiles[i].size());
+    out.tileTriangles.insert(out.tileTriangles.end(), tiles[i].begin(), tiles[i].end());
+  }
+  return out;
+}
+
+void rasterReference(const RasterSetup& s, std::vector<uint8_t>& mask, std::vector<uint32_t>& depth) {
+  const KernelDesc& k = KernelRegistry::global().get("raster.triangles");
+  std::vector<uint32_t> words(s.maskWords());
+  depth.assign(size_t(s.width) * s.height, 0);
+  const RasterParams p = s.params();
+  const CpuBufferView views[] = {
+      {const_cast<int32_t*>(s.records.data()), s.records.size() * 4},
+      {const_cast<uint32_t*>(s.tileRanges.data()), s.tileRanges.size() * 4},
+      {const_cast<uint32_t*>(s.tileTriangles.data()), s.tileTriangles.size() * 4},
+      {words.data(), words.size() * 4},
+      {depth.data(), depth.size() * 4}};
+  CpuKernelArgs a;
+  a.groups = {groupsFor(p.maskWords, HG_RASTER_LOCAL_X), 1, 1};
+  a.localSize = k.localSize;
+  a.groupBegin = 0;
+  a.groupEnd = a.groups[0];
+  a.buffers = views;
+  a.params = &p;
+  k.cpuReference(a);
+  mask.resize(size_t(s.width) * s.height);
+  std::memcpy(mask.data(), words.data(), mask.size());
+}
+
+Rasterizer::Rasterizer(Device& device, uint32_t width, uint32_t height)
+    : device_(device), width_(width), height_(height) {
+  rebuild(1024 * HG_RASTER_RECORD_WORDS, 4096);
+}
+
+Rasterizer::~Rasterizer() = default;
+
+void Rasterizer::rebuild(size_t recordWords, size_t tileWords) {
+  recordCapacity_ = recordWords;
+  tileCapacity_ = tileWords;
+  graph_ = std::make_unique<FrameGraph>(device_);
+  FrameGraph& g = *graph_;
+  const uint32_t tilesX = (width_ + HG_RASTER_TILE_W - 1) / HG_RASTER_TILE_W;
+  const uint32_t tilesY = (height_ + HG_RASTER_TILE_H - 1) / HG_RASTER_TILE_H;
+  const size_t rangeBytes = size_t(tilesX) * tilesY * 8;
+  const size_t pixels = size_t(width_) * height_;
+  ResourceHandle records = g.createTransient("raster records", recordWords * 4);
+  ResourceHandle ranges = g.createTransient("tile ranges", rangeBytes);
+  ResourceHandle tris = g.createTransient("tile triangles", tileWords * 4);
+  ResourceHandle mask = g.createTransient("mask", (pixels + 3) / 4 * 4);
+  ResourceHandle depth = g.createTransient("depth", pixels * 4);
+  g.addPass(
+      "upload triangles",
+      [&](PassBuilder& b) {
+        records = b.write(records, AccessTransferWrite);
+        ranges = b.write(ranges, AccessTransferWrite);
+        tris = b.write(tris, AccessTransferWrite);
+      },
+      [this, records, ranges, tris](PassContext& ctx) {
+        const RasterSetup& s = *setup_;
+        if (!s.records.empty()) ctx.upload(records, s.records.data(), s.records.size() * 4);
+        ctx.upload(ranges, s.tileRanges.data(), s.tileRanges.size() * 4);
+        if (!s.tileTriangles.empty()) ctx.upload(tris, s.tileTriangles.data(), s.tileTriangles.size() * 4);
+      });
+  g.addPass(
+      "raster",
+      [&](PassBuilder& b) {
+        b.read(records);
+        b.read(ranges);
+        b.read(tris);
+        mask = b.write(mask);
+        depth = b.write(depth);
+        b.kernel("raster.triangles");
+      },
+      [this, records, ranges, tris, mask, depth](PassContext& ctx) {
+        const RasterParams p = setup_->params();
+        ctx.dispatch("raster.triangles", {groupsFor(p.maskWords, HG_RASTER_LOCAL_X), 1, 1},
+                     {records, ranges, tris, mask, depth}, p);
+      });
+  g.addPass(
+      "download mask",
+      [&](PassBuilder& b) {
+        b.read(mask, AccessTransferRead);
+        b.read(depth, AccessTransferRead);
+        b.sideEffect();
+      },
+      [this, mask, depth, pixels](PassContext& ctx) {
+        ctx.download(mask, mask_, pixels);
+        if (depth_) ctx.download(depth, depth_, pixels * 4);
+      });
+  g.compile();
+}
+
+void Rasterizer::run(const RasterSetup& setup, uint8_t* mask, uint32_t* depth) {
+  if (setup.width != width_ || setup.height != height_)
+    throw InputError("raster: set up for " + std::to_string(setup.width) + "x" + std::to_string(setup.height) +
+                     ", rasterizer is " + std::to_string(width_) + "x" + std::to_string(height_));
+  if (setup.records.size() > recordCapacity_ || setup.tileTriangles.size() > tileCapacity_)
+    rebuild(std::max(setup.records.size(), 2 * recordCapacity_), std::max(setup.tileTriangles.size(), 2 * tileCapacity_));
+  setup_ = &setup;
+  mask_ = mask;
+  depth_ = depth;
+  graph_->execute();
+}
+
+}  // namespace hg
