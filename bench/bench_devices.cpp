@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   for (hg::BackendKind k : hg::kAllBackends) {
     hg::registerQuadtreeBenchmarks(k);
     hg::registerDispatchBenchmarks(k);
+    hg::registerRasterBenchmarks(k);
     if (k == hg::BackendKind::Cpu) hg::registerQuadtreeBenchmarks(k, 1);
   }
   benchmark::Initialize(&argc, argv);

@@ -17,4 +17,5 @@ Device* deviceOrSkip(BackendKind kind, benchmark::State& state, unsigned cpuThre
 namespace hg {
 void registerQuadtreeBenchmarks(BackendKind kind, unsigned cpuThreads = 0);
 void registerDispatchBenchmarks(BackendKind kind);
+void registerRasterBenchmarks(BackendKind kind);
 }  // namespace hg

@@ -13,9 +13,12 @@ add_library(hg_host STATIC
   conformance/raster_scenes.cpp
   cli/progress.cpp
   cli/quadtree_preview.cpp
-  cli/report.cpp
+  cli/cli_common.cpp
+  common/embree_util.cpp
   dataset/dataset.cpp
   io/camera_yaml.cpp
+  io/contact_sheet.cpp
+  occlusion/embree_occlusion.cpp
   io/mesh_io.cpp
   io/png.cpp
   robot/robot.cpp
@@ -29,6 +32,6 @@ add_library(hg_host STATIC
 target_link_libraries(hg_host PUBLIC hg_backends hg_kernels hg_engine nlohmann_json::nlohmann_json
   PNG::PNG embree OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 
-add_executable(hullgraph cli/main.cpp cli/synth_command.cpp)
+add_executable(hullgraph cli/main.cpp cli/occlusion_command.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

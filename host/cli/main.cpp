@@ -13,7 +13,8 @@
 #include "backends/backends.h"
 #include "engine/error.h"
 #include "host/cli/progress.h"
-#include "host/cli/report.h"
+#include "host/cli/cli_common.h"
+#include "host/cli/occlusion_command.h"
 #include "host/cli/synth_command.h"
 #include "host/cli/quadtree_preview.h"
 #include "host/conformance/conformance.h"
@@ -29,21 +30,6 @@ struct GlobalOptions {
   BackendOptions backend;
   int threads = 0;
 };
-
-json deviceJson(const DeviceInfo& i) {
-  return {{"backend", backendName(i.backend)}, {"device", i.deviceName}, {"driver", i.driver},
-          {"api", i.api}, {"compute_units", i.computeUnits}};
-}
-
-// A device the user asked for by name: absent is bad input (exit 2), with the reason.
-std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& opt) {
-  try {
-    return createDevice(kind, opt);
-  } catch (const BackendUnavailable& e) {
-    throw InputError(std::string("backend ") + std::string(backendName(kind)) +
-                     " is not available: " + e.what());
-  }
-}
 
 // ---------------------------------------------------------------- devices
 
@@ -267,6 +253,8 @@ int run(int argc, char** argv) {
   auto* synthCmd = addSynthCommand(app, synth);
   DatasetArgs datasetArgs;
   auto* datasetCmd = addDatasetCommand(app, datasetArgs);
+  OcclusionArgs occlusionArgs;
+  auto* occlusionCmd = addOcclusionCommand(app, occlusionArgs);
 
   try {
     app.parse(argc, argv);
@@ -284,6 +272,7 @@ int run(int argc, char** argv) {
   if (*qt) return cmdQuadtree(g, backend, width, height, frames, report, dot, preview);
   if (*synthCmd) return runSynth(synth, g.threads);
   if (*datasetCmd) return runDataset(datasetArgs);
+  if (*occlusionCmd) return runOcclusion(occlusionArgs, g.backend, g.threads);
   return 2;
 }
 

@@ -6,7 +6,7 @@
 
 #include "engine/error.h"
 #include "host/cli/progress.h"
-#include "host/cli/report.h"
+#include "host/cli/cli_common.h"
 #include "host/dataset/dataset.h"
 #include "host/synth/synth_writer.h"
 

@@ -52,7 +52,10 @@ void generateLinkMeshes(RobotModel& robot, double baseRadius, double linkRadius)
     const Eigen::Vector3d elbow(-j.a, 0, 0);
     robot.links[i].append(makeCylinder(prev, elbow, r), id);
     robot.links[i].append(makeCylinder(elbow, {0, 0, 0}, r), id);
-    // The housing of joint i sits on the axis z of frame i-1 and moves with link i-1.
+    // The housing of joint i sits on the axis z of frame i-1 and moves with link i-1; joint 1
+    // turns inside the base, whose frame sits on the floor, so it has none (it would reach
+    // below the floor).
+    if (i == 1) continue;
     const double h = 1.1 * r;
     robot.links[i - 1].append(makeCylinder({0, 0, -h}, {0, 0, h}, 1.15 * r), id);
   }

@@ -1,15 +1,13 @@
 #include "host/synth/renderer.h"
 
-#include <embree3/rtcore.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
-#include <mutex>
-#include <thread>
 
 #include "engine/error.h"
+#include "host/common/embree_util.h"
+#include "host/common/parallel_tiles.h"
 #include "host/synth/textures.h"
 
 namespace hg {
@@ -86,9 +84,8 @@ struct WorkcellRenderer::Impl {
   uint32_t frame = std::numeric_limits<uint32_t>::max();
   mutable std::atomic<uint64_t> rays{0};
 
-  Impl(const Scene& s, int t) : scene(s), threads(t > 0 ? t : int(std::max(1u, std::thread::hardware_concurrency()))) {
-    device = rtcNewDevice("verbose=0");
-    if (!device) throw DeviceError("Embree: cannot create a device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+  Impl(const Scene& s, int t) : scene(s), threads(defaultThreads(t)) {
+    device = newEmbreeDevice();
     all = rtcNewScene(device);
     robotOnly = rtcNewScene(device);
     staticOnly = rtcNewScene(device);
@@ -144,16 +141,7 @@ struct WorkcellRenderer::Impl {
   }
 
   RTCGeometry addMesh(RTCScene sc, const TriangleMesh& m, const GeomInfo& gi, bool keep = false) {
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), m.vertices.size()));
-    for (size_t i = 0; i < m.vertices.size(); ++i)
-      for (int k = 0; k < 3; ++k) v[3 * i + k] = m.vertices[i][k];
-    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(unsigned), m.triangles.size()));
-    for (size_t i = 0; i < m.triangles.size(); ++i)
-      for (int k = 0; k < 3; ++k) idx[3 * i + k] = m.triangles[i][k];
-    rtcCommitGeometry(g);
+    RTCGeometry g = newTriangleGeometry(device, m);
     const unsigned id = rtcAttachGeometry(sc, g);
     if (sc == all) setInfo(id, gi);
     if (!keep) rtcReleaseGeometry(g);
@@ -165,13 +153,7 @@ struct WorkcellRenderer::Impl {
     frame = f;
     const TriangleMesh robot = scene.robot.worldMesh(scene.jointsAt(f));
     if (robot.vertices.size() != robotVertexCount) throw DeviceError("robot mesh changed topology");
-    for (RTCGeometry g : robotGeoms) {
-      auto* v = static_cast<float*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
-      for (size_t i = 0; i < robot.vertices.size(); ++i)
-        for (int k = 0; k < 3; ++k) v[3 * i + k] = robot.vertices[i][k];
-      rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
-      rtcCommitGeometry(g);
-    }
+    for (RTCGeometry g : robotGeoms) updateTriangleVertices(g, robot);
     if (peopleGeom) {
       people = scene.peopleAt(f);
       rtcCommitGeometry(peopleGeom);
@@ -230,55 +212,9 @@ struct WorkcellRenderer::Impl {
   // Runs fn(x0, y0, x1, y1, rayCount&) over tiles of the image on `threads` threads.
   template <class Fn>
   void forTiles(uint32_t w, uint32_t h, Fn&& fn) const {
-    const uint32_t tx = (w + kTileW - 1) / kTileW, ty = (h + kTileH - 1) / kTileH;
-    std::atomic<uint32_t> next{0};
-    std::exception_ptr error;
-    std::mutex errorMutex;
-    auto worker = [&] {
-      uint64_t local = 0;
-      try {
-        for (uint32_t t; (t = next.fetch_add(1)) < tx * ty;) {
-          const uint32_t x0 = (t % tx) * kTileW, y0 = (t / tx) * kTileH;
-          fn(x0, y0, std::min(w, x0 + kTileW), std::min(h, y0 + kTileH), local);
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(errorMutex);
-        error = std::current_exception();
-        next = tx * ty;
-      }
-      rays += local;
-    };
-    std::vector<std::thread> pool;
-    const int n = std::min<int>(threads, int(tx * ty));
-    for (int i = 1; i < n; ++i) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+    parallelTiles(0, 0, w, h, kTileW, kTileH, threads, &rays, fn);
   }
 
-  static RTCRayHit makeRay(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float tnear, float tfar) {
-    RTCRayHit rh;
-    rh.ray.org_x = o.x(); rh.ray.org_y = o.y(); rh.ray.org_z = o.z();
-    rh.ray.dir_x = d.x(); rh.ray.dir_y = d.y(); rh.ray.dir_z = d.z();
-    rh.ray.tnear = tnear;
-    rh.ray.tfar = tfar;
-    rh.ray.time = 0;
-    rh.ray.mask = 0xffffffff;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    return rh;
-  }
-
-  static bool occluded(RTCScene sc, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float tnear, float tfar) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = makeRay(o, d, tnear, tfar);
-    rtcOccluded1(sc, &ctx, &rh.ray);
-    return rh.ray.tfar < 0;
-  }
 };
 
 WorkcellRenderer::WorkcellRenderer(const Scene& scene, int threads)
@@ -328,7 +264,7 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
       for (uint32_t x = x0; x < x1; ++x) {
         const size_t i = size_t(y) * W + x;
         const Eigen::Vector3f dir = cam.rayDirection(x, y).cast<float>();
-        RTCRayHit rh = Impl::makeRay(centre, dir, 0.0f, std::numeric_limits<float>::infinity());
+        RTCRayHit rh = makeRayHit(centre, dir, 0.0f, std::numeric_limits<float>::infinity());
         rtcIntersect1(I.all, &ctx, &rh);
         ++nrays;
         Eigen::Vector3f color = Eigen::Vector3f::Zero();
@@ -350,7 +286,7 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
           float direct = std::max(0.0f, n.dot(l));
           if (direct > 0) {
             ++nrays;
-            if (Impl::occluded(I.all, p + kEps * n, l, kEps, dist - 2 * kEps)) direct = 0;
+            if (rayOccluded(I.all, p + kEps * n, l, kEps, dist - 2 * kEps)) direct = 0;
           }
           const float falloff = 1.0f / (1.0f + 0.08f * dist * dist);
           color = base.cwiseProduct(ambient + lamp * (direct * falloff * 1.6f));
@@ -363,11 +299,11 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
         if (cls == SurfaceClass::Static) out.statics[i] = 255;
         if (cls == SurfaceClass::Person || cls == SurfaceClass::Static) {
           ++nrays;
-          if (Impl::occluded(I.robotOnly, centre, dir, rh.ray.tfar, inf)) out.robot[i] = 255;
+          if (rayOccluded(I.robotOnly, centre, dir, rh.ray.tfar, inf)) out.robot[i] = 255;
         }
         if (cls == SurfaceClass::Person || cls == SurfaceClass::Robot) {
           ++nrays;
-          if (Impl::occluded(I.staticOnly, centre, dir, rh.ray.tfar, inf)) out.statics[i] = 255;
+          if (rayOccluded(I.staticOnly, centre, dir, rh.ray.tfar, inf)) out.statics[i] = 255;
         }
         // Sensor noise: an Irwin-Hall sum of four uniforms per channel (near-Gaussian, unit
         // variance after scaling), from a hash of seed, camera, frame and pixel.
@@ -399,7 +335,7 @@ std::vector<uint16_t> WorkcellRenderer::renderDepth(const Camera& cam) const {
     for (uint32_t y = y0; y < y1; ++y)
       for (uint32_t x = x0; x < x1; ++x) {
         const Eigen::Vector3f dir = cam.rayDirection(x, y).cast<float>();
-        RTCRayHit rh = Impl::makeRay(centre, dir, 0.0f, std::numeric_limits<float>::infinity());
+        RTCRayHit rh = makeRayHit(centre, dir, 0.0f, std::numeric_limits<float>::infinity());
         rtcIntersect1(I.all, &ctx, &rh);
         ++nrays;
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;

@@ -9,6 +9,7 @@
 
 #include "engine/error.h"
 #include "host/io/camera_yaml.h"
+#include "host/io/contact_sheet.h"
 #include "host/io/png.h"
 
 namespace hg {
@@ -137,55 +138,17 @@ SynthStats writeDataset(const Scene& scene, const json& sceneJson, const SynthOp
 }
 
 RgbImage contactSheet(const Scene& scene, WorkcellRenderer& renderer, uint32_t frame, uint32_t thumbWidth) {
-  const uint32_t n = uint32_t(scene.cameras.size());
-  if (n == 0) throw InputError("scene has no cameras");
+  if (scene.cameras.empty()) throw InputError("scene has no cameras");
   renderer.setFrame(frame);
-  const uint32_t cols = uint32_t(std::ceil(std::sqrt(double(n)))), rows = (n + cols - 1) / cols;
-  const Camera& c0 = scene.cameras[0];
-  const uint32_t tw = std::max(1u, std::min(thumbWidth, c0.width));
-  const uint32_t th = std::max(1u, uint32_t(std::lround(double(tw) * c0.height / c0.width)));
-  const uint32_t gap = 4;
-  RgbImage sheet(cols * tw + (cols + 1) * gap, rows * th + (rows + 1) * gap);
-  for (uint32_t cam = 0; cam < n; ++cam) {
-    const CameraImage img = renderer.render(cam);
-    const Camera& c = scene.cameras[cam];
-    const uint32_t ox = gap + (cam % cols) * (tw + gap), oy = gap + (cam / cols) * (th + gap);
-    auto at = [&](const std::vector<uint8_t>& m, int64_t x, int64_t y) {
-      x = std::clamp<int64_t>(x, 0, c.width - 1);
-      y = std::clamp<int64_t>(y, 0, c.height - 1);
-      return m[size_t(y) * c.width + x] != 0;
-    };
-    for (uint32_t y = 0; y < th; ++y)
-      for (uint32_t x = 0; x < tw; ++x) {
-        // Box filter over the source block, then the overlays.
-        const uint32_t sx0 = x * c.width / tw, sx1 = std::max(sx0 + 1, (x + 1) * c.width / tw);
-        const uint32_t sy0 = y * c.height / th, sy1 = std::max(sy0 + 1, (y + 1) * c.height / th);
-        uint32_t sum[3] = {0, 0, 0}, cnt = 0, person = 0, robot = 0, stat = 0;
-        for (uint32_t sy = sy0; sy < sy1; ++sy)
-          for (uint32_t sx = sx0; sx < sx1; ++sx) {
-            const size_t i = size_t(sy) * c.width + sx;
-            for (int k = 0; k < 3; ++k) sum[k] += img.rgb.rgb[i * 3 + k];
-            person += img.person[i] != 0;
-            robot += img.robot[i] != 0;
-            stat += img.statics[i] != 0;
-            ++cnt;
-          }
-        float px[3] = {float(sum[0]) / cnt, float(sum[1]) / cnt, float(sum[2]) / cnt};
-        auto tint = [&](float r, float g, float b, float w) {
-          px[0] = px[0] * (1 - w) + r * w;
-          px[1] = px[1] * (1 - w) + g * w;
-          px[2] = px[2] * (1 - w) + b * w;
-        };
-        if (robot * 2 > cnt) tint(40, 90, 255, 0.45f);
-        if (person * 2 > cnt) tint(255, 30, 30, 0.55f);
-        const int64_t cx = (sx0 + sx1) / 2, cy = (sy0 + sy1) / 2;
-        const int64_t dx = std::max<int64_t>(1, c.width / tw), dy = std::max<int64_t>(1, c.height / th);
-        const bool s = at(img.statics, cx, cy);
-        if (s != at(img.statics, cx + dx, cy) || s != at(img.statics, cx, cy + dy)) tint(0, 255, 0, 1.0f);
-        sheet.set(ox + x, oy + y, uint8_t(px[0]), uint8_t(px[1]), uint8_t(px[2]));
-      }
-  }
-  return sheet;
+  std::vector<CameraImage> images;
+  for (uint32_t c = 0; c < scene.cameras.size(); ++c) images.push_back(renderer.render(c));
+  std::vector<SheetTile> tiles;
+  for (const auto& img : images)
+    tiles.push_back({&img.rgb,
+                     {{&img.robot, {40, 90, 255}, 0.45f, false},
+                      {&img.person, {255, 30, 30}, 0.55f, false},
+                      {&img.statics, {0, 255, 0}, 1.0f, true}}});
+  return contactSheet(tiles, thumbWidth);
 }
 
 std::vector<Camera> depthSweepPath(const Scene& scene, uint32_t count) {

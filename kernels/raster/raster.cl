@@ -32,7 +32,7 @@ kernel void raster_triangles(global const int* records, global const uint* range
       depth = min(depth, (uint)r[HG_RASTER_DEPTH_WORD]);
     }
     if (covered) word |= 0xffu << (8u * k);
-    depthOut[b] = covered ? depth : 0u;
+    if (p.writeDepth != 0u) depthOut[b] = covered ? depth : 0u;
   }
   maskWords[w] = word;
 }

@@ -45,7 +45,7 @@ void main() {
       depth = min(depth, uint(records[base + HG_RASTER_DEPTH_WORD]));
     }
     if (covered) word |= 0xffu << (8u * k);
-    depthOut[b] = covered ? depth : 0u;
+    if (p.writeDepth != 0u) depthOut[b] = covered ? depth : 0u;
   }
   maskWords[w] = word;
 }

@@ -44,7 +44,9 @@ struct RasterSetup {
 
   uint32_t triangleCount() const { return uint32_t(records.size() / HG_RASTER_RECORD_WORDS); }
   uint32_t maskWords() const { return uint32_t((uint64_t(width) * height + 3) / 4); }
-  RasterParams params() const { return {width, height, tilesX, maskWords()}; }
+  RasterParams params(bool writeDepth = true) const {
+    return {width, height, tilesX, maskWords(), writeDepth ? 1u : 0u, 0, 0, 0};
+  }
 };
 
 RasterSetup setupRaster(const Camera& camera, std::span<const Eigen::Vector3f> vertices,
@@ -61,6 +63,7 @@ class Rasterizer {
  public:
   Rasterizer(Device& device, uint32_t width, uint32_t height);
   ~Rasterizer();
+  // depth may be null: the kernel then skips writing it.
   void run(const RasterSetup& setup, uint8_t* mask, uint32_t* depth);
   FrameGraph& graph() { return *graph_; }
 

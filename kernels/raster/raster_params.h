@@ -25,13 +25,18 @@
 
 // raster.triangles: buffers records (0), tileRanges (1), tileTriangles (2) -> mask (3, one byte
 // per pixel, 255 covered / 0, rows of `width` bytes back to back) and depth (4, one uint per
-// pixel, millimetres, 0 = not covered). One invocation per 32-bit word of the mask (four
-// pixels); grid ceil(maskWords / HG_RASTER_LOCAL_X).
+// pixel, millimetres, 0 = not covered; written only when writeDepth is 1, since occlusion masks
+// alone do not need it and it is four times the mask's bytes). One invocation per 32-bit word
+// of the mask (four pixels); grid ceil(maskWords / HG_RASTER_LOCAL_X).
 HG_STRUCT(RasterParams) {
   hg_uint width;
   hg_uint height;
   hg_uint tilesX;
   hg_uint maskWords;  // ceil(width * height / 4)
+  hg_uint writeDepth;
+  hg_uint pad0;
+  hg_uint pad1;
+  hg_uint pad2;
 };
 
 #endif

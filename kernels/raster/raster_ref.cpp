@@ -61,15 +61,16 @@ void trianglesRef(const CpuKernelArgs& a) {
         if (b >= pixels) break;
         const Coverage c = pixel(p, records, ranges, tris, b % p.width, b / p.width);
         if (c.covered) word |= 0xffu << (8 * k);
-        depth[b] = c.depth;
+        if (p.writeDepth) depth[b] = c.depth;
       }
       mask[w] = word;
     }
 }
 
-// The CPU backend's path: the same coverage per pixel, visited tile by tile so an empty tile
-// costs two memsets. The mask words of a range are written only by this call, whatever tiles
-// they touch: the range is cut on word boundaries and every pixel of those words is produced.
+// The CPU backend's path: the same coverage, computed triangle by triangle over the tiles that
+// list them (OR and min do not depend on the order), after clearing the call's whole range in
+// bulk, so empty tiles cost nothing more. A call owns the mask words of its workgroup range and
+// every pixel of them, whatever tiles they touch.
 void trianglesFast(const CpuKernelArgs& a) {
   const auto& p = a.param<RasterParams>();
   const int32_t* records = a.buffers[0].as<const int32_t>();
@@ -82,30 +83,48 @@ void trianglesFast(const CpuKernelArgs& a) {
   const uint32_t wEnd = std::min(p.maskWords, a.groupId(a.groupEnd - 1)[0] * a.localSize[0] + a.localSize[0]);
   if (wBegin >= wEnd) return;
   const uint32_t bBegin = 4 * wBegin, bEnd = std::min(pixels, 4 * wEnd);
-  // Bytes past the image in the last word are zero, as the reference leaves them.
-  if (4 * wEnd > pixels) std::memset(mask + pixels, 0, 4 * wEnd - pixels);
-  const uint32_t yBegin = bBegin / p.width, yEnd = (bEnd - 1) / p.width;
-  for (uint32_t y = yBegin; y <= yEnd; ++y) {
-    const uint32_t rowStart = y * p.width;
-    const uint32_t x0 = y == yBegin ? bBegin - rowStart : 0;
-    const uint32_t x1 = y == yEnd ? bEnd - rowStart : p.width;  // exclusive
-    for (uint32_t tx = x0 / HG_RASTER_TILE_W; tx * HG_RASTER_TILE_W < x1; ++tx) {
-      const uint32_t sx = std::max(x0, tx * HG_RASTER_TILE_W);
-      const uint32_t ex = std::min(x1, (tx + 1) * HG_RASTER_TILE_W);
-      const uint32_t tile = (y / HG_RASTER_TILE_H) * p.tilesX + tx;
+  std::memset(mask + bBegin, 0, 4 * (wEnd - wBegin));  // includes the zero tail past the image
+  if (p.writeDepth) std::memset(depth + bBegin, 0, size_t(bEnd - bBegin) * 4);
+  const int32_t yFirst = int32_t(bBegin / p.width), yLast = int32_t((bEnd - 1) / p.width);
+  for (int32_t ty = yFirst / HG_RASTER_TILE_H; ty <= yLast / HG_RASTER_TILE_H; ++ty)
+    for (uint32_t tx = 0; tx < p.tilesX; ++tx) {
+      const uint32_t tile = uint32_t(ty) * p.tilesX + tx;
       const uint32_t count = ranges[2 * tile + 1];
-      if (count == 0) {
-        std::memset(mask + rowStart + sx, 0, ex - sx);
-        std::memset(depth + rowStart + sx, 0, (ex - sx) * 4);
-        continue;
-      }
-      for (uint32_t x = sx; x < ex; ++x) {
-        const Coverage c = pixel(p, records, ranges, tris, x, y);
-        mask[rowStart + x] = c.covered ? 255 : 0;
-        depth[rowStart + x] = c.depth;
+      for (uint32_t j = 0; j < count; ++j) {
+        const int32_t* r = records + size_t(tris[ranges[2 * tile] + j]) * HG_RASTER_RECORD_WORDS;
+        const int32_t x0 = std::max<int32_t>(r[9], int32_t(tx * HG_RASTER_TILE_W));
+        const int32_t x1 = std::min<int32_t>(r[11], int32_t(tx * HG_RASTER_TILE_W + HG_RASTER_TILE_W - 1));
+        const int32_t y0 = std::max({r[10], ty * HG_RASTER_TILE_H, yFirst});
+        const int32_t y1 = std::min({r[12], ty * HG_RASTER_TILE_H + HG_RASTER_TILE_H - 1, yLast});
+        const uint32_t d = uint32_t(r[HG_RASTER_DEPTH_WORD]);
+        for (int32_t y = y0; y <= y1; ++y) {
+          // Only this call's pixels of the row.
+          const int64_t rowStart = int64_t(y) * p.width;
+          const int32_t xs = int32_t(std::max<int64_t>(x0, int64_t(bBegin) - rowStart));
+          const int32_t xe = int32_t(std::min<int64_t>(x1, int64_t(bEnd) - 1 - rowStart));
+          if (xs > xe) continue;
+          // The covered pixels of the row form one span: solve each edge's linear inequality
+          // e + ax * t >= 0 for the offset t from xs exactly, in integers.
+          const int32_t dx = xs - r[9], dy = y - r[10];
+          int64_t tMin = 0, tMax = xe - xs;
+          for (int e = 0; e < 3 && tMin <= tMax; ++e) {
+            const int64_t ax = r[3 * e], e0 = int64_t(r[3 * e + 2]) + ax * dx + int64_t(r[3 * e + 1]) * dy;
+            if (ax == 0) {
+              if (e0 < 0) tMax = -1;
+            } else if (ax > 0) {
+              if (e0 < 0) tMin = std::max(tMin, (-e0 + ax - 1) / ax);
+            } else {
+              tMax = e0 < 0 ? -1 : std::min(tMax, e0 / -ax);
+            }
+          }
+          if (tMin > tMax) continue;
+          const size_t i0 = size_t(rowStart + xs + tMin), n = size_t(tMax - tMin + 1);
+          std::memset(mask + i0, 255, n);
+          if (p.writeDepth)
+            for (size_t i = i0; i < i0 + n; ++i) depth[i] = depth[i] == 0 ? d : std::min(depth[i], d);
+        }
       }
     }
-  }
 }
 
 }  // namespace

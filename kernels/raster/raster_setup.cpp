@@ -86,9 +86,21 @@ struct Setup {
     }
     r[9] = int32_t(x0); r[10] = int32_t(y0); r[11] = int32_t(x1); r[12] = int32_t(y1);
     r[HG_RASTER_DEPTH_WORD] = int32_t(depthMm);
+    // Bin into the tiles where some pixel passes all three edge tests: each edge function is
+    // linear, so its largest value over a block of pixels is at one of the block's corners.
+    // Long thin triangles (cylinder sides) then land only in the tiles along them.
     for (int64_t ty = y0 / HG_RASTER_TILE_H; ty <= y1 / HG_RASTER_TILE_H; ++ty)
-      for (int64_t tx = x0 / HG_RASTER_TILE_W; tx <= x1 / HG_RASTER_TILE_W; ++tx)
-        tiles[size_t(ty) * out.tilesX + size_t(tx)].push_back(index);
+      for (int64_t tx = x0 / HG_RASTER_TILE_W; tx <= x1 / HG_RASTER_TILE_W; ++tx) {
+        const int64_t bx0 = std::max(x0, tx * HG_RASTER_TILE_W) - x0, by0 = std::max(y0, ty * HG_RASTER_TILE_H) - y0;
+        const int64_t bx1 = std::min(x1, tx * HG_RASTER_TILE_W + HG_RASTER_TILE_W - 1) - x0;
+        const int64_t by1 = std::min(y1, ty * HG_RASTER_TILE_H + HG_RASTER_TILE_H - 1) - y0;
+        bool reach = true;
+        for (int e = 0; e < 3 && reach; ++e) {
+          const int64_t ax = r[3 * e], by = r[3 * e + 1];
+          reach = r[3 * e + 2] + ax * (ax > 0 ? bx1 : bx0) + by * (by > 0 ? by1 : by0) >= 0;
+        }
+        if (reach) tiles[size_t(ty) * out.tilesX + size_t(tx)].push_back(index);
+      }
   }
 };
 
@@ -227,7 +239,7 @@ void Rasterizer::rebuild(size_t recordWords, size_t tileWords) {
         b.kernel("raster.triangles");
       },
       [this, records, ranges, tris, mask, depth](PassContext& ctx) {
-        const RasterParams p = setup_->params();
+        const RasterParams p = setup_->params(depth_ != nullptr);
         ctx.dispatch("raster.triangles", {groupsFor(p.maskWords, HG_RASTER_LOCAL_X), 1, 1},
                      {records, ranges, tris, mask, depth}, p);
       });

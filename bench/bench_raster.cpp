@@ -1,0 +1,124 @@
+// Robot occlusion masks of the default eight-camera rig at 1920x1080: the raster family on
+// every backend (host setup, device time, whole frame), Embree ray casting of the same masks,
+// and a memory copy of the mask bytes as the floor.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "bench/bench_devices.h"
+#include "host/occlusion/embree_occlusion.h"
+#include "host/synth/scene.h"
+#include "kernels/raster/raster.h"
+
+namespace hg {
+namespace {
+
+constexpr uint32_t kFrame = 56;
+
+struct Rig {
+  Scene scene = defaultScene();
+  std::vector<double> q = scene.jointsAt(kFrame);
+  TriangleMesh arm = scene.robot.worldMesh(q);
+};
+
+const Rig& rig() {
+  static const Rig r;
+  return r;
+}
+
+void BM_MemcpyRigMasks(benchmark::State& state) {
+  const size_t bytes = size_t(1920) * 1080 * 8;
+  std::vector<uint8_t> src(bytes, 1), dst(bytes);
+  for (auto _ : state) {
+    std::memcpy(dst.data(), src.data(), bytes);
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(bytes));
+}
+BENCHMARK(BM_MemcpyRigMasks)->Name("memcpy_rig_masks/1920x1080")->Unit(benchmark::kMicrosecond);
+
+void BM_RasterSetup(benchmark::State& state) {
+  const Rig& r = rig();
+  for (auto _ : state)
+    for (const auto& cam : r.scene.cameras)
+      benchmark::DoNotOptimize(setupRaster(cam, r.arm.vertices, r.arm.triangles).records.data());
+  state.counters["triangles"] = double(r.arm.size());
+}
+BENCHMARK(BM_RasterSetup)->Name("raster_setup/host/1920x1080")->Unit(benchmark::kMicrosecond);
+
+void BM_EmbreeOcclusion(benchmark::State& state) {
+  const Rig& r = rig();
+  EmbreeOcclusion e(r.scene.robot);
+  e.setPose(r.q);
+  std::vector<uint8_t> mask;
+  for (auto _ : state)
+    for (const auto& cam : r.scene.cameras) {
+      e.render(cam, mask);
+      benchmark::DoNotOptimize(mask.data());
+    }
+}
+BENCHMARK(BM_EmbreeOcclusion)->Name("occlusion_rig/embree/1920x1080")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+struct DeviceRig {
+  std::vector<RasterSetup> setups;
+  std::vector<std::unique_ptr<Rasterizer>> rasterizers;
+  std::vector<std::vector<uint8_t>> masks;
+  DeviceRig(Device& dev) {
+    const Rig& r = rig();
+    for (const auto& cam : r.scene.cameras) {
+      setups.push_back(setupRaster(cam, r.arm.vertices, r.arm.triangles));
+      rasterizers.push_back(std::make_unique<Rasterizer>(dev, cam.width, cam.height));
+      masks.emplace_back(size_t(cam.width) * cam.height);
+    }
+  }
+  // Rasterizes all cameras; returns the device time of the raster passes in seconds.
+  double run() {
+    double ns = 0;
+    for (size_t c = 0; c < setups.size(); ++c) {
+      rasterizers[c]->run(setups[c], masks[c].data(), nullptr);
+      for (const auto& t : rasterizers[c]->graph().passTimings())
+        if (t.name == "raster") ns += t.gpuNs;
+    }
+    return ns * 1e-9;
+  }
+};
+
+// Device time of the raster kernel for all eight cameras.
+void BM_RasterDevice(benchmark::State& state, BackendKind kind) {
+  Device* dev = bench::deviceOrSkip(kind, state);
+  if (!dev) return;
+  DeviceRig r(*dev);
+  r.run();  // pipelines, buffers and caches warm
+  for (auto _ : state) state.SetIterationTime(r.run());
+}
+
+// A whole frame on the host's clock: setup of every camera, upload, raster, mask download.
+void BM_RasterFrame(benchmark::State& state, BackendKind kind) {
+  Device* dev = bench::deviceOrSkip(kind, state);
+  if (!dev) return;
+  DeviceRig r(*dev);
+  r.run();
+  const Rig& g = rig();
+  for (auto _ : state) {
+    for (size_t c = 0; c < r.setups.size(); ++c)
+      r.setups[c] = setupRaster(g.scene.cameras[c], g.arm.vertices, g.arm.triangles);
+    r.run();
+  }
+}
+
+}  // namespace
+
+void registerRasterBenchmarks(BackendKind k) {
+  const std::string n(backendName(k));
+  benchmark::RegisterBenchmark(("raster_rig_device/" + n + "/1920x1080").c_str(), BM_RasterDevice, k)
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(("raster_rig_frame/" + n + "/1920x1080").c_str(), BM_RasterFrame, k)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
+}  // namespace hg

@@ -1,0 +1,30 @@
+#include "host/cli/cli_common.h"
+
+#include <fstream>
+
+#include "engine/error.h"
+
+namespace hg {
+
+nlohmann::json deviceJson(const DeviceInfo& i) {
+  return {{"backend", backendName(i.backend)}, {"device", i.deviceName}, {"driver", i.driver},
+          {"api", i.api}, {"compute_units", i.computeUnits}};
+}
+
+std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& opt) {
+  try {
+    return createDevice(kind, opt);
+  } catch (const BackendUnavailable& e) {
+    throw InputError(std::string("backend ") + std::string(backendName(kind)) + " is not available: " + e.what());
+  }
+}
+
+void writeReport(const std::string& path, const nlohmann::json& report) {
+  if (path.empty()) return;
+  std::ofstream out(path);
+  if (!out) throw InputError("cannot write report file '" + path + "'");
+  out << report.dump(2) << "\n";
+  if (!out) throw InputError("cannot write report file '" + path + "'");
+}
+
+}  // namespace hg

@@ -1,0 +1,21 @@
+#pragma once
+// What the subcommands share: the --report FILE JSON every evaluating command writes, and the
+// devices they were asked for.
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <string>
+
+#include "backends/backends.h"
+
+namespace hg {
+
+nlohmann::json deviceJson(const DeviceInfo& info);
+
+// A device the user asked for by name: absent is bad input (InputError, exit 2), with the reason.
+std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& options);
+
+// No-op for an empty path; throws InputError naming the file when it cannot be written.
+void writeReport(const std::string& path, const nlohmann::json& report);
+
+}  // namespace hg

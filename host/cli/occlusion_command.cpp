@@ -1,0 +1,202 @@
+#include "host/cli/occlusion_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/error.h"
+#include "host/cli/cli_common.h"
+#include "host/cli/progress.h"
+#include "host/dataset/dataset.h"
+#include "host/io/contact_sheet.h"
+#include "host/occlusion/embree_occlusion.h"
+#include "host/synth/scene.h"
+#include "kernels/raster/raster.h"
+
+namespace hg {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+CLI::App* addOcclusionCommand(CLI::App& app, OcclusionArgs& a) {
+  auto* c = app.add_subcommand("occlusion",
+                               "Robot occlusion masks of a dataset (raster kernels and Embree) against its ground truth");
+  c->add_option("--dataset", a.dataset, "Dataset folder (hullgraph synth writes one)")->required();
+  c->add_option("--out", a.out, "Write masks (masks/cam_XX/NNNNNN.png) and overlay.png here")->required();
+  c->add_option("--backend", a.backend, "cpu, vulkan or opencl");
+  c->add_option("--coverage", a.coverage, "conservative (never under-covers) or centre (pixel centres)")
+      ->check(CLI::IsMember({"conservative", "centre"}));
+  c->add_option("--dilation", a.dilation, "Grow conservative masks by this many pixels")->check(CLI::Range(0, 64));
+  c->add_option("--frames", a.frames, "Only the first N frames");
+  c->add_option("--preview-frame", a.previewFrame, "Frame of overlay.png (default: the middle one)");
+  c->add_option("--report", a.report, "Write a JSON report to FILE");
+  return c;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+struct Tally {
+  uint64_t truth = 0, masked = 0, missed = 0, extra = 0, inter = 0, uni = 0;
+  uint64_t embreeDiff = 0, embreeDiffEdge = 0;
+  json toJson() const {
+    return {{"gt_pixels", truth},  {"mask_pixels", masked}, {"missed", missed}, {"extra", extra},
+            {"iou", uni ? double(inter) / uni : 1.0}, {"embree_differing", embreeDiff},
+            {"embree_differing_on_edges", embreeDiffEdge}};
+  }
+  void add(const Tally& o) {
+    truth += o.truth; masked += o.masked; missed += o.missed; extra += o.extra;
+    inter += o.inter; uni += o.uni; embreeDiff += o.embreeDiff; embreeDiffEdge += o.embreeDiffEdge;
+  }
+};
+
+// A pixel on the border of the Embree mask: some 8-neighbour has the other value.
+bool onEdge(const std::vector<uint8_t>& m, uint32_t w, uint32_t h, uint32_t x, uint32_t y) {
+  const bool v = m[size_t(y) * w + x] != 0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int64_t xx = int64_t(x) + dx, yy = int64_t(y) + dy;
+      if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+      if ((m[size_t(yy) * w + xx] != 0) != v) return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, int threads) {
+  const Dataset ds = openDataset(a.dataset);
+  const Scene scene = parseScene(ds.scene, ds.dir, (fs::path(ds.dir) / "scene.json").string());
+  const RobotModel& robot = scene.robot;
+  for (const auto& row : ds.joints)
+    if (row.q.size() != robot.dof())
+      throw InputError(a.dataset + "/robot/joints.csv: " + std::to_string(row.q.size()) + " joints per row, the robot has " +
+                       std::to_string(robot.dof()));
+  const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
+  const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames / 2;
+  if (previewFrame >= frames) throw InputError("--preview-frame " + std::to_string(previewFrame) + " is past the last frame");
+  RasterOptions opt;
+  opt.coverage = a.coverage == "centre" ? RasterCoverage::PixelCentre : RasterCoverage::Conservative;
+  opt.dilation = a.dilation;
+  if (opt.dilation && opt.coverage != RasterCoverage::Conservative) throw InputError("--dilation needs --coverage conservative");
+  auto dev = requireDevice(parseBackend(a.backend), backendOptions);
+
+  const size_t nc = ds.cameras.size();
+  std::vector<std::unique_ptr<Rasterizer>> rasterizers;
+  for (const auto& c : ds.cameras) rasterizers.push_back(std::make_unique<Rasterizer>(*dev, c.camera.width, c.camera.height));
+  EmbreeOcclusion embree(robot, true, threads);
+  std::vector<Tally> tallies(nc);
+  double setupMs = 0, rasterMs = 0, rasterDeviceMs = 0, embreeMs = 0;
+  std::vector<std::vector<uint8_t>> masks(nc), gts(nc), embreeMasks(nc);
+  std::vector<RgbImage> previewImages(nc);
+  std::vector<std::vector<uint8_t>> previewMasks(nc), previewMissed(nc), previewExtra(nc);
+  ProgressBar bar("occlusion " + a.backend, size_t(frames) * nc);
+  for (uint32_t f = 0; f < frames; ++f) {
+    const std::vector<double>& q = ds.joints[f].q;
+    const TriangleMesh arm = robot.worldMesh(q);
+    embree.setPose(q);
+    for (size_t c = 0; c < nc; ++c) {
+      const Camera& cam = ds.cameras[c].camera;
+      const uint32_t w = cam.width, h = cam.height;
+      auto t = Clock::now();
+      const RasterSetup setup = setupRaster(cam, arm.vertices, arm.triangles, opt);
+      setupMs += msSince(t);
+      masks[c].resize(size_t(w) * h);
+      t = Clock::now();
+      rasterizers[c]->run(setup, masks[c].data(), nullptr);
+      rasterMs += msSince(t);
+      for (const auto& pt : rasterizers[c]->graph().passTimings())
+        if (pt.name == "raster") rasterDeviceMs += pt.gpuNs * 1e-6;
+      t = Clock::now();
+      embree.render(cam, embreeMasks[c]);
+      embreeMs += msSince(t);
+      Tally& tl = tallies[c];
+      if (ds.hasGroundTruth) gts[c] = readGtMask(ds, uint32_t(c), f, "robot");
+      for (size_t i = 0; i < masks[c].size(); ++i) {
+        const bool m = masks[c][i] != 0, e = embreeMasks[c][i] != 0;
+        tl.masked += m;
+        if (m != e) {
+          ++tl.embreeDiff;
+          tl.embreeDiffEdge += onEdge(embreeMasks[c], w, h, uint32_t(i % w), uint32_t(i / w));
+        }
+        if (!ds.hasGroundTruth) continue;
+        const bool g = gts[c][i] != 0;
+        tl.truth += g;
+        tl.missed += g && !m;
+        tl.extra += m && !g;
+        tl.inter += g && m;
+        tl.uni += g || m;
+      }
+      const fs::path dir = fs::path(a.out) / "masks" / ds.cameras[c].camera.name;
+      if (f == 0) fs::create_directories(dir);
+      char name[32];
+      std::snprintf(name, sizeof name, "%06u.png", f);
+      writePngGray((dir / name).string(), w, h, masks[c], 1);
+      if (f == previewFrame) {
+        previewImages[c] = readDatasetFrame(ds, uint32_t(c), f);
+        previewMasks[c] = masks[c];
+        previewMissed[c].assign(masks[c].size(), 0);
+        previewExtra[c].assign(masks[c].size(), 0);
+        if (ds.hasGroundTruth)
+          for (size_t i = 0; i < masks[c].size(); ++i) {
+            previewMissed[c][i] = gts[c][i] && !masks[c][i] ? 255 : 0;
+            previewExtra[c][i] = masks[c][i] && !gts[c][i] ? 255 : 0;
+          }
+      }
+      bar.update(size_t(f) * nc + c + 1);
+    }
+  }
+  bar.finish();
+
+  std::vector<SheetTile> tiles;
+  for (size_t c = 0; c < nc; ++c)
+    tiles.push_back({&previewImages[c],
+                     {{&previewMasks[c], {40, 90, 255}, 0.5f, false},
+                      {&previewExtra[c], {255, 220, 0}, 0.8f, false},
+                      {&previewMissed[c], {255, 0, 0}, 1.0f, false}}});
+  const std::string overlay = (fs::path(a.out) / "overlay.png").string();
+  writePng(overlay, contactSheet(tiles, 480));
+
+  std::printf("occlusion masks: %zu cameras, %u frames, %s coverage (dilation %u) on %s (%s)\n", nc, frames,
+              a.coverage.c_str(), a.dilation, a.backend.c_str(), dev->info().deviceName.c_str());
+  std::printf("  %-8s %10s %10s %8s %8s %7s %10s %8s\n", "camera", "gt px", "mask px", "missed", "extra", "IoU",
+              "!=embree", "on edge");
+  Tally total;
+  json cams = json::array();
+  for (size_t c = 0; c < nc; ++c) {
+    const Tally& t = tallies[c];
+    total.add(t);
+    std::printf("  %-8s %10llu %10llu %8llu %8llu %7.4f %10llu %8llu\n", ds.cameras[c].camera.name.c_str(),
+                (unsigned long long)t.truth, (unsigned long long)t.masked, (unsigned long long)t.missed,
+                (unsigned long long)t.extra, t.uni ? double(t.inter) / t.uni : 1.0, (unsigned long long)t.embreeDiff,
+                (unsigned long long)t.embreeDiffEdge);
+    json j = t.toJson();
+    j["camera"] = ds.cameras[c].camera.name;
+    cams.push_back(j);
+  }
+  std::printf("  %-8s %10llu %10llu %8llu %8llu %7.4f %10llu %8llu\n", "all", (unsigned long long)total.truth,
+              (unsigned long long)total.masked, (unsigned long long)total.missed, (unsigned long long)total.extra,
+              total.uni ? double(total.inter) / total.uni : 1.0, (unsigned long long)total.embreeDiff,
+              (unsigned long long)total.embreeDiffEdge);
+  std::printf("  per frame of %zu cameras: setup %.2f ms (host), raster %.2f ms wall / %.2f ms device, Embree %.2f ms\n",
+              nc, setupMs / frames, rasterMs / frames, rasterDeviceMs / frames, embreeMs / frames);
+  std::printf("  overlay of frame %u (blue: mask, yellow: extra, red: missed): %s\n", previewFrame, overlay.c_str());
+  const bool conservativeMissed = ds.hasGroundTruth && opt.coverage == RasterCoverage::Conservative && total.missed > 0;
+  if (conservativeMissed) std::printf("  FAILED: conservative masks missed %llu robot pixels\n", (unsigned long long)total.missed);
+  writeReport(a.report, {{"command", "occlusion"},
+                         {"device", deviceJson(dev->info())},
+                         {"coverage", a.coverage},
+                         {"dilation", a.dilation},
+                         {"frames", frames},
+                         {"ground_truth", ds.hasGroundTruth},
+                         {"cameras", cams},
+                         {"total", total.toJson()},
+                         {"ms_per_frame", {{"setup", setupMs / frames}, {"raster_wall", rasterMs / frames},
+                                           {"raster_device", rasterDeviceMs / frames}, {"embree", embreeMs / frames}}},
+                         {"overlay", overlay}});
+  return conservativeMissed ? 1 : 0;
+}
+
+}  // namespace hg
