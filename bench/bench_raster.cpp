@@ -21,6 +21,11 @@ struct Rig {
   Scene scene = defaultScene();
   std::vector<double> q = scene.jointsAt(kFrame);
   TriangleMesh arm = scene.robot.worldMesh(q);
+  TriangleMesh statics = [this] {
+    TriangleMesh m;
+    for (const auto& o : scene.statics) m.append(o.mesh.triangulate(), Eigen::Isometry3d::Identity());
+    return m;
+  }();
 };
 
 const Rig& rig() {
@@ -66,10 +71,11 @@ struct DeviceRig {
   std::vector<RasterSetup> setups;
   std::vector<std::unique_ptr<Rasterizer>> rasterizers;
   std::vector<std::vector<uint8_t>> masks;
-  DeviceRig(Device& dev) {
+  explicit DeviceRig(Device& dev, bool statics = false) {
     const Rig& r = rig();
+    const TriangleMesh& m = statics ? r.statics : r.arm;
     for (const auto& cam : r.scene.cameras) {
-      setups.push_back(setupRaster(cam, r.arm.vertices, r.arm.triangles));
+      setups.push_back(setupRaster(cam, m.vertices, m.triangles));
       rasterizers.push_back(std::make_unique<Rasterizer>(dev, cam.width, cam.height));
       masks.emplace_back(size_t(cam.width) * cam.height);
     }
@@ -92,6 +98,16 @@ void BM_RasterDevice(benchmark::State& state, BackendKind kind) {
   if (!dev) return;
   DeviceRig r(*dev);
   r.run();  // pipelines, buffers and caches warm
+  for (auto _ : state) state.SetIterationTime(r.run());
+}
+
+// The alternative to the static occlusion octree (paper 000 §2.2.2): rendering the B-Reps'
+// silhouettes into every camera each frame.
+void BM_RasterStaticDevice(benchmark::State& state, BackendKind kind) {
+  Device* dev = bench::deviceOrSkip(kind, state);
+  if (!dev) return;
+  DeviceRig r(*dev, true);
+  r.run();
   for (auto _ : state) state.SetIterationTime(r.run());
 }
 
@@ -118,6 +134,9 @@ void registerRasterBenchmarks(BackendKind k) {
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark(("raster_rig_frame/" + n + "/1920x1080").c_str(), BM_RasterFrame, k)
       ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(("raster_static_rig_device/" + n + "/1920x1080").c_str(), BM_RasterStaticDevice, k)
+      ->UseManualTime()
       ->Unit(benchmark::kMillisecond);
 }
 

@@ -119,3 +119,12 @@ hg_cli_error(cli.occlusion_missing_dataset occlusion --dataset /nonexistent --ou
 hg_cli_error(cli.occlusion_bad_options occlusion --dataset ${HG_SYNTH_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/x
   --coverage centre --dilation 2)
 set_tests_properties(cli.occlusion_bad_options PROPERTIES FIXTURES_REQUIRED synth_small)
+hg_test(test_static_occlusion unit test_static_occlusion.cpp)
+target_link_libraries(test_static_occlusion PRIVATE hg_host)
+add_test(NAME cli.static_occlusion COMMAND ${HG_EXPECT} 0 "hidden but clear: 0;" -- $<TARGET_FILE:hullgraph>
+  static-occlusion --dataset ${HG_SYNTH_DIR} --depth 6 --samples 5000 --out ${CMAKE_CURRENT_BINARY_DIR}/static.hgso
+  --report ${CMAKE_CURRENT_BINARY_DIR}/static.json)
+set_tests_properties(cli.static_occlusion PROPERTIES FIXTURES_REQUIRED synth_small LABELS "unit;cli"
+  ENVIRONMENT "${HG_TEST_ENV}")
+hg_cli_error(cli.static_occlusion_bad_out static-occlusion --dataset ${HG_SYNTH_DIR} --out /nonexistent/dir/x.hgso)
+set_tests_properties(cli.static_occlusion_bad_out PROPERTIES FIXTURES_REQUIRED synth_small)

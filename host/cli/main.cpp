@@ -255,6 +255,8 @@ int run(int argc, char** argv) {
   auto* datasetCmd = addDatasetCommand(app, datasetArgs);
   OcclusionArgs occlusionArgs;
   auto* occlusionCmd = addOcclusionCommand(app, occlusionArgs);
+  StaticOcclusionArgs staticArgs;
+  auto* staticCmd = addStaticOcclusionCommand(app, staticArgs);
 
   try {
     app.parse(argc, argv);
@@ -273,6 +275,7 @@ int run(int argc, char** argv) {
   if (*synthCmd) return runSynth(synth, g.threads);
   if (*datasetCmd) return runDataset(datasetArgs);
   if (*occlusionCmd) return runOcclusion(occlusionArgs, g.backend, g.threads);
+  if (*staticCmd) return runStaticOcclusion(staticArgs, g.threads);
   return 2;
 }
 

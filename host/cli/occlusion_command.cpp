@@ -10,6 +10,7 @@
 #include "host/dataset/dataset.h"
 #include "host/io/contact_sheet.h"
 #include "host/occlusion/embree_occlusion.h"
+#include "host/occlusion/static_occlusion.h"
 #include "host/synth/scene.h"
 #include "kernels/raster/raster.h"
 
@@ -197,6 +198,63 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
                                            {"raster_device", rasterDeviceMs / frames}, {"embree", embreeMs / frames}}},
                          {"overlay", overlay}});
   return conservativeMissed ? 1 : 0;
+}
+
+CLI::App* addStaticOcclusionCommand(CLI::App& app, StaticOcclusionArgs& a) {
+  auto* c = app.add_subcommand("static-occlusion",
+                               "Build the static occlusion octree of a dataset's rig and B-Reps, save it, check it by ray casting");
+  c->add_option("--dataset", a.dataset, "Dataset folder (cameras and scene.json with the static obstacles)")->required();
+  c->add_option("--out", a.out, "Write the octree to FILE")->required();
+  c->add_option("--depth", a.depth, "Maximum octree depth (9: 512^3)")->check(CLI::Range(0, 12));
+  c->add_option("--samples", a.samples, "Random points checked against ray casting")->check(CLI::Range(0, 100000000));
+  c->add_option("--report", a.report, "Write a JSON report to FILE");
+  return c;
+}
+
+int runStaticOcclusion(const StaticOcclusionArgs& a, int threads) {
+  const Dataset ds = openDataset(a.dataset);
+  const Scene scene = parseScene(ds.scene, ds.dir, (fs::path(ds.dir) / "scene.json").string());
+  std::vector<Camera> cams;
+  for (const auto& c : ds.cameras) cams.push_back(c.camera);
+  std::vector<PolygonMesh> obstacles;
+  size_t faces = 0;
+  for (const auto& o : scene.statics) {
+    obstacles.push_back(o.mesh);
+    faces += o.mesh.faces.size();
+  }
+  auto t = Clock::now();
+  const StaticOcclusion so = StaticOcclusion::build(cams, obstacles, scene.cell, a.depth, threads);
+  const double buildMs = msSince(t);
+  so.save(a.out);
+  t = Clock::now();
+  const StaticOcclusion back = StaticOcclusion::load(a.out);
+  const double loadMs = msSince(t);
+  if (back.nodes().size() != so.nodes().size() || back.sourceHash() != so.sourceHash())
+    throw DeviceError(a.out + ": did not read back what was written");
+  uint64_t leaves = 0;
+  for (const auto& n : so.nodes()) leaves += n.firstChild == 0;
+  const StaticOcclusionCheck chk = checkStaticOcclusion(so, cams, obstacles, a.samples, 1);
+  std::printf("static occlusion octree: %zu cameras %ux%u, %zu obstacle faces, depth %u (%u^3)\n", cams.size(),
+              cams[0].width, cams[0].height, faces, a.depth, 1u << a.depth);
+  std::printf("  build %.0f ms, %zu nodes (%llu leaves), %.2f MB; saved to %s, loaded in %.1f ms\n", buildMs,
+              so.nodes().size(), (unsigned long long)leaves, so.bytes() / 1e6, a.out.c_str(), loadMs);
+  std::printf("  ray-cast check at %u points: %llu (point, camera) pairs in view, %llu hidden; hidden but clear: %llu;\n"
+              "  visible but marked partial: %llu (%.2f%%), visible but marked full: %llu, hidden and marked full: %llu (%.1f%%)\n",
+              a.samples, (unsigned long long)chk.checks, (unsigned long long)chk.hidden, (unsigned long long)chk.hiddenUnmarked,
+              (unsigned long long)chk.visiblePartial, chk.checks ? 100.0 * chk.visiblePartial / chk.checks : 0.0,
+              (unsigned long long)chk.visibleFull, (unsigned long long)chk.hiddenFull,
+              chk.hidden ? 100.0 * chk.hiddenFull / chk.hidden : 0.0);
+  writeReport(a.report, {{"command", "static-occlusion"}, {"depth", a.depth}, {"cameras", cams.size()},
+                         {"faces", faces}, {"build_ms", buildMs}, {"load_ms", loadMs}, {"nodes", so.nodes().size()},
+                         {"leaves", leaves}, {"bytes", so.bytes()},
+                         {"check", {{"samples", a.samples}, {"pairs", chk.checks}, {"hidden", chk.hidden},
+                                    {"hidden_unmarked", chk.hiddenUnmarked}, {"visible_partial", chk.visiblePartial},
+                                    {"visible_full", chk.visibleFull}, {"hidden_full", chk.hiddenFull}}}});
+  if (chk.hiddenUnmarked) {
+    std::printf("  FAILED: %llu hidden points were not marked\n", (unsigned long long)chk.hiddenUnmarked);
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace hg

@@ -1,0 +1,386 @@
+#include "host/occlusion/static_occlusion.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <thread>
+
+#include "engine/error.h"
+#include "host/common/embree_util.h"
+#include "host/common/parallel_tiles.h"
+#include "kernels/raster/raster.h"
+
+namespace hg {
+
+namespace {
+
+constexpr float kNone = std::numeric_limits<float>::infinity();
+
+// Min or max over image rectangles, exact, by descending a pyramid of 2x2 reductions and
+// pruning whole blocks that cannot change the answer.
+class DepthPyramid {
+ public:
+  DepthPyramid(std::vector<float> base, uint32_t w, uint32_t h, bool isMax) : isMax_(isMax) {
+    widths_.push_back(w);
+    heights_.push_back(h);
+    levels_.push_back(std::move(base));
+    while (widths_.back() > 1 || heights_.back() > 1) {
+      const uint32_t pw = widths_.back(), ph = heights_.back();
+      const uint32_t nw = (pw + 1) / 2, nh = (ph + 1) / 2;
+      std::vector<float> next(size_t(nw) * nh);
+      const auto& prev = levels_.back();
+      for (uint32_t y = 0; y < nh; ++y)
+        for (uint32_t x = 0; x < nw; ++x) {
+          float v = prev[size_t(2 * y) * pw + 2 * x];
+          for (uint32_t k = 1; k < 4; ++k) {
+            const uint32_t sx = 2 * x + (k & 1), sy = 2 * y + (k >> 1);
+            if (sx < pw && sy < ph) v = isMax_ ? std::max(v, prev[size_t(sy) * pw + sx]) : std::min(v, prev[size_t(sy) * pw + sx]);
+          }
+          next[size_t(y) * nw + x] = v;
+        }
+      widths_.push_back(nw);
+      heights_.push_back(nh);
+      levels_.push_back(std::move(next));
+    }
+  }
+
+  // Min pyramid: is some pixel of the rectangle below `limit`? Max pyramid: is every pixel
+  // below it? Rectangles are inclusive pixel ranges inside the image.
+  bool query(uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, float limit) const {
+    return visit(uint32_t(levels_.size() - 1), 0, 0, x0, y0, x1, y1, limit);
+  }
+
+ private:
+  bool visit(uint32_t l, uint32_t nx, uint32_t ny, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, float limit) const {
+    const uint32_t s = 1u << l;
+    const uint64_t bx0 = uint64_t(nx) * s, by0 = uint64_t(ny) * s, bx1 = bx0 + s - 1, by1 = by0 + s - 1;
+    if (bx0 > x1 || by0 > y1 || bx1 < x0 || by1 < y0) return isMax_;  // outside: neutral
+    const float v = levels_[l][size_t(ny) * widths_[l] + nx];
+    if (isMax_ && v < limit) return true;    // the whole block is below the limit
+    if (!isMax_ && v >= limit) return false;  // nothing in the block is below it
+    if (bx0 >= x0 && by0 >= y0 && bx1 <= x1 && by1 <= y1) return !isMax_;
+    for (uint32_t k = 0; k < 4; ++k) {
+      const uint32_t cx = 2 * nx + (k & 1), cy = 2 * ny + (k >> 1);
+      if (cx >= widths_[l - 1] || cy >= heights_[l - 1]) continue;
+      const bool r = visit(l - 1, cx, cy, x0, y0, x1, y1, limit);
+      if (isMax_ && !r) return false;
+      if (!isMax_ && r) return true;
+    }
+    return isMax_;
+  }
+
+  bool isMax_;
+  std::vector<std::vector<float>> levels_;
+  std::vector<uint32_t> widths_, heights_;
+};
+
+struct CameraDepth {
+  Camera camera;
+  DepthPyramid nearest;  // min pyramid of the lowest possible obstacle depth per pixel
+  DepthPyramid centre;   // max pyramid of the ray-cast obstacle depth (kNone where it misses)
+};
+
+CameraDepth cameraDepth(const Camera& cam, RTCScene scene, const TriangleMesh& faces, int threads) {
+  const uint32_t W = cam.width, H = cam.height;
+  std::vector<float> hit(size_t(W) * H, kNone);
+  const Eigen::Vector3f origin = cam.center().cast<float>();
+  const Eigen::Vector3f zAxis = cam.R.row(2).transpose().cast<float>();
+  parallelTiles(0, 0, W, H, 64, 16, threads, nullptr, [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint64_t&) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (uint32_t y = y0; y < y1; ++y)
+      for (uint32_t x = x0; x < x1; ++x) {
+        const Eigen::Vector3f d = cam.rayDirection(x, y).cast<float>();
+        RTCRayHit rh = makeRayHit(origin, d, 0.0f, kNone);
+        rtcIntersect1(scene, &ctx, &rh);
+        if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) hit[size_t(y) * W + x] = rh.ray.tfar * d.dot(zAxis);
+      }
+  });
+  std::vector<uint8_t> mask;
+  std::vector<uint32_t> lowerMm;
+  rasterReference(setupRaster(cam, faces.vertices, faces.triangles, {RasterCoverage::Conservative, 0, 0.01}), mask, lowerMm);
+  std::vector<float> nearest(hit);
+  for (size_t i = 0; i < nearest.size(); ++i)
+    if (nearest[i] == kNone && mask[i]) nearest[i] = lowerMm[i] * 1e-3f;  // an edge pixel whose centre misses
+  return {cam, DepthPyramid(std::move(nearest), W, H, false), DepthPyramid(std::move(hit), W, H, true)};
+}
+
+// The camera's two bits for a box.
+void classify(const CameraDepth& cd, const Box3& box, bool& partial, bool& full) {
+  const Camera& cam = cd.camera;
+  double zMin = std::numeric_limits<double>::infinity(), zMax = -zMin;
+  double u0 = zMin, v0 = zMin, u1 = -zMin, v1 = -zMin;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d p((k & 1) ? box.hi.x() : box.lo.x(), (k & 2) ? box.hi.y() : box.lo.y(), (k & 4) ? box.hi.z() : box.lo.z());
+    const Eigen::Vector3d c = cam.toCamera(p);
+    zMin = std::min(zMin, c.z());
+    zMax = std::max(zMax, c.z());
+    if (c.z() > 1e-6) {
+      u0 = std::min(u0, cam.fx * c.x() / c.z() + cam.cx); u1 = std::max(u1, cam.fx * c.x() / c.z() + cam.cx);
+      v0 = std::min(v0, cam.fy * c.y() / c.z() + cam.cy); v1 = std::max(v1, cam.fy * c.y() / c.z() + cam.cy);
+    }
+  }
+  partial = full = false;
+  if (zMax <= 1e-3) return;  // behind the camera: out of view
+  if (zMin <= 1e-3) {
+    // The box crosses the camera's plane: its visible part may project anywhere, so any
+    // obstacle nearer than the box's far side counts.
+    partial = cd.nearest.query(0, 0, cam.width - 1, cam.height - 1, float(zMax));
+    return;
+  }
+  // Pixels whose centres lie within a pixel of the projection (a box projects inside the
+  // hull of its corners' projections).
+  const double x0 = std::max(0.0, std::floor(u0) - 1), y0 = std::max(0.0, std::floor(v0) - 1);
+  const double x1 = std::min(cam.width - 1.0, std::ceil(u1) + 1), y1 = std::min(cam.height - 1.0, std::ceil(v1) + 1);
+  if (x0 > x1 || y0 > y1) return;  // out of view: no obstacle of this camera is in front
+  partial = cd.nearest.query(uint32_t(x0), uint32_t(y0), uint32_t(x1), uint32_t(y1), float(zMax));
+  // Full only where the whole projection lies inside the image and behind obstacles there.
+  const bool inside = u0 >= -0.5 && v0 >= -0.5 && u1 <= cam.width - 0.5 && v1 <= cam.height - 0.5;
+  full = partial && inside && cd.centre.query(uint32_t(x0), uint32_t(y0), uint32_t(x1), uint32_t(y1), float(zMin));
+}
+
+Box3 childBox(const Box3& b, uint32_t k) {
+  const Eigen::Vector3d mid = 0.5 * (b.lo + b.hi);
+  Box3 c;
+  for (int a = 0; a < 3; ++a) {
+    const bool upper = (k >> a) & 1;
+    c.lo[a] = upper ? mid[a] : b.lo[a];
+    c.hi[a] = upper ? b.hi[a] : mid[a];
+  }
+  return c;
+}
+
+struct Builder {
+  const std::vector<CameraDepth>& cams;
+  uint32_t maxDepth;
+
+  StaticOcclusionNode node(const Box3& box) const {
+    StaticOcclusionNode n;
+    for (uint32_t c = 0; c < cams.size(); ++c) {
+      bool partial, full;
+      classify(cams[c], box, partial, full);
+      if (partial) n.partial |= 1u << c;
+      if (full) n.full |= 1u << c;
+    }
+    return n;
+  }
+  // Subtree rooted at index 0 of `out`.
+  void subtree(const Box3& box, uint32_t depth, std::vector<StaticOcclusionNode>& out) const {
+    out.push_back(node(box));
+    grow(0, box, depth, out);
+  }
+  void grow(uint32_t index, const Box3& box, uint32_t depth, std::vector<StaticOcclusionNode>& out) const {
+    const StaticOcclusionNode n = out[index];
+    if ((n.partial & ~n.full) == 0 || depth == maxDepth) return;
+    const uint32_t first = uint32_t(out.size());
+    out[index].firstChild = first;
+    for (uint32_t k = 0; k < 8; ++k) out.push_back(node(childBox(box, k)));
+    for (uint32_t k = 0; k < 8; ++k) grow(first + k, childBox(box, k), depth + 1, out);
+  }
+};
+
+uint64_t fnv(uint64_t h, const void* data, size_t n) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+constexpr char kMagic[8] = {'H', 'G', 'S', 'T', 'O', 'C', 'C', '1'};
+
+struct FileHeader {
+  char magic[8];
+  uint32_t version, maxDepth, cameraCount, reserved;
+  double lo[3], hi[3];
+  uint64_t sourceHash, nodeCount;
+};
+
+}  // namespace
+
+uint64_t StaticOcclusion::hashSources(const std::vector<Camera>& cameras, const std::vector<PolygonMesh>& obstacles) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (const auto& c : cameras) {
+    const double v[] = {double(c.width), double(c.height), c.fx, c.fy, c.cx, c.cy};
+    h = fnv(h, v, sizeof v);
+    h = fnv(h, c.dist.data(), sizeof(double) * 5);
+    h = fnv(h, c.R.data(), sizeof(double) * 9);
+    h = fnv(h, c.t.data(), sizeof(double) * 3);
+  }
+  for (const auto& o : obstacles) {
+    for (const auto& v : o.vertices) h = fnv(h, v.data(), sizeof(double) * 3);
+    for (const auto& f : o.faces) h = fnv(h, f.data(), f.size() * sizeof(uint32_t));
+  }
+  return h;
+}
+
+StaticOcclusion StaticOcclusion::build(const std::vector<Camera>& cameras, const std::vector<PolygonMesh>& obstacles,
+                                       const Box3& cell, uint32_t maxDepth, int threads) {
+  if (cameras.empty() || cameras.size() > kMaxCameras)
+    throw InputError("static occlusion: 1 to " + std::to_string(kMaxCameras) + " cameras");
+  if (maxDepth > 12) throw InputError("static occlusion: depth above 12");
+  for (const auto& c : cameras)
+    if (c.hasDistortion()) throw InputError("static occlusion: camera '" + c.name + "' has lens distortion; undistort first");
+  threads = defaultThreads(threads);
+  TriangleMesh faces;
+  for (const auto& o : obstacles) faces.append(o.triangulate(), Eigen::Isometry3d::Identity());
+
+  RTCDevice device = newEmbreeDevice();
+  RTCScene scene = rtcNewScene(device);
+  if (!faces.triangles.empty()) {
+    RTCGeometry g = newTriangleGeometry(device, faces);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(scene);
+  std::vector<CameraDepth> depth;
+  for (const auto& c : cameras) depth.push_back(cameraDepth(c, scene, faces, threads));
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+
+  StaticOcclusion so;
+  so.cell_ = cell;
+  so.maxDepth_ = maxDepth;
+  so.cameraCount_ = uint32_t(cameras.size());
+  so.sourceHash_ = hashSources(cameras, obstacles);
+  const Builder b{depth, maxDepth};
+  so.nodes_.push_back(b.node(cell));
+  const StaticOcclusionNode root = so.nodes_[0];
+  if ((root.partial & ~root.full) == 0 || maxDepth == 0) return so;
+  // The eight subtrees in parallel, then spliced behind the root and its children.
+  std::vector<std::vector<StaticOcclusionNode>> sub(8);
+  std::atomic<uint32_t> next{0};
+  auto work = [&] {
+    for (uint32_t k; (k = next.fetch_add(1)) < 8;) b.subtree(childBox(cell, k), 1, sub[k]);
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < std::min(threads, 8); ++i) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  so.nodes_[0].firstChild = 1;
+  so.nodes_.resize(9);
+  uint32_t base = 9;
+  for (uint32_t k = 0; k < 8; ++k) {
+    // Local index 0 goes to slot 1 + k, local i >= 1 to base + i - 1.
+    auto map = [&](uint32_t i) { return i == 0 ? 1 + k : base + i - 1; };
+    for (uint32_t i = 0; i < sub[k].size(); ++i) {
+      StaticOcclusionNode n = sub[k][i];
+      if (n.firstChild) n.firstChild = map(n.firstChild);
+      if (i == 0) so.nodes_[1 + k] = n;
+      else so.nodes_.push_back(n);
+    }
+    base += uint32_t(sub[k].size()) - 1;
+  }
+  return so;
+}
+
+const StaticOcclusionNode& StaticOcclusion::leafAt(const Eigen::Vector3d& p, uint32_t* depth) const {
+  Box3 box = cell_;
+  uint32_t i = 0, d = 0;
+  while (nodes_[i].firstChild) {
+    const Eigen::Vector3d mid = 0.5 * (box.lo + box.hi);
+    const uint32_t k = (p.x() >= mid.x() ? 1 : 0) | (p.y() >= mid.y() ? 2 : 0) | (p.z() >= mid.z() ? 4 : 0);
+    box = childBox(box, k);
+    i = nodes_[i].firstChild + k;
+    ++d;
+  }
+  if (depth) *depth = d;
+  return nodes_[i];
+}
+
+void StaticOcclusion::save(const std::string& path) const {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path + ": cannot write");
+  FileHeader h{};
+  std::memcpy(h.magic, kMagic, 8);
+  h.version = 1;
+  h.maxDepth = maxDepth_;
+  h.cameraCount = cameraCount_;
+  for (int a = 0; a < 3; ++a) {
+    h.lo[a] = cell_.lo[a];
+    h.hi[a] = cell_.hi[a];
+  }
+  h.sourceHash = sourceHash_;
+  h.nodeCount = nodes_.size();
+  out.write(reinterpret_cast<const char*>(&h), sizeof h);
+  out.write(reinterpret_cast<const char*>(nodes_.data()), std::streamsize(nodes_.size() * sizeof(StaticOcclusionNode)));
+  if (!out) throw InputError(path + ": write failed");
+}
+
+StaticOcclusion StaticOcclusion::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open static occlusion file");
+  FileHeader h{};
+  if (!in.read(reinterpret_cast<char*>(&h), sizeof h) || std::memcmp(h.magic, kMagic, 8) != 0)
+    throw InputError(path + ": not a hullgraph static occlusion file");
+  if (h.version != 1) throw InputError(path + ": unsupported version " + std::to_string(h.version));
+  if (h.cameraCount == 0 || h.cameraCount > kMaxCameras || h.maxDepth > 12 || h.nodeCount == 0 || h.nodeCount > (1ull << 31))
+    throw InputError(path + ": inconsistent header");
+  StaticOcclusion so;
+  so.maxDepth_ = h.maxDepth;
+  so.cameraCount_ = h.cameraCount;
+  so.sourceHash_ = h.sourceHash;
+  for (int a = 0; a < 3; ++a) {
+    so.cell_.lo[a] = h.lo[a];
+    so.cell_.hi[a] = h.hi[a];
+  }
+  if (!((so.cell_.hi - so.cell_.lo).array() > 0).all()) throw InputError(path + ": empty cell");
+  so.nodes_.resize(h.nodeCount);
+  if (!in.read(reinterpret_cast<char*>(so.nodes_.data()), std::streamsize(h.nodeCount * sizeof(StaticOcclusionNode))))
+    throw InputError(path + ": truncated (" + std::to_string(h.nodeCount) + " nodes announced)");
+  const uint32_t camMask = h.cameraCount == 32 ? 0xffffffffu : ((1u << h.cameraCount) - 1);
+  for (size_t i = 0; i < so.nodes_.size(); ++i) {
+    const auto& n = so.nodes_[i];
+    if (n.firstChild && (n.firstChild <= i || uint64_t(n.firstChild) + 8 > h.nodeCount))
+      throw InputError(path + ": node " + std::to_string(i) + " has children out of range");
+    if ((n.partial | n.full) & ~camMask || (n.full & ~n.partial))
+      throw InputError(path + ": node " + std::to_string(i) + " has inconsistent camera bits");
+  }
+  return so;
+}
+
+StaticOcclusionCheck checkStaticOcclusion(const StaticOcclusion& so, const std::vector<Camera>& cameras,
+                                          const std::vector<PolygonMesh>& obstacles, uint32_t samples, uint32_t seed) {
+  if (cameras.size() != so.cameraCount()) throw InputError("static occlusion check: camera count differs from the octree's");
+  TriangleMesh faces;
+  for (const auto& o : obstacles) faces.append(o.triangulate(), Eigen::Isometry3d::Identity());
+  RTCDevice device = newEmbreeDevice();
+  RTCScene scene = rtcNewScene(device);
+  if (!faces.triangles.empty()) {
+    RTCGeometry g = newTriangleGeometry(device, faces);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(scene);
+  StaticOcclusionCheck r;
+  uint64_t state = 0x9e3779b97f4a7c15ull ^ seed;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(1ull << 53);
+  };
+  const Box3& cell = so.cell();
+  for (uint32_t s = 0; s < samples; ++s) {
+    const Eigen::Vector3d p = cell.lo + (cell.hi - cell.lo).cwiseProduct(Eigen::Vector3d(uniform(), uniform(), uniform()));
+    const StaticOcclusionNode& leaf = so.leafAt(p);
+    for (uint32_t c = 0; c < cameras.size(); ++c) {
+      Eigen::Vector2d px;
+      if (!cameras[c].project(p, px) || !cameras[c].inImage(px)) continue;
+      ++r.checks;
+      const Eigen::Vector3d o = cameras[c].center(), d = p - o;
+      const double len = d.norm();
+      const bool hidden = rayOccluded(scene, o.cast<float>(), (d / len).cast<float>(), 0.0f, float(len * (1 - 1e-6)));
+      const bool partial = (leaf.partial >> c) & 1, full = (leaf.full >> c) & 1;
+      r.hidden += hidden;
+      r.hiddenUnmarked += hidden && !partial;
+      r.visiblePartial += !hidden && partial;
+      r.visibleFull += !hidden && full;
+      r.hiddenFull += hidden && full;
+    }
+  }
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+  return r;
+}
+
+}  // namespace hg
