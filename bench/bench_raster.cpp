@@ -9,6 +9,7 @@
 
 #include "bench/bench_devices.h"
 #include "host/occlusion/embree_occlusion.h"
+#include "host/occlusion/occlusion_pipeline.h"
 #include "host/synth/scene.h"
 #include "kernels/raster/raster.h"
 
@@ -86,7 +87,7 @@ struct DeviceRig {
     for (size_t c = 0; c < setups.size(); ++c) {
       rasterizers[c]->run(setups[c], masks[c].data(), nullptr);
       for (const auto& t : rasterizers[c]->graph().passTimings())
-        if (t.name == "raster") ns += t.gpuNs;
+        if (t.name == "raster.raster") ns += t.gpuNs;
     }
     return ns * 1e-9;
   }
@@ -125,6 +126,25 @@ void BM_RasterFrame(benchmark::State& state, BackendKind kind) {
   }
 }
 
+// The server's whole occlusion stage per frame (host setup, raster, quadtrees with change flags,
+// pyramid download) on the host's clock, the robot moving from frame to frame.
+void BM_OcclusionPipeline(benchmark::State& state, BackendKind kind) {
+  Device* dev = bench::deviceOrSkip(kind, state);
+  if (!dev) return;
+  const Rig& r = rig();
+  OcclusionPipeline pipe(*dev, r.scene.cameras, r.scene.robot, {});
+  std::vector<std::vector<double>> poses;
+  for (uint32_t f = 40; f < 56; ++f) poses.push_back(r.scene.jointsAt(f));
+  pipe.run(poses[0]);
+  size_t i = 0;
+  double deviceNs = 0;
+  for (auto _ : state) {
+    pipe.run(poses[++i % poses.size()]);
+    for (const auto& t : pipe.graph().passTimings()) deviceNs += t.gpuNs;
+  }
+  state.counters["device_ms"] = deviceNs * 1e-6 / double(state.iterations());
+}
+
 }  // namespace
 
 void registerRasterBenchmarks(BackendKind k) {
@@ -133,6 +153,9 @@ void registerRasterBenchmarks(BackendKind k) {
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark(("raster_rig_frame/" + n + "/1920x1080").c_str(), BM_RasterFrame, k)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(("occlusion_pipeline/" + n + "/1920x1080").c_str(), BM_OcclusionPipeline, k)
       ->UseRealTime()
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark(("raster_static_rig_device/" + n + "/1920x1080").c_str(), BM_RasterStaticDevice, k)

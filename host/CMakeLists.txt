@@ -19,6 +19,7 @@ add_library(hg_host STATIC
   io/camera_yaml.cpp
   io/contact_sheet.cpp
   occlusion/embree_occlusion.cpp
+  occlusion/occlusion_pipeline.cpp
   occlusion/static_occlusion.cpp
   io/mesh_io.cpp
   io/png.cpp

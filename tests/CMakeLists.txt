@@ -128,3 +128,5 @@ set_tests_properties(cli.static_occlusion PROPERTIES FIXTURES_REQUIRED synth_sma
   ENVIRONMENT "${HG_TEST_ENV}")
 hg_cli_error(cli.static_occlusion_bad_out static-occlusion --dataset ${HG_SYNTH_DIR} --out /nonexistent/dir/x.hgso)
 set_tests_properties(cli.static_occlusion_bad_out PROPERTIES FIXTURES_REQUIRED synth_small)
+hg_test(test_occlusion_pipeline unit test_occlusion_pipeline.cpp)
+target_link_libraries(test_occlusion_pipeline PRIVATE hg_host)

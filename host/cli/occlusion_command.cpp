@@ -10,6 +10,7 @@
 #include "host/dataset/dataset.h"
 #include "host/io/contact_sheet.h"
 #include "host/occlusion/embree_occlusion.h"
+#include "host/occlusion/occlusion_pipeline.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/synth/scene.h"
 #include "kernels/raster/raster.h"
@@ -30,6 +31,7 @@ CLI::App* addOcclusionCommand(CLI::App& app, OcclusionArgs& a) {
   c->add_option("--dilation", a.dilation, "Grow conservative masks by this many pixels")->check(CLI::Range(0, 64));
   c->add_option("--frames", a.frames, "Only the first N frames");
   c->add_option("--preview-frame", a.previewFrame, "Frame of overlay.png (default: the middle one)");
+  c->add_option("--static", a.staticFile, "Static occlusion octree (hullgraph static-occlusion) the graph holds");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
 }
@@ -85,38 +87,47 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
 
   const size_t nc = ds.cameras.size();
-  std::vector<std::unique_ptr<Rasterizer>> rasterizers;
-  for (const auto& c : ds.cameras) rasterizers.push_back(std::make_unique<Rasterizer>(*dev, c.camera.width, c.camera.height));
+  std::vector<Camera> cams;
+  for (const auto& c : ds.cameras) cams.push_back(c.camera);
+  std::unique_ptr<StaticOcclusion> statics;
+  if (!a.staticFile.empty()) {
+    statics = std::make_unique<StaticOcclusion>(StaticOcclusion::load(a.staticFile));
+    std::vector<PolygonMesh> obstacles;
+    for (const auto& o : scene.statics) obstacles.push_back(o.mesh);
+    if (statics->sourceHash() != StaticOcclusion::hashSources(cams, obstacles))
+      throw InputError(a.staticFile + ": built for other cameras or obstacles than " + a.dataset + "'s");
+  }
+  // The server's frame graph: robot masks -> occlusion quadtrees for every camera.
+  OcclusionPipeline pipeline(*dev, cams, robot, opt, statics.get(), /*keepMasks=*/true);
   EmbreeOcclusion embree(robot, true, threads);
   std::vector<Tally> tallies(nc);
-  double setupMs = 0, rasterMs = 0, rasterDeviceMs = 0, embreeMs = 0;
-  std::vector<std::vector<uint8_t>> masks(nc), gts(nc), embreeMasks(nc);
+  double setupMs = 0, rasterMs = 0, rasterDeviceMs = 0, quadtreeDeviceMs = 0, embreeMs = 0;
+  std::vector<std::vector<uint8_t>> gts(nc), embreeMasks(nc);
   std::vector<RgbImage> previewImages(nc);
   std::vector<std::vector<uint8_t>> previewMasks(nc), previewMissed(nc), previewExtra(nc);
   ProgressBar bar("occlusion " + a.backend, size_t(frames) * nc);
   for (uint32_t f = 0; f < frames; ++f) {
     const std::vector<double>& q = ds.joints[f].q;
-    const TriangleMesh arm = robot.worldMesh(q);
     embree.setPose(q);
+    auto t = Clock::now();
+    pipeline.run(q);
+    rasterMs += msSince(t) - pipeline.lastSetupMs();
+    setupMs += pipeline.lastSetupMs();
+    for (const auto& pt : pipeline.graph().passTimings()) {
+      if (pt.name.size() > 13 && pt.name.compare(pt.name.size() - 13, 13, ".robot.raster") == 0) rasterDeviceMs += pt.gpuNs * 1e-6;
+      if (pt.name.find(".quadtree.") != std::string::npos) quadtreeDeviceMs += pt.gpuNs * 1e-6;
+    }
     for (size_t c = 0; c < nc; ++c) {
       const Camera& cam = ds.cameras[c].camera;
       const uint32_t w = cam.width, h = cam.height;
-      auto t = Clock::now();
-      const RasterSetup setup = setupRaster(cam, arm.vertices, arm.triangles, opt);
-      setupMs += msSince(t);
-      masks[c].resize(size_t(w) * h);
-      t = Clock::now();
-      rasterizers[c]->run(setup, masks[c].data(), nullptr);
-      rasterMs += msSince(t);
-      for (const auto& pt : rasterizers[c]->graph().passTimings())
-        if (pt.name == "raster") rasterDeviceMs += pt.gpuNs * 1e-6;
+      const std::vector<uint8_t>& mask = pipeline.mask(c);
       t = Clock::now();
       embree.render(cam, embreeMasks[c]);
       embreeMs += msSince(t);
       Tally& tl = tallies[c];
       if (ds.hasGroundTruth) gts[c] = readGtMask(ds, uint32_t(c), f, "robot");
-      for (size_t i = 0; i < masks[c].size(); ++i) {
-        const bool m = masks[c][i] != 0, e = embreeMasks[c][i] != 0;
+      for (size_t i = 0; i < mask.size(); ++i) {
+        const bool m = mask[i] != 0, e = embreeMasks[c][i] != 0;
         tl.masked += m;
         if (m != e) {
           ++tl.embreeDiff;
@@ -134,16 +145,16 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
       if (f == 0) fs::create_directories(dir);
       char name[32];
       std::snprintf(name, sizeof name, "%06u.png", f);
-      writePngGray((dir / name).string(), w, h, masks[c], 1);
+      writePngGray((dir / name).string(), w, h, mask, 1);
       if (f == previewFrame) {
         previewImages[c] = readDatasetFrame(ds, uint32_t(c), f);
-        previewMasks[c] = masks[c];
-        previewMissed[c].assign(masks[c].size(), 0);
-        previewExtra[c].assign(masks[c].size(), 0);
+        previewMasks[c] = mask;
+        previewMissed[c].assign(mask.size(), 0);
+        previewExtra[c].assign(mask.size(), 0);
         if (ds.hasGroundTruth)
-          for (size_t i = 0; i < masks[c].size(); ++i) {
-            previewMissed[c][i] = gts[c][i] && !masks[c][i] ? 255 : 0;
-            previewExtra[c][i] = masks[c][i] && !gts[c][i] ? 255 : 0;
+          for (size_t i = 0; i < mask.size(); ++i) {
+            previewMissed[c][i] = gts[c][i] && !mask[i] ? 255 : 0;
+            previewExtra[c][i] = mask[i] && !gts[c][i] ? 255 : 0;
           }
       }
       bar.update(size_t(f) * nc + c + 1);
@@ -165,7 +176,7 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
   std::printf("  %-8s %10s %10s %8s %8s %7s %10s %8s\n", "camera", "gt px", "mask px", "missed", "extra", "IoU",
               "!=embree", "on edge");
   Tally total;
-  json cams = json::array();
+  json camReports = json::array();
   for (size_t c = 0; c < nc; ++c) {
     const Tally& t = tallies[c];
     total.add(t);
@@ -175,14 +186,17 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
                 (unsigned long long)t.embreeDiffEdge);
     json j = t.toJson();
     j["camera"] = ds.cameras[c].camera.name;
-    cams.push_back(j);
+    camReports.push_back(j);
   }
   std::printf("  %-8s %10llu %10llu %8llu %8llu %7.4f %10llu %8llu\n", "all", (unsigned long long)total.truth,
               (unsigned long long)total.masked, (unsigned long long)total.missed, (unsigned long long)total.extra,
               total.uni ? double(total.inter) / total.uni : 1.0, (unsigned long long)total.embreeDiff,
               (unsigned long long)total.embreeDiffEdge);
-  std::printf("  per frame of %zu cameras: setup %.2f ms (host), raster %.2f ms wall / %.2f ms device, Embree %.2f ms\n",
-              nc, setupMs / frames, rasterMs / frames, rasterDeviceMs / frames, embreeMs / frames);
+  std::printf("  per frame of %zu cameras: setup %.2f ms (host); frame graph %.2f ms wall: raster %.2f ms + quadtrees %.2f ms "
+              "device; Embree %.2f ms\n",
+              nc, setupMs / frames, rasterMs / frames, rasterDeviceMs / frames, quadtreeDeviceMs / frames, embreeMs / frames);
+  if (statics)
+    std::printf("  static occlusion: %zu nodes (%.1f MB) held by the graph\n", statics->nodes().size(), statics->bytes() / 1e6);
   std::printf("  overlay of frame %u (blue: mask, yellow: extra, red: missed): %s\n", previewFrame, overlay.c_str());
   const bool conservativeMissed = ds.hasGroundTruth && opt.coverage == RasterCoverage::Conservative && total.missed > 0;
   if (conservativeMissed) std::printf("  FAILED: conservative masks missed %llu robot pixels\n", (unsigned long long)total.missed);
@@ -192,10 +206,11 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
                          {"dilation", a.dilation},
                          {"frames", frames},
                          {"ground_truth", ds.hasGroundTruth},
-                         {"cameras", cams},
+                         {"cameras", camReports},
                          {"total", total.toJson()},
-                         {"ms_per_frame", {{"setup", setupMs / frames}, {"raster_wall", rasterMs / frames},
-                                           {"raster_device", rasterDeviceMs / frames}, {"embree", embreeMs / frames}}},
+                         {"ms_per_frame", {{"setup", setupMs / frames}, {"graph_wall", rasterMs / frames},
+                                           {"raster_device", rasterDeviceMs / frames},
+                                           {"quadtree_device", quadtreeDeviceMs / frames}, {"embree", embreeMs / frames}}},
                          {"overlay", overlay}});
   return conservativeMissed ? 1 : 0;
 }

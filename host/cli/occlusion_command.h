@@ -10,7 +10,7 @@
 namespace hg {
 
 struct OcclusionArgs {
-  std::string dataset, out, backend = "cpu", coverage = "conservative", report;
+  std::string dataset, out, backend = "cpu", coverage = "conservative", report, staticFile;
   uint32_t dilation = 0, frames = 0;
   int previewFrame = -1;
 };

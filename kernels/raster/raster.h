@@ -16,6 +16,8 @@
 // distorted camera is refused (undistort the images first).
 #include <Eigen/Core>
 #include <array>
+#include <functional>
+#include <string>
 #include <memory>
 #include <span>
 #include <vector>
@@ -57,6 +59,23 @@ RasterSetup setupRaster(const Camera& camera, std::span<const Eigen::Vector3f> v
 // and depth (millimetres, 0 = uncovered). The specification the devices are checked against.
 void rasterReference(const RasterSetup& setup, std::vector<uint8_t>& mask, std::vector<uint32_t>& depth);
 
+// Adds "<prefix>.upload" and "<prefix>.raster" to a graph: each frame they upload the setup
+// `current()` returns (it must fit recordWords / tileWords, see RasterCapacity) and rasterize it
+// into a transient mask (width*height bytes, padded to words) and, with writeDepth, depth.
+struct RasterResources {
+  ResourceHandle mask, depth;
+};
+RasterResources addRasterPasses(FrameGraph& graph, const std::string& prefix, uint32_t width, uint32_t height,
+                                size_t recordWords, size_t tileWords, bool writeDepth,
+                                std::function<const RasterSetup&()> current);
+
+// Buffer sizes that hold a setup, with room to grow before the graph has to be rebuilt.
+struct RasterCapacity {
+  size_t recordWords = 1024 * HG_RASTER_RECORD_WORDS, tileWords = 4096;
+  // False when `s` does not fit; then grows to hold it (doubling).
+  bool fits(const RasterSetup& s);
+};
+
 // Rasterizes set-up triangles on a device through a frame graph (upload, raster.triangles,
 // download). Buffers grow when a frame needs more room; the graph is then rebuilt.
 class Rasterizer {
@@ -68,10 +87,10 @@ class Rasterizer {
   FrameGraph& graph() { return *graph_; }
 
  private:
-  void rebuild(size_t recordWords, size_t tileWords);
+  void rebuild();
   Device& device_;
   uint32_t width_, height_;
-  size_t recordCapacity_ = 0, tileCapacity_ = 0;
+  RasterCapacity capacity_;
   std::unique_ptr<FrameGraph> graph_;
   const RasterSetup* setup_ = nullptr;
   uint8_t* mask_ = nullptr;

@@ -194,65 +194,80 @@ void rasterReference(const RasterSetup& s, std::vector<uint8_t>& mask, std::vect
   std::memcpy(mask.data(), words.data(), mask.size());
 }
 
-Rasterizer::Rasterizer(Device& device, uint32_t width, uint32_t height)
-    : device_(device), width_(width), height_(height) {
-  rebuild(1024 * HG_RASTER_RECORD_WORDS, 4096);
+bool RasterCapacity::fits(const RasterSetup& s) {
+  if (s.records.size() <= recordWords && s.tileTriangles.size() <= tileWords) return true;
+  recordWords = std::max(s.records.size(), 2 * recordWords);
+  tileWords = std::max(s.tileTriangles.size(), 2 * tileWords);
+  return false;
 }
 
-Rasterizer::~Rasterizer() = default;
-
-void Rasterizer::rebuild(size_t recordWords, size_t tileWords) {
-  recordCapacity_ = recordWords;
-  tileCapacity_ = tileWords;
-  graph_ = std::make_unique<FrameGraph>(device_);
-  FrameGraph& g = *graph_;
-  const uint32_t tilesX = (width_ + HG_RASTER_TILE_W - 1) / HG_RASTER_TILE_W;
-  const uint32_t tilesY = (height_ + HG_RASTER_TILE_H - 1) / HG_RASTER_TILE_H;
-  const size_t rangeBytes = size_t(tilesX) * tilesY * 8;
-  const size_t pixels = size_t(width_) * height_;
-  ResourceHandle records = g.createTransient("raster records", recordWords * 4);
-  ResourceHandle ranges = g.createTransient("tile ranges", rangeBytes);
-  ResourceHandle tris = g.createTransient("tile triangles", tileWords * 4);
-  ResourceHandle mask = g.createTransient("mask", (pixels + 3) / 4 * 4);
-  ResourceHandle depth = g.createTransient("depth", pixels * 4);
+RasterResources addRasterPasses(FrameGraph& g, const std::string& prefix, uint32_t width, uint32_t height,
+                                size_t recordWords, size_t tileWords, bool writeDepth,
+                                std::function<const RasterSetup&()> current) {
+  const uint32_t tilesX = (width + HG_RASTER_TILE_W - 1) / HG_RASTER_TILE_W;
+  const uint32_t tilesY = (height + HG_RASTER_TILE_H - 1) / HG_RASTER_TILE_H;
+  const size_t pixels = size_t(width) * height;
+  ResourceHandle records = g.createTransient(prefix + " records", recordWords * 4);
+  ResourceHandle ranges = g.createTransient(prefix + " tile ranges", size_t(tilesX) * tilesY * 8);
+  ResourceHandle tris = g.createTransient(prefix + " tile triangles", tileWords * 4);
+  RasterResources out{g.createTransient(prefix + " mask", (pixels + 3) / 4 * 4),
+                      g.createTransient(prefix + " depth", writeDepth ? pixels * 4 : 4)};
   g.addPass(
-      "upload triangles",
+      prefix + ".upload",
       [&](PassBuilder& b) {
         records = b.write(records, AccessTransferWrite);
         ranges = b.write(ranges, AccessTransferWrite);
         tris = b.write(tris, AccessTransferWrite);
       },
-      [this, records, ranges, tris](PassContext& ctx) {
-        const RasterSetup& s = *setup_;
+      [=](PassContext& ctx) {
+        const RasterSetup& s = current();
+        if (s.width != width || s.height != height) throw InputError("raster: setup size differs from the graph's");
+        if (s.records.size() > recordWords || s.tileTriangles.size() > tileWords)
+          throw InputError("raster: setup exceeds the graph's buffers");
         if (!s.records.empty()) ctx.upload(records, s.records.data(), s.records.size() * 4);
         ctx.upload(ranges, s.tileRanges.data(), s.tileRanges.size() * 4);
         if (!s.tileTriangles.empty()) ctx.upload(tris, s.tileTriangles.data(), s.tileTriangles.size() * 4);
       });
   g.addPass(
-      "raster",
+      prefix + ".raster",
       [&](PassBuilder& b) {
         b.read(records);
         b.read(ranges);
         b.read(tris);
-        mask = b.write(mask);
-        depth = b.write(depth);
+        out.mask = b.write(out.mask);
+        out.depth = b.write(out.depth);
         b.kernel("raster.triangles");
       },
-      [this, records, ranges, tris, mask, depth](PassContext& ctx) {
-        const RasterParams p = setup_->params(depth_ != nullptr);
+      [=, mask = out.mask, depth = out.depth](PassContext& ctx) {
+        const RasterParams p = current().params(writeDepth);
         ctx.dispatch("raster.triangles", {groupsFor(p.maskWords, HG_RASTER_LOCAL_X), 1, 1},
                      {records, ranges, tris, mask, depth}, p);
       });
+  return out;
+}
+
+Rasterizer::Rasterizer(Device& device, uint32_t width, uint32_t height)
+    : device_(device), width_(width), height_(height) {}
+
+Rasterizer::~Rasterizer() = default;
+
+void Rasterizer::rebuild() {
+  graph_ = std::make_unique<FrameGraph>(device_);
+  FrameGraph& g = *graph_;
+  const size_t pixels = size_t(width_) * height_;
+  const bool writeDepth = depth_ != nullptr;
+  const RasterResources r = addRasterPasses(g, "raster", width_, height_, capacity_.recordWords, capacity_.tileWords,
+                                            writeDepth, [this]() -> const RasterSetup& { return *setup_; });
   g.addPass(
       "download mask",
       [&](PassBuilder& b) {
-        b.read(mask, AccessTransferRead);
-        b.read(depth, AccessTransferRead);
+        b.read(r.mask, AccessTransferRead);
+        if (writeDepth) b.read(r.depth, AccessTransferRead);
         b.sideEffect();
       },
-      [this, mask, depth, pixels](PassContext& ctx) {
-        ctx.download(mask, mask_, pixels);
-        if (depth_) ctx.download(depth, depth_, pixels * 4);
+      [this, r, pixels, writeDepth](PassContext& ctx) {
+        ctx.download(r.mask, mask_, pixels);
+        if (writeDepth) ctx.download(r.depth, depth_, pixels * 4);
       });
   g.compile();
 }
@@ -261,11 +276,11 @@ void Rasterizer::run(const RasterSetup& setup, uint8_t* mask, uint32_t* depth) {
   if (setup.width != width_ || setup.height != height_)
     throw InputError("raster: set up for " + std::to_string(setup.width) + "x" + std::to_string(setup.height) +
                      ", rasterizer is " + std::to_string(width_) + "x" + std::to_string(height_));
-  if (setup.records.size() > recordCapacity_ || setup.tileTriangles.size() > tileCapacity_)
-    rebuild(std::max(setup.records.size(), 2 * recordCapacity_), std::max(setup.tileTriangles.size(), 2 * tileCapacity_));
+  const bool depthChanged = (depth != nullptr) != (depth_ != nullptr);
   setup_ = &setup;
   mask_ = mask;
   depth_ = depth;
+  if (!capacity_.fits(setup) || !graph_ || depthChanged) rebuild();
   graph_->execute();
 }
 

@@ -1,0 +1,92 @@
+#include "host/occlusion/occlusion_pipeline.h"
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "engine/error.h"
+#include "host/common/parallel_tiles.h"
+
+namespace hg {
+
+OcclusionPipeline::OcclusionPipeline(Device& device, std::vector<Camera> cameras, const RobotModel& robot,
+                                     RasterOptions options, const StaticOcclusion* statics, bool keepMasks)
+    : device_(device), cameras_(std::move(cameras)), robot_(robot), options_(options), keepMasks_(keepMasks) {
+  if (cameras_.empty()) throw InputError("occlusion pipeline: no cameras");
+  if (statics) {
+    if (statics->cameraCount() != cameras_.size())
+      throw InputError("static occlusion was built for " + std::to_string(statics->cameraCount()) + " cameras, the rig has " +
+                       std::to_string(cameras_.size()));
+    const size_t bytes = statics->bytes();
+    staticBuffer_ = device_.createBuffer({bytes, BufferUsage::DeviceLocal, "static occlusion"});
+    device_.upload(*staticBuffer_, 0, statics->nodes().data(), bytes);
+  }
+  setups_.resize(cameras_.size());
+  capacity_.resize(cameras_.size());
+  masks_.resize(cameras_.size());
+  for (const auto& c : cameras_) {
+    layouts_.emplace_back(c.width, c.height);
+    pyramids_.emplace_back(layouts_.back(), std::vector<uint32_t>(layouts_.back().words(), 0));
+  }
+  for (size_t c = 0; c < cameras_.size(); ++c)
+    if (keepMasks_) masks_[c].resize(size_t(cameras_[c].width) * cameras_[c].height);
+}
+
+OcclusionPipeline::~OcclusionPipeline() = default;
+
+void OcclusionPipeline::rebuild() {
+  graph_ = std::make_unique<FrameGraph>(device_);
+  FrameGraph& g = *graph_;
+  if (staticBuffer_) g.import("static occlusion", staticBuffer_);
+  for (size_t c = 0; c < cameras_.size(); ++c) {
+    const std::string name = cameras_[c].name.empty() ? "cam_" + std::to_string(c) : cameras_[c].name;
+    const uint32_t w = cameras_[c].width, h = cameras_[c].height;
+    const RasterResources r = addRasterPasses(g, name + ".robot", w, h, capacity_[c].recordWords, capacity_[c].tileWords,
+                                              false, [this, c]() -> const RasterSetup& { return setups_[c]; });
+    const ResourceHandle history = g.createHistory(name + " occlusion pyramid", layouts_[c].bytes());
+    const ResourceHandle built = addQuadtreePasses(g, name + ".quadtree", layouts_[c], r.mask, history);
+    g.addPass(
+        name + ".download",
+        [&](PassBuilder& b) {
+          b.read(built, AccessTransferRead);
+          if (keepMasks_) b.read(r.mask, AccessTransferRead);
+          b.sideEffect();
+        },
+        [this, c, built, mask = r.mask](PassContext& ctx) {
+          ctx.download(built, pyramids_[c].words().data(), layouts_[c].bytes());
+          if (keepMasks_) ctx.download(mask, masks_[c].data(), masks_[c].size());
+        });
+  }
+  g.compile();
+}
+
+void OcclusionPipeline::run(const std::vector<double>& q) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const TriangleMesh arm = robot_.worldMesh(q);
+  // Triangle setup is host work per camera; the cameras are independent.
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex errorMutex;
+  auto work = [&] {
+    try {
+      for (size_t c; (c = next.fetch_add(1)) < cameras_.size();)
+        setups_[c] = setupRaster(cameras_[c], arm.vertices, arm.triangles, options_);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(errorMutex);
+      if (!error) error = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < std::min<int>(defaultThreads(0), int(cameras_.size())); ++i) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  bool fits = true;
+  for (size_t c = 0; c < cameras_.size(); ++c) fits &= capacity_[c].fits(setups_[c]);
+  setupMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!fits || !graph_) rebuild();
+  graph_->execute();
+}
+
+}  // namespace hg
