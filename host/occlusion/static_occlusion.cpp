@@ -19,6 +19,29 @@ namespace {
 
 constexpr float kNone = std::numeric_limits<float>::infinity();
 
+// The static obstacles' faces in an Embree scene of their own.
+struct ObstacleScene {
+  TriangleMesh faces;
+  RTCDevice device;
+  RTCScene scene;
+  explicit ObstacleScene(const std::vector<PolygonMesh>& obstacles) : device(newEmbreeDevice()) {
+    for (const auto& o : obstacles) faces.append(o.triangulate(), Eigen::Isometry3d::Identity());
+    scene = rtcNewScene(device);
+    if (!faces.triangles.empty()) {
+      RTCGeometry g = newTriangleGeometry(device, faces);
+      rtcAttachGeometry(scene, g);
+      rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(scene);
+  }
+  ~ObstacleScene() {
+    rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  ObstacleScene(const ObstacleScene&) = delete;
+  ObstacleScene& operator=(const ObstacleScene&) = delete;
+};
+
 // Min or max over image rectangles, exact, by descending a pyramid of 2x2 reductions and
 // pruning whole blocks that cannot change the answer.
 class DepthPyramid {
@@ -223,21 +246,11 @@ StaticOcclusion StaticOcclusion::build(const std::vector<Camera>& cameras, const
   for (const auto& c : cameras)
     if (c.hasDistortion()) throw InputError("static occlusion: camera '" + c.name + "' has lens distortion; undistort first");
   threads = defaultThreads(threads);
-  TriangleMesh faces;
-  for (const auto& o : obstacles) faces.append(o.triangulate(), Eigen::Isometry3d::Identity());
-
-  RTCDevice device = newEmbreeDevice();
-  RTCScene scene = rtcNewScene(device);
-  if (!faces.triangles.empty()) {
-    RTCGeometry g = newTriangleGeometry(device, faces);
-    rtcAttachGeometry(scene, g);
-    rtcReleaseGeometry(g);
-  }
-  rtcCommitScene(scene);
   std::vector<CameraDepth> depth;
-  for (const auto& c : cameras) depth.push_back(cameraDepth(c, scene, faces, threads));
-  rtcReleaseScene(scene);
-  rtcReleaseDevice(device);
+  {
+    const ObstacleScene obs(obstacles);
+    for (const auto& c : cameras) depth.push_back(cameraDepth(c, obs.scene, obs.faces, threads));
+  }
 
   StaticOcclusion so;
   so.cell_ = cell;
@@ -343,16 +356,7 @@ StaticOcclusion StaticOcclusion::load(const std::string& path) {
 StaticOcclusionCheck checkStaticOcclusion(const StaticOcclusion& so, const std::vector<Camera>& cameras,
                                           const std::vector<PolygonMesh>& obstacles, uint32_t samples, uint32_t seed) {
   if (cameras.size() != so.cameraCount()) throw InputError("static occlusion check: camera count differs from the octree's");
-  TriangleMesh faces;
-  for (const auto& o : obstacles) faces.append(o.triangulate(), Eigen::Isometry3d::Identity());
-  RTCDevice device = newEmbreeDevice();
-  RTCScene scene = rtcNewScene(device);
-  if (!faces.triangles.empty()) {
-    RTCGeometry g = newTriangleGeometry(device, faces);
-    rtcAttachGeometry(scene, g);
-    rtcReleaseGeometry(g);
-  }
-  rtcCommitScene(scene);
+  const ObstacleScene obs(obstacles);
   StaticOcclusionCheck r;
   uint64_t state = 0x9e3779b97f4a7c15ull ^ seed;
   auto uniform = [&] {
@@ -369,7 +373,7 @@ StaticOcclusionCheck checkStaticOcclusion(const StaticOcclusion& so, const std::
       ++r.checks;
       const Eigen::Vector3d o = cameras[c].center(), d = p - o;
       const double len = d.norm();
-      const bool hidden = rayOccluded(scene, o.cast<float>(), (d / len).cast<float>(), 0.0f, float(len * (1 - 1e-6)));
+      const bool hidden = rayOccluded(obs.scene, o.cast<float>(), (d / len).cast<float>(), 0.0f, float(len * (1 - 1e-6)));
       const bool partial = (leaf.partial >> c) & 1, full = (leaf.full >> c) & 1;
       r.hidden += hidden;
       r.hiddenUnmarked += hidden && !partial;
@@ -378,8 +382,6 @@ StaticOcclusionCheck checkStaticOcclusion(const StaticOcclusion& so, const std::
       r.hiddenFull += hidden && full;
     }
   }
-  rtcReleaseScene(scene);
-  rtcReleaseDevice(device);
   return r;
 }
 
