@@ -23,19 +23,34 @@ def main(path):
     else:
         rows = [b for b in bench if b.get("run_type", "iteration") == "iteration"]
     by_name = {b["name"]: b for b in rows}
-    memcpy = next((us(b) for b in rows if b["name"].startswith("memcpy_mask")), None)
+
+    def copy_of(name):
+        """The memory-copy row over the same bytes as this row, if the run has one."""
+        parts = name.split("/")
+        kind = parts[0]
+        if kind.startswith("quadtree"):
+            base = "memcpy_mask/"
+        elif kind.startswith(("raster", "occlusion")):
+            base = "memcpy_rig_masks/"
+        elif kind == "render_rig":
+            base = "memcpy_rig_rgb/" + "/".join(parts[1:3])
+        else:
+            return None
+        row = next((b for b in rows if b["name"].startswith(base)), None)
+        return us(row) if row else None
     ctx = data.get("context", {})
     print(f"Machine: {ctx.get('host_name', '?')}, {ctx.get('num_cpus', '?')} CPUs @ "
           f"{ctx.get('mhz_per_cpu', '?')} MHz, library build {ctx.get('library_build_type', '?')}, "
           f"run {ctx.get('date', '?')}\n")
-    print("| benchmark | backend | time (µs) | × memcpy of the mask | × cpu backend | note |")
+    print("| benchmark | backend | time (µs) | × memcpy of the same bytes | × cpu backend | note |")
     print("|---|---|---:|---:|---:|---|")
     for b in rows:
         name = b["name"].replace("/manual_time", "").replace("/real_time", "")
         parts = name.split("/")
         kind, backend = parts[0], (parts[1] if len(parts) > 1 else "-")
         t = us(b)
-        vs_copy = f"{t / memcpy:.1f}" if memcpy and kind.startswith("quadtree") else ""
+        copy = copy_of(name)
+        vs_copy = f"{t / copy:.1f}" if copy else ""
         cpu_name = "/".join([parts[0], "cpu"] + parts[2:]) if len(parts) > 1 else None
         suffix = b["name"][len(name):]  # "/manual_time" or "/real_time", kept by the twin too
         cpu_name = cpu_name + suffix if cpu_name else None
@@ -43,7 +58,13 @@ def main(path):
         if backend not in ("-", "cpu") and cpu_name in by_name:
             vs_cpu = f"{t / us(by_name[cpu_name]):.2f}"
         note = ""
-        if "items_per_second" in b:
+        if "Mrays_per_s" in b:
+            note = f"{b['Mrays_per_s']:.1f} Mrays/s, {b.get('rays_per_pixel', 0):.2f} rays per pixel"
+        elif "device_ms" in b:
+            note = f"device {b['device_ms']:.2f} ms"
+        elif "triangles" in b:
+            note = f"{b['triangles']:.0f} triangles per camera"
+        elif "items_per_second" in b:
             note = f"{1e6 / b['items_per_second']:.2f} µs per dispatch"
         elif "bytes_per_second" in b:
             note = f"{b['bytes_per_second'] / 1e9:.2f} GB/s of mask"

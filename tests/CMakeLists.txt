@@ -107,14 +107,14 @@ target_link_libraries(test_raster PRIVATE hg_host)
 
 # Robot occlusion masks of the small synthetic dataset on every backend: zero missed robot
 # pixels in conservative mode (the command exits 1 otherwise).
-foreach(backend cpu vulkan opencl)
+foreach(backend cpu vulkan opencl embree)
   add_test(NAME cli.occlusion_${backend} COMMAND ${HG_EXPECT} 0 "all .* 0 " -- $<TARGET_FILE:hullgraph>
     occlusion --dataset ${HG_SYNTH_DIR} --backend ${backend} --out ${CMAKE_CURRENT_BINARY_DIR}/occlusion-${backend}
     --report ${CMAKE_CURRENT_BINARY_DIR}/occlusion-${backend}.json)
   set_tests_properties(cli.occlusion_${backend} PROPERTIES FIXTURES_REQUIRED synth_small
     LABELS "cli" ENVIRONMENT "${HG_TEST_ENV}")
 endforeach()
-set_tests_properties(cli.occlusion_cpu PROPERTIES LABELS "unit;cli")
+set_tests_properties(cli.occlusion_cpu cli.occlusion_embree PROPERTIES LABELS "unit;cli")
 hg_cli_error(cli.occlusion_missing_dataset occlusion --dataset /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 hg_cli_error(cli.occlusion_bad_options occlusion --dataset ${HG_SYNTH_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/x
   --coverage centre --dilation 2)

@@ -25,7 +25,7 @@ CLI::App* addOcclusionCommand(CLI::App& app, OcclusionArgs& a) {
                                "Robot occlusion masks of a dataset (raster kernels and Embree) against its ground truth");
   c->add_option("--dataset", a.dataset, "Dataset folder (hullgraph synth writes one)")->required();
   c->add_option("--out", a.out, "Write masks (masks/cam_XX/NNNNNN.png) and overlay.png here")->required();
-  c->add_option("--backend", a.backend, "cpu, vulkan or opencl");
+  c->add_option("--backend", a.backend, "cpu, vulkan, opencl, or embree (ray-cast masks, CPU backend for the rest)");
   c->add_option("--coverage", a.coverage, "conservative (never under-covers) or centre (pixel centres)")
       ->check(CLI::IsMember({"conservative", "centre"}));
   c->add_option("--dilation", a.dilation, "Grow conservative masks by this many pixels")->check(CLI::Range(0, 64));
@@ -84,7 +84,9 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
   opt.coverage = a.coverage == "centre" ? RasterCoverage::PixelCentre : RasterCoverage::Conservative;
   opt.dilation = a.dilation;
   if (opt.dilation && opt.coverage != RasterCoverage::Conservative) throw InputError("--dilation needs --coverage conservative");
-  auto dev = requireDevice(parseBackend(a.backend), backendOptions);
+  // "embree": masks by ray casting on the host, the rest of the graph on the CPU backend.
+  const bool useEmbree = a.backend == "embree";
+  auto dev = requireDevice(useEmbree ? BackendKind::Cpu : parseBackend(a.backend), backendOptions);
 
   const size_t nc = ds.cameras.size();
   std::vector<Camera> cams;
@@ -98,7 +100,8 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
       throw InputError(a.staticFile + ": built for other cameras or obstacles than " + a.dataset + "'s");
   }
   // The server's frame graph: robot masks -> occlusion quadtrees for every camera.
-  OcclusionPipeline pipeline(*dev, cams, robot, opt, statics.get(), /*keepMasks=*/true);
+  OcclusionPipeline pipeline(*dev, cams, robot, opt, statics.get(), /*keepMasks=*/true,
+                             useEmbree ? MaskSource::Embree : MaskSource::Raster);
   EmbreeOcclusion embree(robot, true, threads);
   std::vector<Tally> tallies(nc);
   double setupMs = 0, rasterMs = 0, rasterDeviceMs = 0, quadtreeDeviceMs = 0, embreeMs = 0;
@@ -172,7 +175,8 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
   writePng(overlay, contactSheet(tiles, 480));
 
   std::printf("occlusion masks: %zu cameras, %u frames, %s coverage (dilation %u) on %s (%s)\n", nc, frames,
-              a.coverage.c_str(), a.dilation, a.backend.c_str(), dev->info().deviceName.c_str());
+              useEmbree ? "Embree pixel-centre" : a.coverage.c_str(), a.dilation, a.backend.c_str(),
+              dev->info().deviceName.c_str());
   std::printf("  %-8s %10s %10s %8s %8s %7s %10s %8s\n", "camera", "gt px", "mask px", "missed", "extra", "IoU",
               "!=embree", "on edge");
   Tally total;
@@ -198,7 +202,8 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
   if (statics)
     std::printf("  static occlusion: %zu nodes (%.1f MB) held by the graph\n", statics->nodes().size(), statics->bytes() / 1e6);
   std::printf("  overlay of frame %u (blue: mask, yellow: extra, red: missed): %s\n", previewFrame, overlay.c_str());
-  const bool conservativeMissed = ds.hasGroundTruth && opt.coverage == RasterCoverage::Conservative && total.missed > 0;
+  const bool conservativeMissed =
+      ds.hasGroundTruth && !useEmbree && opt.coverage == RasterCoverage::Conservative && total.missed > 0;
   if (conservativeMissed) std::printf("  FAILED: conservative masks missed %llu robot pixels\n", (unsigned long long)total.missed);
   writeReport(a.report, {{"command", "occlusion"},
                          {"device", deviceJson(dev->info())},

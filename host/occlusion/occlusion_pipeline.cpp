@@ -7,12 +7,16 @@
 
 #include "engine/error.h"
 #include "host/common/parallel_tiles.h"
+#include "host/occlusion/embree_occlusion.h"
 
 namespace hg {
 
 OcclusionPipeline::OcclusionPipeline(Device& device, std::vector<Camera> cameras, const RobotModel& robot,
-                                     RasterOptions options, const StaticOcclusion* statics, bool keepMasks)
-    : device_(device), cameras_(std::move(cameras)), robot_(robot), options_(options), keepMasks_(keepMasks) {
+                                     RasterOptions options, const StaticOcclusion* statics, bool keepMasks,
+                                     MaskSource source)
+    : device_(device), cameras_(std::move(cameras)), robot_(robot), options_(options), keepMasks_(keepMasks),
+      source_(source) {
+  if (source_ == MaskSource::Embree) embree_ = std::make_unique<EmbreeOcclusion>(robot_);
   if (cameras_.empty()) throw InputError("occlusion pipeline: no cameras");
   if (statics) {
     if (statics->cameraCount() != cameras_.size())
@@ -30,7 +34,7 @@ OcclusionPipeline::OcclusionPipeline(Device& device, std::vector<Camera> cameras
     pyramids_.emplace_back(layouts_.back(), std::vector<uint32_t>(layouts_.back().words(), 0));
   }
   for (size_t c = 0; c < cameras_.size(); ++c)
-    if (keepMasks_) masks_[c].resize(size_t(cameras_[c].width) * cameras_[c].height);
+    if (keepMasks_ || embree_) masks_[c].resize(size_t(cameras_[c].width) * cameras_[c].height);
 }
 
 OcclusionPipeline::~OcclusionPipeline() = default;
@@ -42,20 +46,28 @@ void OcclusionPipeline::rebuild() {
   for (size_t c = 0; c < cameras_.size(); ++c) {
     const std::string name = cameras_[c].name.empty() ? "cam_" + std::to_string(c) : cameras_[c].name;
     const uint32_t w = cameras_[c].width, h = cameras_[c].height;
-    const RasterResources r = addRasterPasses(g, name + ".robot", w, h, capacity_[c].recordWords, capacity_[c].tileWords,
-                                              false, [this, c]() -> const RasterSetup& { return setups_[c]; });
+    RasterResources r;
+    if (embree_) {
+      r.mask = g.createTransient(name + " mask", (size_t(w) * h + 3) / 4 * 4);
+      g.addPass(
+          name + ".robot.upload", [&](PassBuilder& b) { r.mask = b.write(r.mask, AccessTransferWrite); },
+          [this, c, mask = r.mask](PassContext& ctx) { ctx.upload(mask, masks_[c].data(), masks_[c].size()); });
+    } else {
+      r = addRasterPasses(g, name + ".robot", w, h, capacity_[c].recordWords, capacity_[c].tileWords, false,
+                          [this, c]() -> const RasterSetup& { return setups_[c]; });
+    }
     const ResourceHandle history = g.createHistory(name + " occlusion pyramid", layouts_[c].bytes());
     const ResourceHandle built = addQuadtreePasses(g, name + ".quadtree", layouts_[c], r.mask, history);
     g.addPass(
         name + ".download",
         [&](PassBuilder& b) {
           b.read(built, AccessTransferRead);
-          if (keepMasks_) b.read(r.mask, AccessTransferRead);
+          if (keepMasks_ && !embree_) b.read(r.mask, AccessTransferRead);
           b.sideEffect();
         },
         [this, c, built, mask = r.mask](PassContext& ctx) {
           ctx.download(built, pyramids_[c].words().data(), layouts_[c].bytes());
-          if (keepMasks_) ctx.download(mask, masks_[c].data(), masks_[c].size());
+          if (keepMasks_ && !embree_) ctx.download(mask, masks_[c].data(), masks_[c].size());
         });
   }
   g.compile();
@@ -63,6 +75,14 @@ void OcclusionPipeline::rebuild() {
 
 void OcclusionPipeline::run(const std::vector<double>& q) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (embree_) {
+    embree_->setPose(q);
+    for (size_t c = 0; c < cameras_.size(); ++c) embree_->render(cameras_[c], masks_[c]);
+    setupMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!graph_) rebuild();
+    graph_->execute();
+    return;
+  }
   const TriangleMesh arm = robot_.worldMesh(q);
   // Triangle setup is host work per camera; the cameras are independent.
   std::atomic<size_t> next{0};

@@ -15,11 +15,18 @@
 
 namespace hg {
 
+class EmbreeOcclusion;
+
+// Where the masks come from: the raster kernels on the device, or Embree ray casting on the host
+// (pixel centres; for hosts without a GPU), uploaded into the same graph.
+enum class MaskSource { Raster, Embree };
+
 class OcclusionPipeline {
  public:
   // keepMasks: also download the masks themselves (evaluation, previews).
   OcclusionPipeline(Device& device, std::vector<Camera> cameras, const RobotModel& robot, RasterOptions options,
-                    const StaticOcclusion* statics = nullptr, bool keepMasks = false);
+                    const StaticOcclusion* statics = nullptr, bool keepMasks = false,
+                    MaskSource source = MaskSource::Raster);
   ~OcclusionPipeline();
 
   // One frame at joint angles q. The first frame, and the first after the buffers had to grow
@@ -28,10 +35,12 @@ class OcclusionPipeline {
 
   size_t cameraCount() const { return cameras_.size(); }
   const QuadtreePyramid& pyramid(size_t camera) const { return pyramids_[camera]; }
+  // The masks (keepMasks, or the Embree source, which renders them on the host).
   const std::vector<uint8_t>& mask(size_t camera) const { return masks_[camera]; }
   // The static occlusion nodes on the device (nullptr without static occlusion).
   const BufferPtr& staticOcclusionBuffer() const { return staticBuffer_; }
   FrameGraph& graph() { return *graph_; }
+  // Host work of the last frame before the graph ran: triangle setup, or Embree ray casting.
   double lastSetupMs() const { return setupMs_; }
 
  private:
@@ -41,6 +50,8 @@ class OcclusionPipeline {
   const RobotModel& robot_;
   RasterOptions options_;
   bool keepMasks_;
+  MaskSource source_;
+  std::unique_ptr<EmbreeOcclusion> embree_;
   BufferPtr staticBuffer_;
   std::vector<RasterSetup> setups_;
   std::vector<RasterCapacity> capacity_;
