@@ -116,6 +116,8 @@ foreach(backend cpu vulkan opencl embree)
 endforeach()
 set_tests_properties(cli.occlusion_cpu cli.occlusion_embree PROPERTIES LABELS "unit;cli")
 hg_cli_error(cli.occlusion_missing_dataset occlusion --dataset /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+hg_cli_error(cli.occlusion_bad_out occlusion --dataset ${HG_SYNTH_DIR} --out /proc/hullgraph-cannot-write)
+set_tests_properties(cli.occlusion_bad_out PROPERTIES FIXTURES_REQUIRED synth_small)
 hg_cli_error(cli.occlusion_bad_options occlusion --dataset ${HG_SYNTH_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/x
   --coverage centre --dilation 2)
 set_tests_properties(cli.occlusion_bad_options PROPERTIES FIXTURES_REQUIRED synth_small)

@@ -145,7 +145,11 @@ int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, i
         tl.uni += g || m;
       }
       const fs::path dir = fs::path(a.out) / "masks" / ds.cameras[c].camera.name;
-      if (f == 0) fs::create_directories(dir);
+      if (f == 0) {
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (ec) throw InputError(dir.string() + ": cannot create folder: " + ec.message());
+      }
       char name[32];
       std::snprintf(name, sizeof name, "%06u.png", f);
       writePngGray((dir / name).string(), w, h, mask, 1);
