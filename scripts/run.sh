@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: build, list the backends, build quadtrees of a generated 1920x1080 mask
-# sequence on every available backend with per-pass timings, and preview the default synthetic
-# workcell (JSON reports and PNG previews in build/reports/).
+# sequence on every available backend with per-pass timings, preview the default synthetic
+# workcell, and run the occlusion stage on a short synthetic dataset (JSON reports and PNG
+# previews in build/reports/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh build
@@ -16,3 +17,16 @@ done
 # The default synthetic workcell from all eight cameras at full HD, with its ground truth.
 ./build/host/hullgraph synth --preview build/reports/workcell.png --preview-frame 56 \
   --report build/reports/synth.json
+# A short stretch of the default sequence at half size, then the server's occlusion stage on it:
+# robot masks (conservative, checked against the ground truth) and the static occlusion octree.
+./build/host/hullgraph synth --width 960 --height 540 --frames 16 --out build/reports/dataset \
+  --report build/reports/synth-dataset.json
+./build/host/hullgraph static-occlusion --dataset build/reports/dataset --depth 8 \
+  --out build/reports/static-occlusion.hgso --report build/reports/static-occlusion.json
+for backend in cpu vulkan opencl; do
+  if ./build/host/hullgraph devices | grep -q "^$backend *available"; then
+    ./build/host/hullgraph occlusion --dataset build/reports/dataset --backend "$backend" \
+      --static build/reports/static-occlusion.hgso --out "build/reports/occlusion-$backend" \
+      --report "build/reports/occlusion-$backend.json"
+  fi
+done
