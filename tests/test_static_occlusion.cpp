@@ -88,6 +88,21 @@ TEST_F(StaticOcclusionTest, RoundTripsThroughItsFile) {
   EXPECT_THROW(StaticOcclusion::load((dir.path() / "missing").string()), InputError);
 }
 
+// A rod half a pixel thin whose image falls between two rows of pixel centres, in front of a
+// wall: no centre ray hits it, yet it hides the space right behind it.
+TEST(StaticOcclusion, ThinObstacleBetweenPixelCentresStillOccludes) {
+  const Camera cam = Camera::lookAt({0, 0, 0}, {0, 0, 1}, {0, -1, 0}, 64, 48, 60);
+  const double halfPixelAt2m = 0.5 * 2.0 / cam.fy;  // the rod is half a pixel tall at 2 m
+  const std::vector<PolygonMesh> obstacles = {
+      makeBox("rod", {-1.5, -0.5 * halfPixelAt2m, 1.99}, {1.5, 0.5 * halfPixelAt2m, 2.01}),
+      makeBox("wall", {-3, -3, 4.0}, {3, 3, 4.1})};
+  const Box3 cell{{-2, -2, 0.5}, {2, 2, 4.5}};
+  const StaticOcclusion so = StaticOcclusion::build({cam}, obstacles, cell, 8, 2);
+  for (double z : {2.5, 3.0, 3.5}) EXPECT_TRUE(so.leafAt({0.3, 0.0, z}).partial & 1) << "z " << z;
+  const StaticOcclusionCheck r = checkStaticOcclusion(so, {cam}, obstacles, 20000, 3);
+  EXPECT_EQ(r.hiddenUnmarked, 0u);
+}
+
 TEST(StaticOcclusion, NoObstaclesNoOcclusion) {
   Scene s = defaultScene();
   s.setImageSize(64, 36);

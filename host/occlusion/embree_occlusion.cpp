@@ -13,14 +13,22 @@ namespace hg {
 
 EmbreeOcclusion::EmbreeOcclusion(const RobotModel& robot, bool includeBase, int threads)
     : robot_(robot), includeBase_(includeBase), threads_(defaultThreads(threads)) {
-  device_ = newEmbreeDevice();
-  scene_ = rtcNewScene(device_);
   const std::vector<double> home(robot.dof(), 0.0);
   const TriangleMesh m = robot.worldMesh(home, includeBase);
+  if (m.vertices.empty()) throw InputError(robot.name + ": the robot has no link geometry");
   vertexCount_ = m.vertices.size();
+  device_ = newEmbreeDevice();
+  scene_ = rtcNewScene(device_);
   geometry_ = newTriangleGeometry(device_, m);
   rtcAttachGeometry(scene_, geometry_);
-  setPose(home);
+  try {
+    setPose(home);
+  } catch (...) {
+    rtcReleaseGeometry(geometry_);
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);
+    throw;
+  }
 }
 
 EmbreeOcclusion::~EmbreeOcclusion() {

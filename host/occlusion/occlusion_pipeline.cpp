@@ -40,8 +40,10 @@ OcclusionPipeline::OcclusionPipeline(Device& device, std::vector<Camera> cameras
 OcclusionPipeline::~OcclusionPipeline() = default;
 
 void OcclusionPipeline::rebuild() {
-  graph_ = std::make_unique<FrameGraph>(device_);
-  FrameGraph& g = *graph_;
+  // Built aside and swapped in only once compiled: a failure leaves no half graph behind.
+  graph_.reset();
+  auto graph = std::make_unique<FrameGraph>(device_);
+  FrameGraph& g = *graph;
   if (staticBuffer_) g.import("static occlusion", staticBuffer_);
   for (size_t c = 0; c < cameras_.size(); ++c) {
     const std::string name = cameras_[c].name.empty() ? "cam_" + std::to_string(c) : cameras_[c].name;
@@ -71,6 +73,7 @@ void OcclusionPipeline::rebuild() {
         });
   }
   g.compile();
+  graph_ = std::move(graph);
 }
 
 void OcclusionPipeline::run(const std::vector<double>& q) {

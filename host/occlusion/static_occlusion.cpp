@@ -106,7 +106,21 @@ struct CameraDepth {
   DepthPyramid centre;   // max pyramid of the ray-cast obstacle depth (kNone where it misses)
 };
 
-CameraDepth cameraDepth(const Camera& cam, RTCScene scene, const TriangleMesh& faces, int threads) {
+// The nearest depth a face can have inside pixel (x, y): the face's plane at the pixel square's
+// corners (depth along a ray is c / (n . d), monotone in the affine n . d over the square), or
+// the near plane where the plane turns edge-on within the square.
+float planeLowerBound(const Camera& cam, const Eigen::Vector3d& n, double c, uint32_t x, uint32_t y) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) {
+    const double u = x + ((k & 1) ? 0.5 : -0.5), v = y + ((k & 2) ? 0.5 : -0.5);
+    const double nd = n.dot(Eigen::Vector3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0));
+    const double z = nd * c > 0 ? c / nd : 0.0;
+    best = std::min(best, z);
+  }
+  return float(std::max(best, 1e-3));
+}
+
+CameraDepth cameraDepth(const Camera& cam, RTCScene scene, const std::vector<PolygonMesh>& obstacles, int threads) {
   const uint32_t W = cam.width, H = cam.height;
   std::vector<float> hit(size_t(W) * H, kNone);
   const Eigen::Vector3f origin = cam.center().cast<float>();
@@ -122,12 +136,38 @@ CameraDepth cameraDepth(const Camera& cam, RTCScene scene, const TriangleMesh& f
         if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) hit[size_t(y) * W + x] = rh.ray.tfar * d.dot(zAxis);
       }
   });
-  std::vector<uint8_t> mask;
-  std::vector<uint32_t> lowerMm;
-  rasterReference(setupRaster(cam, faces.vertices, faces.triangles, {RasterCoverage::Conservative, 0, 0.01}), mask, lowerMm);
-  std::vector<float> nearest(hit);
-  for (size_t i = 0; i < nearest.size(); ++i)
-    if (nearest[i] == kNone && mask[i]) nearest[i] = lowerMm[i] * 1e-3f;  // an edge pixel whose centre misses
+  // The lowest depth any face may have anywhere inside each pixel: every pixel a face touches
+  // (conservative raster) bounded by that face's plane, so no sliver between pixel centres and
+  // no slope within a pixel can hide space unnoticed.
+  std::vector<float> nearest(size_t(W) * H, kNone);
+  for (const auto& o : obstacles)
+    for (const auto& f : o.faces) {
+      if (f.size() < 3) continue;
+      const Eigen::Vector3d p0 = cam.toCamera(o.vertices[f[0]]);
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (size_t k = 1; k + 1 < f.size(); ++k)  // Newell-style sum: robust for any planar polygon
+        n += (cam.toCamera(o.vertices[f[k]]) - p0).cross(cam.toCamera(o.vertices[f[k + 1]]) - p0);
+      if (n.squaredNorm() == 0) continue;
+      n.normalize();
+      const double c = n.dot(p0);
+      std::vector<Eigen::Vector3f> verts;
+      std::vector<std::array<uint32_t, 3>> tris;
+      for (uint32_t v : f) verts.push_back(o.vertices[v].cast<float>());
+      for (uint32_t k = 1; k + 1 < f.size(); ++k) tris.push_back({0, k, k + 1});
+      const RasterSetup setup = setupRaster(cam, verts, tris, {RasterCoverage::Conservative, 0, 1e-3});
+      for (uint32_t t = 0; t < setup.triangleCount(); ++t) {
+        const int32_t* r = &setup.records[size_t(t) * HG_RASTER_RECORD_WORDS];
+        for (int32_t y = r[10]; y <= r[12]; ++y)
+          for (int32_t x = r[9]; x <= r[11]; ++x) {
+            const int32_t dx = x - r[9], dy = y - r[10];
+            bool in = true;
+            for (int e = 0; e < 3 && in; ++e) in = r[3 * e + 2] + r[3 * e] * dx + r[3 * e + 1] * dy >= 0;
+            if (!in) continue;
+            float& v = nearest[size_t(y) * W + x];
+            v = std::min(v, planeLowerBound(cam, n, c, uint32_t(x), uint32_t(y)));
+          }
+      }
+    }
   return {cam, DepthPyramid(std::move(nearest), W, H, false), DepthPyramid(std::move(hit), W, H, true)};
 }
 
@@ -249,7 +289,7 @@ StaticOcclusion StaticOcclusion::build(const std::vector<Camera>& cameras, const
   std::vector<CameraDepth> depth;
   {
     const ObstacleScene obs(obstacles);
-    for (const auto& c : cameras) depth.push_back(cameraDepth(c, obs.scene, obs.faces, threads));
+    for (const auto& c : cameras) depth.push_back(cameraDepth(c, obs.scene, obstacles, threads));
   }
 
   StaticOcclusion so;
@@ -339,6 +379,11 @@ StaticOcclusion StaticOcclusion::load(const std::string& path) {
     so.cell_.hi[a] = h.hi[a];
   }
   if (!((so.cell_.hi - so.cell_.lo).array() > 0).all()) throw InputError(path + ": empty cell");
+  in.seekg(0, std::ios::end);
+  const uint64_t fileBytes = uint64_t(in.tellg());
+  if (fileBytes < sizeof h + h.nodeCount * sizeof(StaticOcclusionNode))
+    throw InputError(path + ": truncated (" + std::to_string(h.nodeCount) + " nodes announced)");
+  in.seekg(sizeof h);
   so.nodes_.resize(h.nodeCount);
   if (!in.read(reinterpret_cast<char*>(so.nodes_.data()), std::streamsize(h.nodeCount * sizeof(StaticOcclusionNode))))
     throw InputError(path + ": truncated (" + std::to_string(h.nodeCount) + " nodes announced)");

@@ -9,11 +9,11 @@
 //   full:    every point of the node lies behind a static obstacle: the camera does not see the
 //            node at all and abstains. (Claiming it too often only costs precision.)
 //
-// Per camera the obstacles' depth is ray cast at pixel centres (Embree) and, on pixels whose
-// centre misses but which a face touches (conservative raster), bounded below by the face's
-// nearest vertex, so thin slivers are never lost. A node's camera-space depth range and
-// projected rectangle (grown by a pixel) are compared with the min / max of that depth over the
-// rectangle. A node whose cameras are each clear or fully occluded is a leaf; others split down
+// Per camera, every pixel a face touches (conservative raster) holds a lower bound of the
+// depth any face can have inside it (the face's plane at the pixel's corners), and the pixel
+// centres hold the ray-cast depth of the nearest face (Embree). A node's camera-space depth range and
+// projected rectangle (grown by a pixel) are compared with the min of the bounds (partial) and
+// the max of the ray-cast depths (full) over the rectangle. A node whose cameras are each clear or fully occluded is a leaf; others split down
 // to the maximum depth, where the bits are kept as computed.
 #include <cstdint>
 #include <string>

@@ -46,7 +46,7 @@ PathState pathState(const PersonSpec& p, double time) {
       const double u = std::clamp((time - k0.time) / dt, 0.0, 1.0);
       s.position = k0.position + u * delta;
       s.walked += u * len;
-      s.speed = len / dt;
+      s.speed = time < k0.time ? 0.0 : len / dt;  // before the path starts the figure stands
       s.reach = k0.reach + u * (k1.reach - k0.reach);
       if (len > 1e-6) {
         s.heading = segHeading;

@@ -9,8 +9,9 @@
 //  - Conservative: a pixel is covered when its square, grown by `dilation` pixels on each side,
 //    touches the triangle (separating-axis test: the box, then each edge's normal). Every pixel
 //    whose centre ray hits the surface is covered, so a robot mask never under-covers.
-// Vertices are snapped to 1/2^s pixel (s = 3 up to 2040 pixels, fewer bits for larger images,
-// so every edge function fits in 32 bits); snapping moves a vertex by at most 1/2^(s+1) pixel.
+// Vertices are snapped to 1/2^s pixel, s the largest of 4..1 with (side + guard band) * 2^s <=
+// 2^14 (s = 3 at full HD, 1/8 pixel), so every edge function fits in 32 bits; snapping moves a
+// vertex by at most 1/2^(s+1) pixel. Images up to about 8180 pixels on a side.
 // Triangles are clipped to the camera's near plane and to a guard band around the image.
 // Pinhole cameras only: straight edges stay straight only without lens distortion, so a
 // distorted camera is refused (undistort the images first).

@@ -22,7 +22,10 @@ Poly2 clipHalfPlane(const Poly2& in, const Eigen::Vector2d& n, double d) {
     const Eigen::Vector2d& b = in[(i + 1) % in.size()];
     const double da = n.dot(a) - d, db = n.dot(b) - d;
     if (da <= 0) out.push_back(a);
-    if ((da < 0 && db > 0) || (da > 0 && db < 0)) out.push_back(a + (b - a) * (da / (da - db)));
+    // Interpolate from the inside end, so an edge two triangles share cuts at the same point
+    // whichever way each walks it.
+    if (da < 0 && db > 0) out.push_back(a + (b - a) * (da / (da - db)));
+    if (da > 0 && db < 0) out.push_back(b + (a - b) * (db / (db - da)));
   }
   return out;
 }
@@ -124,7 +127,7 @@ RasterSetup setupRaster(const Camera& cam, std::span<const Eigen::Vector3f> vert
   const double extent = std::max(cam.width, cam.height) + 2 * guard;
   int s = 4;
   while (s >= 1 && extent * double(1 << s) > double(1 << 14)) --s;
-  if (s < 1) throw InputError("raster: images up to 8188 pixels on a side");
+  if (s < 1) throw InputError("raster: image too large (up to 8192 - 2 * (2 + dilation) pixels on a side)");
   out.subpixelBits = uint32_t(s);
   std::vector<std::vector<uint32_t>> tiles(size_t(out.tilesX) * out.tilesY);
   Setup st{opt, out, tiles, int64_t(1) << s, int64_t(1) << (s - 1)};
@@ -142,7 +145,8 @@ RasterSetup setupRaster(const Camera& cam, std::span<const Eigen::Vector3f> vert
       const Eigen::Vector3d &a = c[k], &b = c[(k + 1) % 3];
       const double da = a.z() - opt.nearPlane, db = b.z() - opt.nearPlane;
       if (da >= 0) poly.push_back(a);
-      if ((da < 0 && db > 0) || (da > 0 && db < 0)) poly.push_back(a + (b - a) * (da / (da - db)));
+      if (da > 0 && db < 0) poly.push_back(a + (b - a) * (da / (da - db)));  // from the kept end
+      if (da < 0 && db > 0) poly.push_back(b + (a - b) * (db / (db - da)));
     }
     if (poly.size() < 3) continue;
     double zMin = std::numeric_limits<double>::infinity();
@@ -252,8 +256,10 @@ Rasterizer::Rasterizer(Device& device, uint32_t width, uint32_t height)
 Rasterizer::~Rasterizer() = default;
 
 void Rasterizer::rebuild() {
-  graph_ = std::make_unique<FrameGraph>(device_);
-  FrameGraph& g = *graph_;
+  // Built aside and swapped in only once compiled: a failure leaves no half graph behind.
+  graph_.reset();
+  auto graph = std::make_unique<FrameGraph>(device_);
+  FrameGraph& g = *graph;
   const size_t pixels = size_t(width_) * height_;
   const bool writeDepth = depth_ != nullptr;
   const RasterResources r = addRasterPasses(g, "raster", width_, height_, capacity_.recordWords, capacity_.tileWords,
@@ -270,6 +276,7 @@ void Rasterizer::rebuild() {
         if (writeDepth) ctx.download(r.depth, depth_, pixels * 4);
       });
   g.compile();
+  graph_ = std::move(graph);
 }
 
 void Rasterizer::run(const RasterSetup& setup, uint8_t* mask, uint32_t* depth) {
