@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "engine/error.h"
 #include "host/cli/cli_common.h"
@@ -245,6 +246,10 @@ int runStaticOcclusion(const StaticOcclusionArgs& a, int threads) {
   for (const auto& o : scene.statics) {
     obstacles.push_back(o.mesh);
     faces += o.mesh.faces.size();
+  }
+  {  // fail on an unwritable output before the build, not after it
+    std::ofstream probe(a.out, std::ios::binary | std::ios::app);
+    if (!probe) throw InputError(a.out + ": cannot write");
   }
   auto t = Clock::now();
   const StaticOcclusion so = StaticOcclusion::build(cams, obstacles, scene.cell, a.depth, threads);
