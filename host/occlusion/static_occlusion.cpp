@@ -171,8 +171,9 @@ CameraDepth cameraDepth(const Camera& cam, RTCScene scene, const std::vector<Pol
   return {cam, DepthPyramid(std::move(nearest), W, H, false), DepthPyramid(std::move(hit), W, H, true)};
 }
 
-// The camera's two bits for a box.
-void classify(const CameraDepth& cd, const Box3& box, bool& partial, bool& full) {
+// The camera's two bits for a box, and the size of its projection in pixels (infinite where the
+// box crosses the camera's plane).
+void classify(const CameraDepth& cd, const Box3& box, bool& partial, bool& full, double& extent) {
   const Camera& cam = cd.camera;
   double zMin = std::numeric_limits<double>::infinity(), zMax = -zMin;
   double u0 = zMin, v0 = zMin, u1 = -zMin, v1 = -zMin;
@@ -187,6 +188,7 @@ void classify(const CameraDepth& cd, const Box3& box, bool& partial, bool& full)
     }
   }
   partial = full = false;
+  extent = std::numeric_limits<double>::infinity();
   if (zMax <= 1e-3) return;  // behind the camera: out of view
   if (zMin <= 1e-3) {
     // The box crosses the camera's plane: its visible part may project anywhere, so any
@@ -194,6 +196,7 @@ void classify(const CameraDepth& cd, const Box3& box, bool& partial, bool& full)
     partial = cd.nearest.query(0, 0, cam.width - 1, cam.height - 1, float(zMax));
     return;
   }
+  extent = std::max(u1 - u0, v1 - v0);
   // Pixels whose centres lie within a pixel of the projection (a box projects inside the
   // hull of its corners' projections).
   const double x0 = std::max(0.0, std::floor(u0) - 1), y0 = std::max(0.0, std::floor(v0) - 1);
@@ -220,28 +223,36 @@ struct Builder {
   const std::vector<CameraDepth>& cams;
   uint32_t maxDepth;
 
-  StaticOcclusionNode node(const Box3& box) const {
+  // The node's bits; `resolved` when every camera that is neither clear nor fully occluded
+  // sees the node within a pixel, so splitting further could not tell its parts apart.
+  StaticOcclusionNode node(const Box3& box, bool* resolved = nullptr) const {
     StaticOcclusionNode n;
+    bool fine = true;
     for (uint32_t c = 0; c < cams.size(); ++c) {
       bool partial, full;
-      classify(cams[c], box, partial, full);
+      double extent;
+      classify(cams[c], box, partial, full, extent);
       if (partial) n.partial |= 1u << c;
       if (full) n.full |= 1u << c;
+      if (partial && !full) fine &= extent <= 1.0;
     }
+    if (resolved) *resolved = fine;
     return n;
   }
   // Subtree rooted at index 0 of `out`.
   void subtree(const Box3& box, uint32_t depth, std::vector<StaticOcclusionNode>& out) const {
-    out.push_back(node(box));
-    grow(0, box, depth, out);
+    bool resolved;
+    out.push_back(node(box, &resolved));
+    grow(0, box, depth, resolved, out);
   }
-  void grow(uint32_t index, const Box3& box, uint32_t depth, std::vector<StaticOcclusionNode>& out) const {
+  void grow(uint32_t index, const Box3& box, uint32_t depth, bool resolved, std::vector<StaticOcclusionNode>& out) const {
     const StaticOcclusionNode n = out[index];
-    if ((n.partial & ~n.full) == 0 || depth == maxDepth) return;
+    if ((n.partial & ~n.full) == 0 || depth == maxDepth || resolved) return;
     const uint32_t first = uint32_t(out.size());
     out[index].firstChild = first;
-    for (uint32_t k = 0; k < 8; ++k) out.push_back(node(childBox(box, k)));
-    for (uint32_t k = 0; k < 8; ++k) grow(first + k, childBox(box, k), depth + 1, out);
+    bool childResolved[8];
+    for (uint32_t k = 0; k < 8; ++k) out.push_back(node(childBox(box, k), &childResolved[k]));
+    for (uint32_t k = 0; k < 8; ++k) grow(first + k, childBox(box, k), depth + 1, childResolved[k], out);
   }
 };
 
@@ -298,9 +309,10 @@ StaticOcclusion StaticOcclusion::build(const std::vector<Camera>& cameras, const
   so.cameraCount_ = uint32_t(cameras.size());
   so.sourceHash_ = hashSources(cameras, obstacles);
   const Builder b{depth, maxDepth};
-  so.nodes_.push_back(b.node(cell));
+  bool rootResolved;
+  so.nodes_.push_back(b.node(cell, &rootResolved));
   const StaticOcclusionNode root = so.nodes_[0];
-  if ((root.partial & ~root.full) == 0 || maxDepth == 0) return so;
+  if ((root.partial & ~root.full) == 0 || maxDepth == 0 || rootResolved) return so;
   // The eight subtrees in parallel, then spliced behind the root and its children.
   std::vector<std::vector<StaticOcclusionNode>> sub(8);
   std::atomic<uint32_t> next{0};

@@ -11,10 +11,12 @@
 //
 // Per camera, every pixel a face touches (conservative raster) holds a lower bound of the
 // depth any face can have inside it (the face's plane at the pixel's corners), and the pixel
-// centres hold the ray-cast depth of the nearest face (Embree). A node's camera-space depth range and
-// projected rectangle (grown by a pixel) are compared with the min of the bounds (partial) and
-// the max of the ray-cast depths (full) over the rectangle. A node whose cameras are each clear or fully occluded is a leaf; others split down
-// to the maximum depth, where the bits are kept as computed.
+// centres hold the ray-cast depth of the nearest face (Embree). A node's camera-space depth
+// range and projected rectangle (grown by a pixel) are compared with the min of the bounds
+// (partial) and the max of the ray-cast depths (full) over the rectangle. A node whose cameras
+// are each clear or fully occluded is a leaf; others split until every undecided camera sees
+// the node within one pixel (finer nodes could not be told apart) or the maximum depth, and
+// keep the bits as computed.
 #include <cstdint>
 #include <string>
 #include <vector>
