@@ -14,7 +14,7 @@ PACKAGES=(
   # Synthetic workcell: Embree ray casting; OpenCV for calibration YAML, images and video;
   # opencv-doc for the sample calibration files and videos users already know
   libembree-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  libopencv-videoio-dev opencv-doc
+  libopencv-videoio-dev libopencv-video-dev opencv-doc
 )
 
 missing=()
