@@ -1,5 +1,8 @@
 #include "bench/bench_devices.h"
 
+#include <cstring>
+#include <vector>
+
 #include <optional>
 #include <memory>
 #include <string>
@@ -24,6 +27,20 @@ Device* deviceOrSkip(BackendKind kind, benchmark::State& state, unsigned cpuThre
   }
   if (!dev) state.SkipWithError(("backend unavailable: " + why).c_str());
   return dev.get();
+}
+
+void copyBaseline(benchmark::State& state, const uint8_t* src, size_t bytes) {
+  std::vector<uint8_t> own, dst(bytes);
+  if (!src) {
+    own.assign(bytes, 1);
+    src = own.data();
+  }
+  for (auto _ : state) {
+    std::memcpy(dst.data(), src, bytes);
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(bytes));
 }
 
 }  // namespace hg::bench

@@ -2,6 +2,9 @@
 // Devices shared by the benchmarks, created once per backend (no validation layers: timing).
 #include <benchmark/benchmark.h>
 
+#include <cstddef>
+#include <cstdint>
+
 #include "backends/backends.h"
 
 namespace hg::bench {
@@ -11,6 +14,10 @@ namespace hg::bench {
 // otherwise compete with whichever backend is being measured.
 // `cpuThreads` > 0 asks for a CPU device with that many threads (a separate device).
 Device* deviceOrSkip(BackendKind kind, benchmark::State& state, unsigned cpuThreads = 0);
+
+// The memory-copy baseline every figure is read against: memcpy of `bytes` from src per
+// iteration (src null: a buffer of that size is made).
+void copyBaseline(benchmark::State& state, const uint8_t* src, size_t bytes);
 
 }  // namespace hg::bench
 

@@ -28,13 +28,7 @@ std::vector<std::vector<uint8_t>> masks() {
 
 void BM_MemcpyMask(benchmark::State& state) {
   const auto m = masks();
-  std::vector<uint8_t> dst(m[0].size());
-  for (auto _ : state) {
-    std::memcpy(dst.data(), m[0].data(), dst.size());
-    benchmark::DoNotOptimize(dst.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(dst.size()));
+  bench::copyBaseline(state, m[0].data(), m[0].size());
 }
 BENCHMARK(BM_MemcpyMask)->Name("memcpy_mask/1920x1080");  // registered first: runs first
 

@@ -34,16 +34,7 @@ const Rig& rig() {
   return r;
 }
 
-void BM_MemcpyRigMasks(benchmark::State& state) {
-  const size_t bytes = size_t(1920) * 1080 * 8;
-  std::vector<uint8_t> src(bytes, 1), dst(bytes);
-  for (auto _ : state) {
-    std::memcpy(dst.data(), src.data(), bytes);
-    benchmark::DoNotOptimize(dst.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(bytes));
-}
+void BM_MemcpyRigMasks(benchmark::State& state) { bench::copyBaseline(state, nullptr, size_t(1920) * 1080 * 8); }
 BENCHMARK(BM_MemcpyRigMasks)->Name("memcpy_rig_masks/1920x1080")->Unit(benchmark::kMicrosecond);
 
 void BM_RasterSetup(benchmark::State& state) {

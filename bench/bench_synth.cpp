@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "bench/bench_devices.h"
 #include "host/synth/renderer.h"
 #include "host/synth/scene.h"
 
@@ -25,14 +26,7 @@ struct Rig {
 };
 
 void BM_MemcpyRigRgb(benchmark::State& state) {
-  const size_t bytes = size_t(state.range(0)) * size_t(state.range(1)) * 3 * 8;
-  std::vector<uint8_t> src(bytes, 7), dst(bytes);
-  for (auto _ : state) {
-    std::memcpy(dst.data(), src.data(), bytes);
-    benchmark::DoNotOptimize(dst.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(bytes));
+  bench::copyBaseline(state, nullptr, size_t(state.range(0)) * size_t(state.range(1)) * 3 * 8);
 }
 
 // Every camera of the rig, RGB plus all ground truth, for one frame.
