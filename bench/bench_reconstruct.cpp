@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "backends/backends.h"
 #include "host/common/mask_ops.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octree_update.h"
@@ -101,7 +102,8 @@ BENCHMARK(BM_VoxelCarving)->Name("voxel_carving/1920x1080/n")->Arg(128)->Arg(256
 // iteration is a frame whose pyramids changed against the previous one.
 void BM_Octree(benchmark::State& state, bool incremental) {
   const Rig& r = rig();
-  OctreeUpdate o(r.scene.cameras, r.scene.cell, uint32_t(state.range(0)), r.statics.get());
+  auto dev = createDevice(BackendKind::Cpu);
+  OctreeUpdate o(*dev, r.scene.cameras, r.scene.cell, uint32_t(state.range(0)), r.statics.get());
   o.update(r.inputs(1));
   int f = 0;
   double visited = 0, kept = 0;

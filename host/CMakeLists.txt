@@ -12,6 +12,7 @@ add_library(hg_host STATIC
   conformance/raster_cases.cpp
   conformance/raster_scenes.cpp
   conformance/segment_cases.cpp
+  conformance/octree_cases.cpp
   cli/progress.cpp
   cli/quadtree_preview.cpp
   cli/cli_common.cpp

@@ -11,6 +11,7 @@ const KernelRegistry& KernelRegistry::global() {
     registerQuadtreeKernels(r);
     registerRasterKernels(r);
     registerSegmentKernels(r);
+    registerOctreeKernels(r);
     return r;
   }();
   return registry;

@@ -7,4 +7,5 @@ void registerUtilKernels(KernelRegistry& registry);
 void registerQuadtreeKernels(KernelRegistry& registry);
 void registerRasterKernels(KernelRegistry& registry);
 void registerSegmentKernels(KernelRegistry& registry);
+void registerOctreeKernels(KernelRegistry& registry);
 }  // namespace hg

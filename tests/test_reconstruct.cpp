@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <random>
 
+#include "backends/backends.h"
 #include "engine/error.h"
 #include "host/common/mask_ops.h"
 #include "host/occlusion/static_occlusion.h"
@@ -37,6 +38,7 @@ Camera scaled(const Camera& c, double f) {
 class Reconstruct : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    device_ = createDevice(BackendKind::Cpu).release();
     scene_ = new Scene(defaultScene());
     for (auto& c : scene_->cameras) c = scaled(c, 0.25);  // 480 x 270
     std::vector<PolygonMesh> obstacles;
@@ -46,6 +48,7 @@ class Reconstruct : public ::testing::Test {
   static void TearDownTestSuite() {
     delete statics_;
     delete scene_;
+    delete device_;
   }
 
   // Pyramids of one frame (each against the previous call's): the renderer's person masks grown
@@ -95,7 +98,7 @@ class Reconstruct : public ::testing::Test {
   std::unique_ptr<OctreeUpdate> octreeAt(uint32_t frame, Frame& f) {
     WorkcellRenderer r(*scene_);
     render(r, frame, f, nullptr);
-    auto o = std::make_unique<OctreeUpdate>(scene_->cameras, scene_->cell, kDepth, statics_);
+    auto o = std::make_unique<OctreeUpdate>(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
     o->update(inputs(f));
     return o;
   }
@@ -105,16 +108,18 @@ class Reconstruct : public ::testing::Test {
     return out;
   }
 
+  static Device* device_;
   static Scene* scene_;
   static StaticOcclusion* statics_;
 };
+Device* Reconstruct::device_ = nullptr;
 Scene* Reconstruct::scene_ = nullptr;
 StaticOcclusion* Reconstruct::statics_ = nullptr;
 
 TEST_F(Reconstruct, NoOccupiedVoxelIsFreeAlongTheDefaultSequence) {
   WorkcellRenderer r(*scene_);
-  OctreeUpdate incremental(scene_->cameras, scene_->cell, kDepth, statics_);
-  OctreeUpdate full(scene_->cameras, scene_->cell, kDepth, statics_);
+  OctreeUpdate incremental(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
+  OctreeUpdate full(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
   Frame a, b;
   Frame* prev = nullptr;
   uint64_t keptTotal = 0;
@@ -155,7 +160,7 @@ TEST_F(Reconstruct, NoOccupiedVoxelIsFreeOnRandomPoses) {
     k.reach = reach(rng);
     s.people[0].path = {k};
     WorkcellRenderer r(s);
-    OctreeUpdate o(s.cameras, s.cell, kDepth, statics_);
+    OctreeUpdate o(*device_, s.cameras, s.cell, kDepth, statics_);
     Frame f;
     const uint32_t frame = 20 + 7 * trial;
     r.setFrame(frame);
@@ -242,9 +247,11 @@ TEST_F(Reconstruct, OctomapExportIsConservativeAndReadsBack) {
 
 TEST(ReconstructInput, BadInputIsAnError) {
   Scene s = defaultScene();
-  EXPECT_THROW(OctreeUpdate(s.cameras, s.cell, 0), InputError);
-  EXPECT_THROW(OctreeUpdate({}, s.cell, 5), InputError);
-  OctreeUpdate o(s.cameras, s.cell, 5);
+  auto dev = createDevice(BackendKind::Cpu);
+  EXPECT_THROW(OctreeUpdate(*dev, s.cameras, s.cell, 0), InputError);
+  EXPECT_THROW(OctreeUpdate(*dev, s.cameras, s.cell, 13), InputError);
+  EXPECT_THROW(OctreeUpdate(*dev, {}, s.cell, 5), InputError);
+  OctreeUpdate o(*dev, s.cameras, s.cell, 5);
   EXPECT_THROW(o.update(std::vector<OctreeCameraInput>(2)), InputError);
 }
 

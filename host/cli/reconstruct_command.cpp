@@ -31,8 +31,11 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
                                "frame, against the ground truth");
   c->add_option("--dataset", a.dataset, "Dataset folder (default: the default workcell at 960x540, generated once and cached)");
   c->add_option("--out", a.out, "Write octree.bt, octree.ply and preview.png here")->required();
-  c->add_option("--backend", a.backend, "cpu, vulkan or opencl (camera nodes and occlusion; the octree runs on the host)");
+  c->add_option("--backend", a.backend, "cpu, vulkan or opencl (camera nodes, occlusion and the octree)");
   c->add_option("--depth", a.depth, "Octree depth (9: 512 cells per axis)")->check(CLI::Range(1, 12));
+  c->add_option("--unknown-depth", a.unknownDepth,
+                "Deepest level split only to resolve what no camera sees (default: depth - 2)")
+      ->check(CLI::Range(0, 12));
   c->add_option("--static-depth", a.staticDepth, "Depth of the static occlusion octree (default: min(depth, 8))")
       ->check(CLI::Range(1, 12));
   c->add_option("--silhouettes", a.silhouettes, "segment (the camera nodes) or gt (the ground truth grown by a pixel)")
@@ -117,7 +120,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     out.silhouette = true;
     if (!gtSil) nodes.push_back(std::make_unique<CameraNode>(*dev, c.width, c.height, segOpt, true, out));
   }
-  OctreeUpdate octree(cams, scene.cell, a.depth, &statics);
+  OctreeUpdate octree(*dev, cams, scene.cell, a.depth, &statics, a.unknownDepth);
 
   json perFrame = json::array();
   double segMs = 0, occMs = 0, octMs = 0, maxFn = 0, maxFnAll = 0, iouSum = 0, excessSum = 0;
@@ -225,6 +228,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                          {"backend", a.backend},
                          {"device", deviceJson(dev->info())},
                          {"depth", a.depth},
+                         {"unknown_depth", octree.unknownDepth()},
                          {"static_depth", staticDepth},
                          {"silhouettes", a.silhouettes},
                          {"frames", frames},

@@ -209,7 +209,7 @@ std::string firstMismatch(const std::vector<uint32_t>& got, const std::vector<ui
          describe(first) + ": " + hex;
 }
 
-std::vector<std::string> conformanceFamilies() { return {"util", "quadtree", "raster", "segment"}; }
+std::vector<std::string> conformanceFamilies() { return {"util", "quadtree", "raster", "segment", "octree"}; }
 
 std::vector<ConformanceCase> conformanceCases(const std::string& family) {
   std::vector<ConformanceCase> cases;
@@ -242,6 +242,7 @@ std::vector<ConformanceCase> conformanceCases(const std::string& family) {
           [w, h, p](Device& d) { return runQuadtree(d, w, h, p); });
   addRasterCases(add);
   addSegmentCases(add);
+  addOctreeCases(add);
   return cases;
 }
 

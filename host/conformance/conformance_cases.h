@@ -11,5 +11,6 @@ using AddCase = std::function<void(const std::string& family, std::string name, 
 
 void addRasterCases(const AddCase& add);
 void addSegmentCases(const AddCase& add);
+void addOctreeCases(const AddCase& add);
 
 }  // namespace hg

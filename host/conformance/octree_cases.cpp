@@ -1,0 +1,196 @@
+// Conformance cases of the octree family: a short sequence of frames through the level-by-level
+// kernels (incremental, a camera dropping out and coming back) against the recursive reference
+// walk's node states, and the tree's words against the CPU backend's, bit for bit.
+#include <cmath>
+#include <random>
+
+#include "backends/backends.h"
+#include "host/conformance/conformance_cases.h"
+#include "kernels/octree/octree.h"
+
+namespace hg {
+
+namespace {
+
+enum class OctPattern { Spheres, Noise, Empty, Full };
+
+const char* octPatternName(OctPattern p) {
+  switch (p) {
+    case OctPattern::Spheres: return "spheres";
+    case OctPattern::Noise: return "noise";
+    case OctPattern::Empty: return "empty";
+    case OctPattern::Full: return "full";
+  }
+  return "?";
+}
+
+struct OctCase {
+  uint32_t cameras = 4, width = 64, height = 48, depth = 5, capacity = 1u << 16;
+  OctPattern pattern = OctPattern::Spheres;
+  bool statics = true;
+};
+
+std::vector<Camera> ringCameras(const OctCase& c) {
+  std::vector<Camera> cams;
+  for (uint32_t i = 0; i < c.cameras; ++i) {
+    const double a = 2 * M_PI * (i + 0.3) / c.cameras;
+    // Some cameras stand inside the cell, so nodes straddle their camera planes.
+    const double r = i % 3 == 2 ? 1.2 : 2.6;
+    Camera cam = Camera::lookAt({r * std::cos(a), r * std::sin(a), 1.0 + 0.4 * (i % 2)}, {0.1, -0.1, 0.8}, {0, 0, 1},
+                                c.width, c.height, 70);
+    cam.name = "cam" + std::to_string(i);
+    cams.push_back(cam);
+  }
+  return cams;
+}
+
+// A random static occlusion tree: nodes split with probability 1/2 down to depth 3, full bits a
+// subset of partial bits.
+void randomStatics(std::mt19937& rng, uint32_t cameras, uint32_t node, uint32_t depth, OctreeStaticNodes& out) {
+  const uint32_t mask = cameras >= 32 ? 0xFFFFFFFFu : (1u << cameras) - 1;
+  const uint32_t partial = rng() & rng() & mask;
+  out[3 * node + 1] = partial;
+  out[3 * node + 2] = partial & rng() & rng();
+  if (depth >= 3 || rng() % 2) return;
+  const uint32_t first = uint32_t(out.size() / 3);
+  out[3 * node] = first;
+  out.resize(out.size() + 24, 0);
+  for (uint32_t k = 0; k < 8; ++k) randomStatics(rng, cameras, first + k, depth + 1, out);
+}
+
+// Camera c's silhouette and robot mask at frame f.
+void masks(const OctCase& oc, const Camera& cam, uint32_t c, uint32_t f, std::vector<uint8_t>& sil,
+           std::vector<uint8_t>& robot) {
+  const size_t n = size_t(cam.width) * cam.height;
+  sil.assign(n, oc.pattern == OctPattern::Full ? 255 : 0);
+  robot.assign(n, 0);
+  if (oc.pattern == OctPattern::Noise) {
+    std::mt19937 rng(1000 * c + f);
+    for (auto& v : sil) v = rng() % 10 < 3 ? 255 : 0;
+  }
+  if (oc.pattern == OctPattern::Spheres) {
+    const Eigen::Vector3d centres[] = {{0.3 + 0.1 * f, 0.2, 0.9}, {-0.6, -0.4 + 0.15 * f, 0.5}, {0.0, 0.7, 1.6}};
+    const double radii[] = {0.35, 0.25, 0.15};
+    for (int s = 0; s < 3; ++s) {
+      Eigen::Vector2d px;
+      if (!cam.project(centres[s], px)) continue;
+      const double z = cam.toCamera(centres[s]).z(), r = radii[s] * cam.fx / z;
+      for (uint32_t y = 0; y < cam.height; ++y)
+        for (uint32_t x = 0; x < cam.width; ++x)
+          if ((Eigen::Vector2d(x, y) - px).norm() < r) sil[size_t(y) * cam.width + x] = 255;
+    }
+  }
+  // The robot: a rectangle moving across every other camera.
+  if (c % 2 == 0 && oc.pattern != OctPattern::Empty) {
+    const uint32_t x0 = (cam.width * (2 + f)) / 10, x1 = std::max(x0 + 1, (cam.width * (5 + f)) / 10);
+    const uint32_t y0 = cam.height / 4, y1 = std::max(y0 + 1, (cam.height * 3) / 4);
+    for (uint32_t y = y0; y < std::min(y1, cam.height); ++y)
+      for (uint32_t x = x0; x < std::min(x1, cam.width); ++x) robot[size_t(y) * cam.width + x] = 255;
+  }
+}
+
+// Runs the frames on `dev`; calls check(frame, inputs, tree) after each.
+template <class Check>
+std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>& cams, const OctreeGrid& grid,
+                      const OctreeStaticNodes& statics, Check&& check) {
+  OctreeInputs in(cams, grid);
+  OctreeKernels k(dev, in, statics, oc.capacity);
+  std::vector<QuadtreePyramid> sil(cams.size()), robot(cams.size());
+  std::vector<bool> had(cams.size(), false);
+  for (uint32_t f = 0; f < 4; ++f) {
+    bool presenceChanged = f == 0;
+    for (uint32_t c = 0; c < cams.size(); ++c) {
+      const bool present = !(f == 2 && c == 1);  // camera 1 drops out for a frame
+      if (present != had[c]) presenceChanged = true;
+      if (!present) {
+        in.set(c, nullptr, nullptr);
+        had[c] = false;
+        continue;
+      }
+      std::vector<uint8_t> s, r;
+      masks(oc, cams[c], c, f, s, r);
+      const QuadtreeLayout layout(cams[c].width, cams[c].height);
+      const bool prev = !sil[c].words().empty();
+      sil[c] = QuadtreePyramid(layout, quadtreeReference(layout, s.data(), prev ? sil[c].words().data() : nullptr));
+      robot[c] = QuadtreePyramid(layout, quadtreeReference(layout, r.data(), prev ? robot[c].words().data() : nullptr));
+      in.set(c, &sil[c], &robot[c]);
+      had[c] = true;
+    }
+    const std::string bad = check(f, in, k.run(in, presenceChanged));
+    if (!bad.empty()) return "frame " + std::to_string(f) + ": " + bad;
+  }
+  return {};
+}
+
+std::string runOctree(Device& dev, const OctCase& oc) {
+  const std::vector<Camera> cams = ringCameras(oc);
+  OctreeGrid grid;
+  grid.lo = {-1.5, -1.5, 0};
+  grid.hi = {1.5, 1.5, 2};
+  grid.maxDepth = oc.depth;
+  grid.unknownDepth = oc.depth > 2 ? oc.depth - 2 : oc.depth;
+  OctreeStaticNodes statics(3, 0);
+  if (oc.statics) {
+    std::mt19937 rng(oc.cameras * 7 + oc.width);
+    randomStatics(rng, oc.cameras, 0, 0, statics);
+  }
+  // The CPU backend's trees, word for word.
+  std::vector<std::vector<uint32_t>> cpuTrees;
+  auto cpu = createDevice(BackendKind::Cpu);
+  runFrames(*cpu, oc, cams, grid, statics, [&](uint32_t, const OctreeInputs&, const std::vector<uint32_t>& t) {
+    cpuTrees.push_back(t);
+    return std::string();
+  });
+  return runFrames(dev, oc, cams, grid, statics, [&](uint32_t f, const OctreeInputs& in, const std::vector<uint32_t>& t) {
+    const std::vector<uint8_t> want = octreeReferencePreorder(in, statics), got = octreePreorder(t);
+    if (got.size() != want.size())
+      return std::to_string(got.size()) + " nodes, the reference walk has " + std::to_string(want.size());
+    for (size_t i = 0; i < got.size(); ++i)
+      if (got[i] != want[i])
+        return "node " + std::to_string(i) + " in pre-order: state " + std::to_string(got[i]) + ", reference " +
+               std::to_string(want[i]);
+    if (want.size() < 2 && oc.pattern == OctPattern::Spheres && oc.width >= 17) return std::string("the tree never split: a vacuous case");
+    return firstMismatch(t, cpuTrees[f], [](size_t w) {
+      if (w < HG_OCT_HEADER_WORDS) return "header word " + std::to_string(w);
+      return "node " + std::to_string((w - HG_OCT_HEADER_WORDS) / HG_OCT_NODE_WORDS) + " word " +
+             std::to_string((w - HG_OCT_HEADER_WORDS) % HG_OCT_NODE_WORDS);
+    });
+  });
+}
+
+}  // namespace
+
+void addOctreeCases(const AddCase& add) {
+  struct Size {
+    uint32_t cameras, width, height, depth;
+  };
+  const Size sizes[] = {{1, 1, 1, 4}, {2, 17, 9, 5}, {4, 64, 48, 6}, {8, 160, 120, 6}, {3, 641, 479, 5}, {8, 1920, 1080, 5}};
+  const OctPattern patterns[] = {OctPattern::Spheres, OctPattern::Noise, OctPattern::Empty, OctPattern::Full};
+  for (const Size& s : sizes)
+    for (OctPattern p : patterns)
+      for (bool statics : {true, false}) {
+        if (s.width == 1920 && (p != OctPattern::Spheres || !statics)) continue;  // the big one once
+        OctCase c;
+        c.cameras = s.cameras, c.width = s.width, c.height = s.height, c.pattern = p;
+        // Noise is mixed everywhere and splits every node: one level less keeps it quick.
+        c.depth = p == OctPattern::Noise ? std::min(s.depth, 5u) : s.depth;
+        c.statics = statics;
+        add("octree",
+            std::to_string(s.cameras) + "x" + std::to_string(s.width) + "x" + std::to_string(s.height) + " depth " +
+                std::to_string(c.depth) + " " + octPatternName(p) + (statics ? " statics" : ""),
+            [c](Device& d) { return runOctree(d, c); });
+      }
+  // Edges: the shallowest tree, the deepest one the tests afford, and a node capacity so small
+  // that frames run again with a larger tree.
+  OctCase shallow;
+  shallow.depth = 1;
+  add("octree", "4x64x48 depth 1 spheres statics", [shallow](Device& d) { return runOctree(d, shallow); });
+  OctCase deep;
+  deep.cameras = 2, deep.depth = 10, deep.width = 96, deep.height = 72;
+  add("octree", "2x96x72 depth 10 spheres statics", [deep](Device& d) { return runOctree(d, deep); });
+  OctCase tight;
+  tight.capacity = 64;
+  add("octree", "4x64x48 depth 5 spheres statics capacity 64", [tight](Device& d) { return runOctree(d, tight); });
+}
+
+}  // namespace hg

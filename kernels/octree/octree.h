@@ -1,0 +1,129 @@
+#pragma once
+// The octree family: the server's projection checks and the level-by-level octree update of
+// paper 000 section 2.2.2, as kernels dispatched by a frame graph on any backend.
+//
+// A frame builds the new tree level after level from the previous frame's tree (initially one
+// node spanning the cell, halved along every axis per level):
+//   octree.check  per node of the level: unless its whole subtree is being copied, project the
+//                 node into every camera; if no camera has a changed silhouette or robot pixel
+//                 under it (and it existed last frame), keep its state and copy its subtree;
+//                 otherwise vote and decide (below);
+//   octree.scan   one workgroup: child counts of the level -> child indices (an exclusive
+//                 prefix sum, so every backend lays the tree out identically) and the next
+//                 level's size and indirect dispatch arguments;
+//   octree.emit   per node with children: writes the 8 children of the next level.
+// The tree buffer is a history resource: the previous frame's tree is the other half.
+//
+// Per node and camera (octree_core.h): the 8 corners are projected (pinhole, undistorted images:
+// cameras with lens distortion are refused; undistort the images first), and the touched pixels
+// (within 1/64 pixel) are queried in the silhouette and robot pyramids. A camera votes
+//   FREE       all background, wholly inside its image, no robot pixel, not partly hidden by a
+//              static obstacle (static occlusion octree bits);
+//   OCCUPIED   all foreground; MIXED both;
+//   ABSTAIN    no frame this cycle, not in view, hidden by a static obstacle, or the arm covers
+//              all of it: it never votes free on a part it cannot see;
+//   UNDECIDED  background it cannot vouch for (straddles the image border or camera plane, the
+//              arm or a static obstacle covers a part).
+// Decision: one FREE vote frees the node. Otherwise it splits (MIXED) when below maxDepth and
+//   - some camera votes MIXED over more than 2x2 pixels (finer nodes could not be told apart
+//     in that camera: the paper's "single-pixel projections"), or
+//   - some camera is UNDECIDED and the node is above unknownDepth: visibility boundaries (view
+//     frustum, the arm's and static obstacles' shadows) are resolved only that far, since a
+//     finer boundary of space nobody sees frees little and would cost most of the nodes;
+// else it is OCCUPIED when some camera sees foreground on it, else UNKNOWN. Both are not free:
+// the reconstruction is conservative.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/camera.h"
+#include "engine/frame_graph.h"
+#include "octree/octree_params.h"
+#include "quadtree/quadtree.h"
+
+namespace hg {
+
+// The grid: the cell [lo, hi] with 2^maxDepth cells per axis at the deepest level.
+struct OctreeGrid {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Ones();
+  uint32_t maxDepth = 9;
+  uint32_t unknownDepth = 7;  // see above; maxDepth - 2 by default
+};
+
+// The kernels' inputs for one rig: camera table and the pyramids of every camera, packed.
+class OctreeInputs {
+ public:
+  // Throws InputError for a distorted camera, more than HG_OCT_MAX_CAMERAS cameras, a depth
+  // above HG_OCT_MAX_DEPTH, or an empty cell.
+  OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid& grid);
+
+  // Camera c's pyramids this frame; silhouette null = no frame (the camera abstains), robot
+  // null = no robot pixel in view. Throws InputError for a pyramid of the wrong size.
+  void set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot);
+
+  uint32_t cameraCount() const { return cameras_; }
+  bool present(uint32_t c) const;
+  const std::vector<uint32_t>& cameraTable() const { return table_; }
+  const std::vector<uint32_t>& pyramids() const { return pyramids_; }
+  const OctreeGrid& grid() const { return grid_; }
+  OctreeLevelParams params(uint32_t depth, uint32_t capacity) const;
+
+ private:
+  uint32_t cameras_ = 0;
+  OctreeGrid grid_;
+  std::vector<QuadtreeLayout> layouts_;
+  std::vector<uint32_t> table_, pyramids_;
+};
+
+// The static occlusion octree as the kernels read it: {firstChild, partial, full} per node.
+using OctreeStaticNodes = std::vector<uint32_t>;
+
+// Runs the family on a device, frame after frame, and downloads the tree.
+class OctreeKernels {
+ public:
+  // `capacity` nodes to start with; a frame that needs more is run again with twice as many.
+  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 1u << 20);
+  ~OctreeKernels();
+
+  // One frame from `inputs` (the shape given at construction). force: check every node.
+  // Returns the new tree (header and nodes as laid out in octree_params.h).
+  const std::vector<uint32_t>& run(const OctreeInputs& inputs, bool force);
+  const std::vector<uint32_t>& tree() const { return tree_; }
+  uint32_t capacity() const { return capacity_; }
+  // Device time of the last frame's passes (ms) and the dispatches it recorded.
+  double deviceMs() const { return deviceMs_; }
+  FrameGraph& graph();
+
+ private:
+  void build(const OctreeInputs& shape);
+  Device& device_;
+  OctreeStaticNodes statics_;
+  uint32_t capacity_;
+  struct Graph;
+  std::unique_ptr<Graph> g_;
+  std::vector<uint32_t> tree_;
+  double deviceMs_ = 0;
+};
+
+// Node count of a downloaded tree, its node i's state and first child (0: leaf).
+uint32_t octreeNodeCount(const std::vector<uint32_t>& tree);
+inline uint32_t octreeState(const std::vector<uint32_t>& tree, uint32_t i) {
+  return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT] & 3u;
+}
+inline uint32_t octreeChild(const std::vector<uint32_t>& tree, uint32_t i) {
+  return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_CHILD];
+}
+inline uint32_t octreeResult(const std::vector<uint32_t>& tree, uint32_t i) {
+  return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT];
+}
+
+// The tree's node states in pre-order (children in octant order): a canonical form that does
+// not depend on how nodes are laid out.
+std::vector<uint8_t> octreePreorder(const std::vector<uint32_t>& tree);
+
+// The reference: every node decided afresh, recursively from the root, with the same per-node
+// logic (octree_core.h); returns the states in pre-order. The conformance suite compares each
+// backend's incremental, level-by-level tree with it.
+std::vector<uint8_t> octreeReferencePreorder(const OctreeInputs& inputs, const OctreeStaticNodes& statics);
+
+}  // namespace hg

@@ -1,0 +1,369 @@
+// The per-node logic of the octree family, written once in the common subset of C++, OpenCL C
+// and GLSL (like segment_core.h) so the reference, both GPU kernels and the recursive reference
+// walk compute it from one text. Only buffer declarations and the scan differ between them.
+//
+// Bit-exact across backends although the projection is in floating point: every product and sum
+// is a single IEEE-754 operation in a fixed order with contraction into fused multiply-adds
+// forbidden (GLSL `precise`, OpenCL FP_CONTRACT OFF, C++ -ffp-contract=off), and the one
+// division only guesses a pixel index that exact multiply-and-compare steps then settle.
+#ifndef HG_OCTREE_CORE_H
+#define HG_OCTREE_CORE_H
+#include "octree/octree_params.h"
+
+#if defined(__cplusplus)
+#include <bit>
+#include <cmath>
+#define HG_OFN inline
+#define HG_OU(x) static_cast<hg_uint>(x)
+#define HG_OI(x) static_cast<hg_int>(x)
+#define HG_OF(x) static_cast<float>(x)
+#define HG_AS_FLOAT(u) std::bit_cast<float>(static_cast<hg_uint>(u))
+#define HG_FLOORF(x) std::floor(x)
+#define HG_PRECISE
+#define HG_OCT_BUFS_PARAM [[maybe_unused]] const hg_uint *cam, [[maybe_unused]] const hg_uint *pyr, [[maybe_unused]] const hg_uint *sta,
+#define HG_OCT_BUFS_ARG cam, pyr, sta,
+#define HG_OCT_TREE_PARAM [[maybe_unused]] const hg_uint *prev, hg_uint *tree,
+#define HG_OCT_TREE_ARG prev, tree,
+#define HG_OCT_TREEW_PARAM hg_uint *tree,
+namespace hg {
+#elif defined(__OPENCL_VERSION__)
+#pragma OPENCL FP_CONTRACT OFF
+#define HG_OFN inline
+#define HG_OU(x) ((hg_uint)(x))
+#define HG_OI(x) ((hg_int)(x))
+#define HG_OF(x) ((float)(x))
+#define HG_AS_FLOAT(u) as_float((uint)(u))
+#define HG_FLOORF(x) floor(x)
+#define HG_PRECISE
+#define HG_OCT_BUFS_PARAM global const uint *cam, global const uint *pyr, global const uint *sta,
+#define HG_OCT_BUFS_ARG cam, pyr, sta,
+#define HG_OCT_TREE_PARAM global const uint *prev, global uint *tree,
+#define HG_OCT_TREE_ARG prev, tree,
+#define HG_OCT_TREEW_PARAM global uint *tree,
+#else  // GLSL: the buffers cam[], pyr[], sta[], prev[], tree[] are declared before the include
+#define HG_OFN
+#define HG_OU(x) uint(x)
+#define HG_OI(x) int(x)
+#define HG_OF(x) float(x)
+#define HG_AS_FLOAT(u) uintBitsToFloat(uint(u))
+#define HG_FLOORF(x) floor(x)
+#define HG_PRECISE precise
+#define HG_OCT_BUFS_PARAM
+#define HG_OCT_BUFS_ARG
+#define HG_OCT_TREE_PARAM
+#define HG_OCT_TREE_ARG
+#define HG_OCT_TREEW_PARAM
+#endif
+
+// Projection result flags.
+#define HG_OCT_P_BEHIND 1u   // some corner is not in front of the camera (w <= 1 mm)
+#define HG_OCT_P_VISIBLE 2u  // in front and touching the image
+#define HG_OCT_P_INSIDE 4u   // every touched pixel is inside the image
+
+// Votes of one camera on one node.
+#define HG_OCT_V_ABSTAIN 0u    // cannot judge the node nor any part of it
+#define HG_OCT_V_UNDECIDED 1u  // cannot vouch for all of it, but may for a part
+#define HG_OCT_V_FREE 2u
+#define HG_OCT_V_OCCUPIED 3u
+#define HG_OCT_V_MIXED 4u
+
+// Query results: 0 the rectangle misses the image, else 1 + NodeState.
+#define HG_OCT_Q_NONE 0u
+#define HG_OCT_Q_EMPTY 1u
+#define HG_OCT_Q_FULL 2u
+#define HG_OCT_Q_MIXED 3u
+
+#define HG_OCT_STACK 64
+
+// Touched pixels [x0, x1) x [y0, y1), clipped to the image.
+HG_STRUCT(OctRect) {
+  hg_int x0;
+  hg_int y0;
+  hg_int x1;
+  hg_int y1;
+  hg_uint flags;
+};
+
+HG_OFN hg_int octMinI(hg_int a, hg_int b) { return a < b ? a : b; }
+HG_OFN hg_int octMaxI(hg_int a, hg_int b) { return a > b ? a : b; }
+HG_OFN hg_uint octMinU(hg_uint a, hg_uint b) { return a < b ? a : b; }
+
+// The pixel i (covering [i - 0.5, i + 0.5)) that holds x/w - (c - 0.5), i.e. the largest i with
+// (i - c) * w <= x, clamped to [-1, W]: -1 and W stand for "left of" and "right of the image".
+// The guess from the division is corrected by exact steps, so the result does not depend on
+// how precisely a backend divides.
+HG_OFN hg_int octPixel(float x, float w, float c, hg_int W) {
+  HG_PRECISE float g = x / w + c;
+  g = g < -2.0f ? -2.0f : g;
+  g = g > HG_OF(W + 1) ? HG_OF(W + 1) : g;
+  hg_int i = octMaxI(-1, octMinI(W, HG_OI(HG_FLOORF(g))));
+  for (;;) {
+    HG_PRECISE float t = (HG_OF(i) - c) * w;
+    if (i <= -1 || t <= x) break;
+    i -= 1;
+  }
+  for (;;) {
+    HG_PRECISE float t = (HG_OF(i + 1) - c) * w;
+    if (i >= W || t > x) break;
+    i += 1;
+  }
+  return i;
+}
+
+// Pixels within 1/64 pixel of the projection count as touched: the float projection is within
+// about 1e-3 pixel of the exact one for a cell of a few metres.
+#define HG_OCT_C_LO 0.484375f  // 0.5 - 1/64
+#define HG_OCT_C_HI 0.515625f  // 0.5 + 1/64
+
+// The touched pixels of the box [g, g + span]^3 (finest-grid units) in camera table entry cb.
+HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span) {
+  OctRect r;
+  r.x0 = 0;
+  r.y0 = 0;
+  r.x1 = 0;
+  r.y1 = 0;
+  r.flags = 0u;
+  hg_int W = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
+  hg_int H = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
+  float p0 = HG_AS_FLOAT(cam[cb + 0u]), p1 = HG_AS_FLOAT(cam[cb + 1u]), p2 = HG_AS_FLOAT(cam[cb + 2u]),
+              p3 = HG_AS_FLOAT(cam[cb + 3u]);
+  float p4 = HG_AS_FLOAT(cam[cb + 4u]), p5 = HG_AS_FLOAT(cam[cb + 5u]), p6 = HG_AS_FLOAT(cam[cb + 6u]),
+              p7 = HG_AS_FLOAT(cam[cb + 7u]);
+  float p8 = HG_AS_FLOAT(cam[cb + 8u]), p9 = HG_AS_FLOAT(cam[cb + 9u]), p10 = HG_AS_FLOAT(cam[cb + 10u]),
+              p11 = HG_AS_FLOAT(cam[cb + 11u]);
+  hg_int xmin = W, xmax = -1, ymin = H, ymax = -1;
+  for (hg_uint k = 0u; k < 8u; ++k) {
+    float fx = HG_OF(gx + ((k & 1u) != 0u ? span : 0u));
+    float fy = HG_OF(gy + ((k & 2u) != 0u ? span : 0u));
+    float fz = HG_OF(gz + ((k & 4u) != 0u ? span : 0u));
+    HG_PRECISE float u = ((p0 * fx + p1 * fy) + p2 * fz) + p3;
+    HG_PRECISE float v = ((p4 * fx + p5 * fy) + p6 * fz) + p7;
+    HG_PRECISE float w = ((p8 * fx + p9 * fy) + p10 * fz) + p11;
+    if (!(w > 0.001f)) {
+      r.flags = HG_OCT_P_BEHIND;
+      return r;
+    }
+    xmin = octMinI(xmin, octPixel(u, w, HG_OCT_C_LO, W));
+    xmax = octMaxI(xmax, octPixel(u, w, HG_OCT_C_HI, W));
+    ymin = octMinI(ymin, octPixel(v, w, HG_OCT_C_LO, H));
+    ymax = octMaxI(ymax, octPixel(v, w, HG_OCT_C_HI, H));
+  }
+  if (xmax < 0 || ymax < 0 || xmin > W - 1 || ymin > H - 1) return r;
+  r.flags = HG_OCT_P_VISIBLE;
+  if (xmin >= 0 && ymin >= 0 && xmax <= W - 1 && ymax <= H - 1) r.flags |= HG_OCT_P_INSIDE;
+  r.x0 = octMaxI(xmin, 0);
+  r.y0 = octMaxI(ymin, 0);
+  r.x1 = octMinI(xmax, W - 1) + 1;
+  r.y1 = octMinI(ymax, H - 1) + 1;
+  return r;
+}
+
+// One bit of a pyramid node: plane 0 any, 1 all, 2 changed (see quadtree_params.h).
+HG_OFN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint plane, hg_uint x, hg_uint y) {
+  hg_uint lb = cb + HG_OCT_CAM_LEVEL + 5u * l;
+  hg_uint word = pyr[pbase + cam[lb + 3u] + plane * cam[lb + 4u] + y * cam[lb + 2u] + (x >> 5u)];
+  return (word >> (x & 31u)) & 1u;
+}
+
+// Walks the pyramid at word offset pbase over the pixels of r (already clipped, non-empty).
+// changes == 0: returns HG_OCT_Q_EMPTY/FULL/MIXED for the pixels' states; changes != 0:
+// returns 1 when some pixel changed since the previous frame, else 0. Starts at the finest level
+// whose nodes are at least as large as r (r then spans at most 2x2 of them), stops at coherent
+// nodes and as soon as the answer is known.
+HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
+  hg_uint W = cam[cb + HG_OCT_CAM_WIDTH], H = cam[cb + HG_OCT_CAM_HEIGHT];
+  hg_uint levels = cam[cb + HG_OCT_CAM_LEVELS];
+  hg_uint x0 = HG_OU(r.x0), y0 = HG_OU(r.y0), x1 = HG_OU(r.x1), y1 = HG_OU(r.y1);
+  hg_uint ext = (x1 - x0) > (y1 - y0) ? (x1 - x0) : (y1 - y0);
+  hg_uint L = 0u;
+  while (L + 1u < levels && (1u << L) < ext) L += 1u;
+  hg_uint stx[HG_OCT_STACK];
+  hg_uint sty[HG_OCT_STACK];
+  hg_uint n = 0u;
+  for (hg_uint y = y0 >> L; y <= (y1 - 1u) >> L; ++y)
+    for (hg_uint x = x0 >> L; x <= (x1 - 1u) >> L; ++x) {
+      stx[n] = x | (L << 16u);
+      sty[n] = y;
+      n += 1u;
+    }
+  hg_uint seen = 0u;  // bit 0: an empty pixel, bit 1: a full one
+  while (n > 0u) {
+    n -= 1u;
+    hg_uint l = stx[n] >> 16u, x = stx[n] & 0xFFFFu, y = sty[n];
+    hg_uint nx0 = x << l, ny0 = y << l;
+    hg_uint nx1 = octMinU((x + 1u) << l, W), ny1 = octMinU((y + 1u) << l, H);
+    bool inside = nx0 >= x0 && nx1 <= x1 && ny0 >= y0 && ny1 <= y1;
+    bool descend = false;
+    if (changes != 0u) {
+      if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 2u, x, y) != 0u) {
+        if (inside || l == 0u) return 1u;
+        descend = true;
+      }
+    } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 1u, x, y) != 0u) {
+      seen |= 2u;
+    } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 0u, x, y) == 0u) {
+      seen |= 1u;
+    } else {
+      if (inside) return HG_OCT_Q_MIXED;
+      descend = true;
+    }
+    if (seen == 3u) return HG_OCT_Q_MIXED;
+    if (descend) {
+      hg_uint cl = l - 1u;
+      hg_uint lw = cam[cb + HG_OCT_CAM_LEVEL + 5u * cl], lh = cam[cb + HG_OCT_CAM_LEVEL + 5u * cl + 1u];
+      for (hg_uint cy = 2u * y; cy < 2u * y + 2u; ++cy)
+        for (hg_uint cx = 2u * x; cx < 2u * x + 2u; ++cx) {
+          if (cx >= lw || cy >= lh) continue;
+          hg_uint cx0 = cx << cl, cy0 = cy << cl;
+          hg_uint cx1 = octMinU((cx + 1u) << cl, W), cy1 = octMinU((cy + 1u) << cl, H);
+          if (cx1 <= x0 || cx0 >= x1 || cy1 <= y0 || cy0 >= y1) continue;
+          stx[n] = cx | (cl << 16u);
+          sty[n] = cy;
+          n += 1u;
+        }
+    }
+  }
+  if (changes != 0u) return 0u;
+  return seen == 2u ? HG_OCT_Q_FULL : HG_OCT_Q_EMPTY;
+}
+
+// Camera c's vote on a node with touched pixels pr and static occlusion node st.
+HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
+  hg_uint cb = c * HG_OCT_CAM_WORDS;
+  hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
+  if ((flags & HG_OCT_CAM_PRESENT) == 0u) return HG_OCT_V_ABSTAIN;
+  if ((pr.flags & HG_OCT_P_BEHIND) != 0u) return HG_OCT_V_UNDECIDED;
+  bool full = ((sta[3u * st + 2u] >> c) & 1u) != 0u;
+  if ((pr.flags & HG_OCT_P_VISIBLE) == 0u || full) return HG_OCT_V_ABSTAIN;
+  hg_uint s = octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], pr, 0u);
+  if (s == HG_OCT_Q_FULL) return HG_OCT_V_OCCUPIED;
+  if (s == HG_OCT_Q_MIXED) return HG_OCT_V_MIXED;
+  hg_uint robot =
+      (flags & HG_OCT_CAM_ROBOT) != 0u ? octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], pr, 0u) : HG_OCT_Q_EMPTY;
+  bool hidden = ((sta[3u * st + 1u] >> c) & 1u) != 0u;
+  if ((pr.flags & HG_OCT_P_INSIDE) != 0u && robot == HG_OCT_Q_EMPTY && !hidden) return HG_OCT_V_FREE;
+  // What no part of the node can escape: the arm over all of it, or a static obstacle's shadow
+  // that the static octree does not resolve any finer.
+  if (robot == HG_OCT_Q_FULL || (hidden && sta[3u * st] == 0u)) return HG_OCT_V_ABSTAIN;
+  return HG_OCT_V_UNDECIDED;
+}
+
+// Whether some present camera has a changed pixel under the node. A node across a camera's
+// plane has no rectangle, but its children do: any change in that image may concern them.
+HG_OFN bool octChanged(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span) {
+  for (hg_uint c = 0u; c < p.cameras; ++c) {
+    hg_uint cb = c * HG_OCT_CAM_WORDS;
+    hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
+    if ((flags & HG_OCT_CAM_PRESENT) == 0u) continue;
+    OctRect r = octProject(HG_OCT_BUFS_ARG cb, gx, gy, gz, span);
+    if ((r.flags & HG_OCT_P_BEHIND) != 0u) {
+      r.x0 = 0;
+      r.y0 = 0;
+      r.x1 = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
+      r.y1 = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
+    } else if ((r.flags & HG_OCT_P_VISIBLE) == 0u) {
+      continue;
+    }
+    if (octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], r, 1u) != 0u) return true;
+    if ((flags & HG_OCT_CAM_ROBOT) != 0u && octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], r, 1u) != 0u)
+      return true;
+  }
+  return false;
+}
+
+// The node's new state from every camera's vote (octree.h states the rules).
+HG_OFN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
+                         hg_uint st) {
+  bool evidence = false, visibility = false, seen = false;
+  for (hg_uint c = 0u; c < p.cameras; ++c) {
+    OctRect r = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+    hg_uint v = octVote(HG_OCT_BUFS_ARG c, r, st);
+    if (v == HG_OCT_V_FREE) return HG_OCT_FREE;
+    if (v == HG_OCT_V_MIXED) {
+      seen = true;
+      // Children of a node that touches at most 2x2 pixels cannot be told apart any better.
+      if (r.x1 - r.x0 > 2 || r.y1 - r.y0 > 2) evidence = true;
+    }
+    if (v == HG_OCT_V_OCCUPIED) seen = true;
+    if (v == HG_OCT_V_UNDECIDED) visibility = true;
+  }
+  bool split = p.depth < p.maxDepth && (evidence || (visibility && p.depth < p.unknownDepth));
+  return split ? HG_OCT_MIXED : (seen ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
+}
+
+HG_OFN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
+
+// octree.check for node `item` of level p.depth: its state, child mode and result bits, and its
+// child count (0 or 8) in the child word for octree.scan.
+HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
+  if (item >= tree[HG_OCT_H_COUNT + p.depth]) return;
+  hg_uint nb = octNodeBase(tree[HG_OCT_H_START + p.depth] + item);
+  hg_uint xy = tree[nb + HG_OCT_N_XY], zf = tree[nb + HG_OCT_N_ZF];
+  hg_uint old = tree[nb + HG_OCT_N_OLD];
+  hg_uint span = 1u << (p.maxDepth - p.depth);
+  hg_uint gx = (xy & 0xFFFFu) * span, gy = (xy >> 16u) * span, gz = (zf & 0xFFFFu) * span;
+  hg_uint oldState = old != HG_OCT_NONE ? (prev[octNodeBase(old) + HG_OCT_N_RESULT] & 3u) : HG_OCT_UNKNOWN;
+  hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
+  hg_uint state = oldState, mode = oldChild != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE, bits = 0u;
+  if ((zf & HG_OCT_F_COPY) == 0u) {
+    if ((zf & HG_OCT_F_FORCE) == 0u && old != HG_OCT_NONE &&
+        !octChanged(HG_OCT_BUFS_ARG p, gx, gy, gz, span)) {
+      bits = HG_OCT_R_KEPT;
+    } else {
+      state = octDecide(HG_OCT_BUFS_ARG p, gx, gy, gz, span, tree[nb + HG_OCT_N_STATIC]);
+      mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
+      bits = HG_OCT_R_CHECKED;
+      if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
+        bits |= HG_OCT_R_CHANGED;
+    }
+  }
+  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits;
+  tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
+}
+
+// octree.emit for node `item` of level p.depth: writes its 8 children (after octree.scan).
+HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
+  if (item >= tree[HG_OCT_H_COUNT + p.depth] || tree[HG_OCT_H_OVERFLOW] != 0u) return;
+  hg_uint nb = octNodeBase(tree[HG_OCT_H_START + p.depth] + item);
+  hg_uint first = tree[nb + HG_OCT_N_CHILD];
+  if (first == 0u) return;
+  hg_uint xy = tree[nb + HG_OCT_N_XY], zf = tree[nb + HG_OCT_N_ZF];
+  hg_uint mode = (tree[nb + HG_OCT_N_RESULT] >> 2u) & 3u;
+  hg_uint old = tree[nb + HG_OCT_N_OLD];
+  hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
+  hg_uint st = tree[nb + HG_OCT_N_STATIC];
+  hg_uint stChild = sta[3u * st];
+  hg_uint flags = zf & HG_OCT_F_FORCE;
+  if (mode == HG_OCT_CHILD_FRESH) flags |= HG_OCT_F_FORCE;
+  if (mode == HG_OCT_CHILD_COPY) flags |= HG_OCT_F_COPY;
+  hg_uint x = xy & 0xFFFFu, y = xy >> 16u, z = zf & 0xFFFFu;
+  for (hg_uint k = 0u; k < 8u; ++k) {
+    hg_uint cb = octNodeBase(first + k);
+    tree[cb + HG_OCT_N_XY] = (2u * x + (k & 1u)) | ((2u * y + ((k >> 1u) & 1u)) << 16u);
+    tree[cb + HG_OCT_N_ZF] = (2u * z + (k >> 2u)) | flags;
+    tree[cb + HG_OCT_N_STATIC] = stChild != 0u ? stChild + k : st;
+    tree[cb + HG_OCT_N_OLD] = (mode != HG_OCT_CHILD_FRESH && oldChild != 0u) ? oldChild + k : HG_OCT_NONE;
+    tree[cb + HG_OCT_N_CHILD] = 0u;
+    tree[cb + HG_OCT_N_RESULT] = 0u;
+  }
+}
+
+// octree.scan's last step: level p.depth + 1 starts at `next` and holds `total` nodes, unless
+// that exceeds the capacity (then the tree is marked incomplete and the descent stops).
+HG_OFN void octScanFinish(HG_OCT_TREEW_PARAM OctreeLevelParams p, hg_uint next, hg_uint total) {
+  hg_uint d = p.depth + 1u;
+  bool over = total > p.capacity || next > p.capacity - total;
+  if (over) tree[HG_OCT_H_OVERFLOW] = 1u;
+  tree[HG_OCT_H_START + d] = next;
+  tree[HG_OCT_H_COUNT + d] = over ? 0u : total;
+  tree[HG_OCT_H_ARGS + 3u * d] = over ? 0u : (total + HG_OCT_LOCAL_X - 1u) / HG_OCT_LOCAL_X;
+  tree[HG_OCT_H_ARGS + 3u * d + 1u] = 1u;
+  tree[HG_OCT_H_ARGS + 3u * d + 2u] = 1u;
+  tree[HG_OCT_H_NODES] = over ? next : next + total;
+}
+
+#if defined(__cplusplus)
+}  // namespace hg
+#endif
+
+#endif

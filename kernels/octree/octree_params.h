@@ -1,0 +1,86 @@
+// Parameter blocks and buffer layouts of the octree family, shared by the GLSL, OpenCL C and
+// C++ implementations (see octree.h for the algorithm).
+//
+// Buffers of octree.check / octree.scan / octree.emit:
+//   0 cameras  (words): per camera HG_OCT_CAM_WORDS words, see HG_OCT_CAM_* below.
+//   1 pyramids (words): every camera's silhouette and robot quadtree pyramids (quadtree layout).
+//   2 statics  (words): the static occlusion octree, 3 words per node {firstChild, partial, full};
+//                       node 0 is the root. A rig without static obstacles passes one zero node.
+//   3 previous tree, 4 tree: header (HG_OCT_HEADER_WORDS words) then HG_OCT_NODE_WORDS per node.
+//     Nodes are stored level after level; level d's nodes are [levelStart[d], +levelCount[d]).
+#ifndef HG_OCTREE_PARAMS_H
+#define HG_OCTREE_PARAMS_H
+#include "common/hg_shared.h"
+
+#define HG_OCT_LOCAL_X 64
+#define HG_OCT_SCAN_LOCAL_X 256
+#define HG_OCT_MAX_DEPTH 12
+#define HG_OCT_MAX_CAMERAS 32
+#define HG_OCT_MAX_LEVELS 17  // quadtree levels of a 65536-pixel image side
+#define HG_OCT_NONE 0xFFFFFFFFu
+
+// Camera table entry. Projection: the homogeneous image point of finest-grid point g (integer
+// coordinates, 2^maxDepth cells per axis over the cell) is (u, v, w) with
+// u = ((p[0]*gx + p[1]*gy) + p[2]*gz) + p[3], v likewise with p[4..7], w with p[8..11] (w is the
+// camera-space depth in metres). Floats stored as their bits.
+#define HG_OCT_CAM_PROJ 0
+#define HG_OCT_CAM_WIDTH 12
+#define HG_OCT_CAM_HEIGHT 13
+#define HG_OCT_CAM_FLAGS 14  // HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT
+#define HG_OCT_CAM_LEVELS 15
+#define HG_OCT_CAM_SIL 16    // word offset of the silhouette pyramid in the pyramids buffer
+#define HG_OCT_CAM_ROBOT_OFF 17
+#define HG_OCT_CAM_LEVEL 18  // per quadtree level: width, height, pitch, offset, plane
+#define HG_OCT_CAM_WORDS (HG_OCT_CAM_LEVEL + 5 * HG_OCT_MAX_LEVELS)
+#define HG_OCT_CAM_PRESENT 1u
+#define HG_OCT_CAM_ROBOT 2u
+
+// Tree header.
+#define HG_OCT_H_NODES 0        // nodes in use
+#define HG_OCT_H_OVERFLOW 1     // 1: the node capacity was exceeded; the tree is incomplete
+#define HG_OCT_H_START 4        // levelStart[HG_OCT_MAX_DEPTH + 1]
+#define HG_OCT_H_COUNT 20       // levelCount[...]
+#define HG_OCT_H_ARGS 36        // IndirectGroups per level (3 words each)
+#define HG_OCT_HEADER_WORDS 96
+
+// Node record.
+#define HG_OCT_N_XY 0     // x | y << 16 at the node's depth
+#define HG_OCT_N_ZF 1     // z | flags (HG_OCT_F_*)
+#define HG_OCT_N_STATIC 2 // static occlusion node that covers this node
+#define HG_OCT_N_OLD 3    // the same node in the previous tree, or HG_OCT_NONE
+#define HG_OCT_N_CHILD 4  // index of the first of 8 children, 0 for a leaf (child count 0/8 until the scan)
+#define HG_OCT_N_RESULT 5 // state | child mode << 2 | HG_OCT_R_* bits
+#define HG_OCT_NODE_WORDS 6
+
+#define HG_OCT_F_FORCE (1u << 16)  // check regardless of change flags
+#define HG_OCT_F_COPY (1u << 17)   // inside a subtree kept unchanged: copy the previous node
+
+// States (as hg::OctState).
+#define HG_OCT_FREE 0u
+#define HG_OCT_OCCUPIED 1u
+#define HG_OCT_MIXED 2u
+#define HG_OCT_UNKNOWN 3u
+// Child modes.
+#define HG_OCT_CHILD_NONE 0u
+#define HG_OCT_CHILD_CHECK 1u  // check the children (against their previous nodes)
+#define HG_OCT_CHILD_FRESH 2u  // new children: check them all
+#define HG_OCT_CHILD_COPY 3u   // unchanged subtree: copy the previous children
+#define HG_OCT_R_CHECKED 16u   // the node's projections were checked this frame
+#define HG_OCT_R_KEPT 32u      // no changed pixel under it: kept with its subtree
+#define HG_OCT_R_CHANGED 64u   // its state or its subdivision differs from the previous frame
+
+// octree.check / octree.emit: one invocation per node of `depth`, dispatched indirectly.
+// octree.scan: one workgroup; turns child counts of level `depth` into child indices and
+// sizes level depth + 1.
+HG_STRUCT(OctreeLevelParams) {
+  hg_uint depth;
+  hg_uint maxDepth;
+  hg_uint unknownDepth;  // deepest level split for visibility reasons only (see octree.h)
+  hg_uint cameras;
+  hg_uint capacity;      // nodes the tree buffer holds
+  hg_uint pad0;
+  hg_uint pad1;
+  hg_uint pad2;
+};
+
+#endif

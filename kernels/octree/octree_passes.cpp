@@ -1,0 +1,204 @@
+// The octree family's host side: camera table and pyramid packing, and the frame graph that runs
+// the levels.
+#include <bit>
+#include <cmath>
+
+#include "engine/error.h"
+#include "octree/octree.h"
+
+namespace hg {
+
+OctreeInputs::OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid& grid)
+    : cameras_(uint32_t(cameras.size())), grid_(grid) {
+  if (cameras.empty()) throw InputError("octree: no cameras");
+  if (cameras.size() > HG_OCT_MAX_CAMERAS)
+    throw InputError("octree: " + std::to_string(cameras.size()) + " cameras, at most " +
+                     std::to_string(HG_OCT_MAX_CAMERAS));
+  if (grid.maxDepth < 1 || grid.maxDepth > HG_OCT_MAX_DEPTH)
+    throw InputError("octree depth must be 1.." + std::to_string(HG_OCT_MAX_DEPTH));
+  if (!((grid.hi - grid.lo).array() > 0).all()) throw InputError("octree: empty cell");
+  grid_.unknownDepth = std::min(grid.unknownDepth, grid.maxDepth);
+  const Eigen::Vector3d s = (grid.hi - grid.lo) / double(1u << grid.maxDepth);
+  table_.assign(size_t(cameras_) * HG_OCT_CAM_WORDS, 0);
+  uint32_t offset = 0;
+  for (uint32_t c = 0; c < cameras_; ++c) {
+    const Camera& cam = cameras[c];
+    if (cam.hasDistortion()) throw InputError("octree: camera " + cam.name + " has lens distortion; undistort first");
+    layouts_.emplace_back(cam.width, cam.height);
+    const QuadtreeLayout& L = layouts_.back();
+    if (L.levelCount() > HG_OCT_MAX_LEVELS) throw InputError("octree: camera " + cam.name + " image too large");
+    // Homogeneous image point of grid point g: K (R (lo + s g) + t).
+    const Eigen::Matrix3d K = cam.cameraMatrix();
+    const Eigen::Matrix3d A = K * cam.R * s.asDiagonal();
+    const Eigen::Vector3d b = K * (cam.R * grid.lo + cam.t);
+    uint32_t* e = &table_[size_t(c) * HG_OCT_CAM_WORDS];
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) e[HG_OCT_CAM_PROJ + 4 * row + col] = std::bit_cast<uint32_t>(float(A(row, col)));
+      e[HG_OCT_CAM_PROJ + 4 * row + 3] = std::bit_cast<uint32_t>(float(b(row)));
+    }
+    e[HG_OCT_CAM_WIDTH] = cam.width;
+    e[HG_OCT_CAM_HEIGHT] = cam.height;
+    e[HG_OCT_CAM_LEVELS] = L.levelCount();
+    e[HG_OCT_CAM_SIL] = offset;
+    e[HG_OCT_CAM_ROBOT_OFF] = offset + L.words();
+    offset += 2 * L.words();
+    for (uint32_t l = 0; l < L.levelCount(); ++l) {
+      const QuadtreeLevel& q = L.level(l);
+      uint32_t* le = e + HG_OCT_CAM_LEVEL + 5 * l;
+      le[0] = q.width, le[1] = q.height, le[2] = q.pitch, le[3] = q.offset, le[4] = q.plane;
+    }
+  }
+  pyramids_.assign(offset, 0);
+}
+
+void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot) {
+  if (c >= cameras_) throw InputError("octree: no camera " + std::to_string(c));
+  uint32_t* e = &table_[size_t(c) * HG_OCT_CAM_WORDS];
+  auto put = [&](const QuadtreePyramid& p, uint32_t offset, const char* what) {
+    if (!(p.layout() == layouts_[c]))
+      throw InputError("octree: camera " + std::to_string(c) + "'s " + what + " pyramid is " +
+                       std::to_string(p.layout().width()) + "x" + std::to_string(p.layout().height()) +
+                       ", not its image size " + std::to_string(layouts_[c].width()) + "x" +
+                       std::to_string(layouts_[c].height()));
+    std::copy(p.words().begin(), p.words().end(), pyramids_.begin() + offset);
+  };
+  e[HG_OCT_CAM_FLAGS] = 0;
+  if (!silhouette) return;
+  put(*silhouette, e[HG_OCT_CAM_SIL], "silhouette");
+  e[HG_OCT_CAM_FLAGS] = HG_OCT_CAM_PRESENT;
+  if (robot) {
+    put(*robot, e[HG_OCT_CAM_ROBOT_OFF], "robot");
+    e[HG_OCT_CAM_FLAGS] |= HG_OCT_CAM_ROBOT;
+  }
+}
+
+bool OctreeInputs::present(uint32_t c) const {
+  return (table_.at(size_t(c) * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS) & HG_OCT_CAM_PRESENT) != 0;
+}
+
+OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity) const {
+  OctreeLevelParams p{};
+  p.depth = depth;
+  p.maxDepth = grid_.maxDepth;
+  p.unknownDepth = grid_.unknownDepth;
+  p.cameras = cameras_;
+  p.capacity = capacity;
+  return p;
+}
+
+struct OctreeKernels::Graph {
+  explicit Graph(Device& d) : graph(d) {}
+  FrameGraph graph;
+  ResourceHandle cam, pyr, sta, tree;       // as created
+  ResourceHandle camV, pyrV, staV, prevTree;  // the versions the levels read
+  const OctreeInputs* inputs = nullptr;
+  bool force = false, staticsUploaded = false;
+  std::vector<uint32_t> init;  // header and root of the frame
+};
+
+OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
+    : device_(device), statics_(std::move(statics)), capacity_(std::max(capacity, 64u)) {
+  if (statics_.empty()) statics_.assign(3, 0);
+  if (statics_.size() % 3) throw InputError("octree: static occlusion nodes are 3 words each");
+  build(shape);
+}
+
+OctreeKernels::~OctreeKernels() = default;
+
+FrameGraph& OctreeKernels::graph() { return g_->graph; }
+
+void OctreeKernels::build(const OctreeInputs& shape) {
+  g_ = std::make_unique<Graph>(device_);
+  Graph& g = *g_;
+  FrameGraph& fg = g.graph;
+  const size_t treeBytes = (size_t(HG_OCT_HEADER_WORDS) + size_t(HG_OCT_NODE_WORDS) * capacity_) * 4;
+  g.cam = fg.createPersistent("octree.cameras", shape.cameraTable().size() * 4);
+  g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramids().size(), 1) * 4);
+  g.sta = fg.createPersistent("octree.statics", statics_.size() * 4);
+  g.tree = fg.createHistory("octree.tree", treeBytes);
+  fg.addPass(
+      "octree.upload",
+      [&](PassBuilder& b) {
+        g.camV = b.write(g.cam, AccessTransferWrite);
+        g.pyrV = b.write(g.pyr, AccessTransferWrite);
+        // Uploaded once; a persistent buffer keeps it.
+        g.staV = b.readWrite(g.sta, AccessTransferWrite | AccessShaderRead);
+      },
+      [this, &g](PassContext& ctx) {
+        ctx.upload(g.camV, g.inputs->cameraTable().data(), g.inputs->cameraTable().size() * 4);
+        if (!g.inputs->pyramids().empty()) ctx.upload(g.pyrV, g.inputs->pyramids().data(), g.inputs->pyramids().size() * 4);
+        if (!g.staticsUploaded) {
+          ctx.upload(g.staV, statics_.data(), statics_.size() * 4);
+          g.staticsUploaded = true;
+        }
+      });
+  const uint32_t maxDepth = shape.grid().maxDepth;
+  g.prevTree = fg.previous(g.tree);
+  fg.addPass(
+      "octree.levels",
+      [&](PassBuilder& b) {
+        b.read(g.camV);
+        b.read(g.pyrV);
+        b.read(g.staV);
+        b.read(g.prevTree);
+        g.tree = b.write(g.tree, AccessTransferWrite | AccessShaderRead | AccessShaderWrite | AccessIndirectRead);
+        b.kernel("octree.check");
+        b.kernel("octree.scan");
+        b.kernel("octree.emit");
+        b.sideEffect();
+      },
+      [this, &g, maxDepth](PassContext& ctx) {
+        const ResourceHandle t = g.tree, cam = g.camV, pyr = g.pyrV, sta = g.staV, prevTree = g.prevTree;
+        const AccessMask all = AccessShaderRead | AccessShaderWrite | AccessIndirectRead;
+        ctx.upload(t, g.init.data(), g.init.size() * 4);
+        ctx.barrier(t, AccessTransferWrite, all);
+        for (uint32_t d = 0; d <= maxDepth; ++d) {
+          const OctreeLevelParams p = g.inputs->params(d, capacity_);
+          const size_t args = (HG_OCT_H_ARGS + 3 * d) * 4;
+          ctx.dispatchIndirect("octree.check", t, args, {cam, pyr, sta, prevTree, t}, p);
+          if (d == maxDepth) break;
+          ctx.barrier(t, AccessShaderWrite, all);
+          ctx.dispatch("octree.scan", Groups{1, 1, 1}, {cam, pyr, sta, prevTree, t}, p);
+          ctx.barrier(t, AccessShaderWrite, all);
+          ctx.dispatchIndirect("octree.emit", t, args, {cam, pyr, sta, prevTree, t}, p);
+          ctx.barrier(t, AccessShaderWrite, all);
+        }
+      });
+  fg.compile();
+}
+
+const std::vector<uint32_t>& OctreeKernels::run(const OctreeInputs& inputs, bool force) {
+  for (int attempt = 0;; ++attempt) {
+    Graph& g = *g_;
+    g.inputs = &inputs;
+    // Header: level 0 is the root, one workgroup; the root's previous node is the previous
+    // tree's root unless this frame checks everything anew.
+    const bool fresh = force || g.graph.frameIndex() == 0;
+    g.init.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
+    g.init[HG_OCT_H_NODES] = 1;
+    g.init[HG_OCT_H_COUNT] = 1;
+    g.init[HG_OCT_H_ARGS] = 1, g.init[HG_OCT_H_ARGS + 1] = 1, g.init[HG_OCT_H_ARGS + 2] = 1;
+    uint32_t* root = &g.init[HG_OCT_HEADER_WORDS];
+    root[HG_OCT_N_ZF] = fresh ? HG_OCT_F_FORCE : 0;
+    root[HG_OCT_N_OLD] = fresh ? HG_OCT_NONE : 0;
+    g.graph.execute();
+    deviceMs_ = 0;
+    for (const auto& t : g.graph.passTimings()) deviceMs_ += t.gpuNs * 1e-6;
+    Buffer& buf = g.graph.persistentBuffer(g.tree);
+    tree_.resize(HG_OCT_HEADER_WORDS);
+    device_.download(buf, 0, tree_.data(), HG_OCT_HEADER_WORDS * 4);
+    if (!tree_[HG_OCT_H_OVERFLOW]) {
+      const uint32_t n = tree_[HG_OCT_H_NODES];
+      tree_.resize(HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * n);
+      device_.download(buf, HG_OCT_HEADER_WORDS * 4, tree_.data() + HG_OCT_HEADER_WORDS, size_t(HG_OCT_NODE_WORDS) * n * 4);
+      return tree_;
+    }
+    // Too many nodes: a larger tree, and this frame checked anew (the old tree is gone).
+    if (capacity_ >= (1u << 28)) throw DeviceError("octree: more than 2^28 nodes");
+    capacity_ *= 2;
+    build(inputs);
+    force = true;
+  }
+}
+
+}  // namespace hg

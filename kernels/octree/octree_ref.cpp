@@ -1,0 +1,133 @@
+// CPU reference of the octree family, the recursive reference walk, and the registration.
+#include <stdexcept>
+
+#include "engine/kernel_registry.h"
+#include "kernels/kernels.h"
+#include "octree/octree.cl.h"
+#include "octree/octree.h"
+#include "octree/octree_core.h"
+#if HG_HAVE_SPIRV
+#include "octree/octree_check.spv.h"
+#include "octree/octree_emit.spv.h"
+#include "octree/octree_scan.spv.h"
+#endif
+
+namespace hg {
+namespace {
+
+struct Bufs {
+  const uint32_t *cam, *pyr, *sta, *prev;
+  uint32_t* tree;
+};
+
+Bufs bufs(const CpuKernelArgs& a) {
+  return {a.buffers[0].as<const uint32_t>(), a.buffers[1].as<const uint32_t>(), a.buffers[2].as<const uint32_t>(),
+          a.buffers[3].as<const uint32_t>(), a.buffers[4].as<uint32_t>()};
+}
+
+template <class F>
+void forEachInvocation(const CpuKernelArgs& a, F&& f) {
+  for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
+    const uint32_t base = a.groupId(g)[0] * a.localSize[0];
+    for (uint32_t l = 0; l < a.localSize[0]; ++l) f(base + l);
+  }
+}
+
+void checkRef(const CpuKernelArgs& a) {
+  const Bufs b = bufs(a);
+  const auto& p = a.param<OctreeLevelParams>();
+  forEachInvocation(a, [&](uint32_t i) { octCheckNode(b.cam, b.pyr, b.sta, b.prev, b.tree, p, i); });
+}
+
+void emitRef(const CpuKernelArgs& a) {
+  const Bufs b = bufs(a);
+  const auto& p = a.param<OctreeLevelParams>();
+  forEachInvocation(a, [&](uint32_t i) { octEmitNode(b.cam, b.pyr, b.sta, b.prev, b.tree, p, i); });
+}
+
+// The exclusive prefix sum of the level's child counts, in order.
+void scanRef(const CpuKernelArgs& a) {
+  if (a.groupBegin != 0) return;  // one workgroup does it all
+  const Bufs b = bufs(a);
+  const auto& p = a.param<OctreeLevelParams>();
+  uint32_t* tree = b.tree;
+  const uint32_t n = tree[HG_OCT_H_COUNT + p.depth], start = tree[HG_OCT_H_START + p.depth];
+  const uint32_t next = start + n;
+  uint32_t run = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    uint32_t& c = tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
+    const uint32_t count = c;
+    c = count ? next + run : 0;
+    run += count;
+  }
+  octScanFinish(tree, p, next, run);
+}
+
+// The recursive walk: node (x, y, z) at depth d decided afresh, children in octant order.
+struct Walk {
+  const OctreeInputs& in;
+  const OctreeStaticNodes& sta;
+  std::vector<uint8_t> out;
+  void visit(uint32_t d, uint32_t x, uint32_t y, uint32_t z, uint32_t st) {
+    const OctreeLevelParams p = in.params(d, 0);
+    const uint32_t span = 1u << (p.maxDepth - d);
+    const uint32_t state = octDecide(in.cameraTable().data(), in.pyramids().data(), sta.data(), p, x * span, y * span,
+                                     z * span, span, st);
+    out.push_back(uint8_t(state));
+    if (state != HG_OCT_MIXED) return;
+    const uint32_t stChild = sta[3 * st];
+    for (uint32_t k = 0; k < 8; ++k)
+      visit(d + 1, 2 * x + (k & 1), 2 * y + ((k >> 1) & 1), 2 * z + (k >> 2), stChild ? stChild + k : st);
+  }
+};
+
+void preorder(const std::vector<uint32_t>& tree, uint32_t n, std::vector<uint8_t>& out) {
+  out.push_back(uint8_t(octreeState(tree, n)));
+  if (const uint32_t c = octreeChild(tree, n))
+    for (uint32_t k = 0; k < 8; ++k) preorder(tree, c + k, out);
+}
+
+}  // namespace
+
+uint32_t octreeNodeCount(const std::vector<uint32_t>& tree) {
+  if (tree.size() < HG_OCT_HEADER_WORDS) throw std::invalid_argument("octree: truncated tree");
+  return tree[HG_OCT_H_NODES];
+}
+
+std::vector<uint8_t> octreePreorder(const std::vector<uint32_t>& tree) {
+  std::vector<uint8_t> out;
+  if (octreeNodeCount(tree) > 0) preorder(tree, 0, out);
+  return out;
+}
+
+std::vector<uint8_t> octreeReferencePreorder(const OctreeInputs& inputs, const OctreeStaticNodes& statics) {
+  Walk w{inputs, statics, {}};
+  w.visit(0, 0, 0, 0, 0);
+  return std::move(w.out);
+}
+
+void registerOctreeKernels(KernelRegistry& r) {
+  auto k = [&](const char* name, uint32_t local, CpuKernelFn fn, std::span<const uint32_t> spirv, const char* entry) {
+    KernelDesc d;
+    d.name = name;
+    d.bufferCount = 5;
+    d.paramBytes = sizeof(OctreeLevelParams);
+    d.localSize = {local, 1, 1};
+    d.cpuReference = fn;
+    d.spirv = spirv;
+    d.openclSource = hg_cl_octree;
+    d.openclEntry = entry;
+    r.add(std::move(d));
+  };
+#if HG_HAVE_SPIRV
+#define HG_SPV(x) std::span<const uint32_t>(x)
+#else
+#define HG_SPV(x) std::span<const uint32_t>()
+#endif
+  k("octree.check", HG_OCT_LOCAL_X, checkRef, HG_SPV(hg_spv_octree_check), "octree_check");
+  k("octree.scan", HG_OCT_SCAN_LOCAL_X, scanRef, HG_SPV(hg_spv_octree_scan), "octree_scan");
+  k("octree.emit", HG_OCT_LOCAL_X, emitRef, HG_SPV(hg_spv_octree_emit), "octree_emit");
+#undef HG_SPV
+}
+
+}  // namespace hg
