@@ -106,16 +106,21 @@ void BM_Octree(benchmark::State& state, bool incremental) {
   OctreeUpdate o(*dev, r.scene.cameras, r.scene.cell, uint32_t(state.range(0)), r.statics.get());
   o.update(r.inputs(1));
   int f = 0;
-  double visited = 0, kept = 0;
+  double visited = 0, kept = 0, deviceMs = 0;
   for (auto _ : state) {
     const OctreeStats& s = incremental ? o.update(r.inputs(f)) : o.rebuild(r.inputs(f));
     visited += double(s.visited);
     kept += double(s.kept);
+    deviceMs += s.deviceMs;
     f ^= 1;
   }
   state.counters["nodes_checked"] = visited / double(state.iterations());
   state.counters["subtrees_kept"] = kept / double(state.iterations());
   state.counters["leaves"] = double(o.stats().leaves);
+  state.counters["nodes"] = double(o.stats().nodes);
+  state.counters["levels_ms"] = deviceMs / double(state.iterations());
+  state.counters["occupied_m3"] = o.stats().occupiedVolume;
+  state.counters["unknown_m3"] = o.stats().unknownVolume;
 }
 void BM_OctreeIncremental(benchmark::State& s) { BM_Octree(s, true); }
 void BM_OctreeFull(benchmark::State& s) { BM_Octree(s, false); }

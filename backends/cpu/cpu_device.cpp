@@ -55,8 +55,8 @@ class CpuKernel final : public Kernel {
   CpuKernelFn fn;
 };
 
-// Runs fn(begin, end) over [0, n) split into one contiguous chunk per thread. Worker threads
-// stay alive for the device's lifetime; the submitting thread takes the first chunk itself.
+// Runs fn(begin, end) over pieces of [0, n) on every thread. Worker threads stay alive for the
+// device's lifetime; the submitting thread works on pieces too.
 class ThreadPool {
  public:
   explicit ThreadPool(unsigned threads) {
@@ -74,8 +74,8 @@ class ThreadPool {
   unsigned size() const { return static_cast<unsigned>(workers_.size()) + 1; }
 
   void parallelFor(uint32_t n, const std::function<void(uint32_t, uint32_t)>& fn) {
-    const unsigned chunks = std::min<uint32_t>(size(), n);
-    if (chunks <= 1) {
+    const unsigned threads = std::min<uint32_t>(size(), n);
+    if (threads <= 1) {
       if (n) fn(0, n);
       return;
     }
@@ -83,8 +83,10 @@ class ThreadPool {
       std::lock_guard lock(mu_);
       job_ = &fn;
       n_ = n;
-      chunks_ = chunks;
-      pending_ = chunks - 1;
+      pieces_ = std::min<uint32_t>(n, threads * kPiecesPerThread);
+      next_.store(0, std::memory_order_relaxed);
+      active_ = threads;
+      pending_ = threads - 1;
       error_ = nullptr;
       ++generation_;
       published_.store(generation_, std::memory_order_release);
@@ -92,7 +94,7 @@ class ThreadPool {
     cv_.notify_all();
     std::exception_ptr mine;
     try {
-      fn(0, chunkEnd(0));
+      runPieces(fn);
     } catch (...) {
       mine = std::current_exception();
     }
@@ -104,8 +106,13 @@ class ThreadPool {
   }
 
  private:
-  uint32_t chunkEnd(unsigned c) const {
-    return static_cast<uint32_t>(uint64_t(n_) * (c + 1) / chunks_);
+  // Work is claimed in pieces rather than one chunk per thread: invocations can differ in cost
+  // by orders of magnitude (an octree node that is checked against eight cameras beside one that
+  // is only copied), and a thread that finishes early takes the next piece.
+  static constexpr uint32_t kPiecesPerThread = 16;
+  void runPieces(const std::function<void(uint32_t, uint32_t)>& fn) {
+    for (uint32_t p; (p = next_.fetch_add(1, std::memory_order_relaxed)) < pieces_;)
+      fn(uint32_t(uint64_t(n_) * p / pieces_), uint32_t(uint64_t(n_) * (p + 1) / pieces_));
   }
   void loop(unsigned index) {
     uint64_t seen = 0;
@@ -118,14 +125,12 @@ class ThreadPool {
       cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
       seen = generation_;
-      if (index >= chunks_) continue;
+      if (index >= active_) continue;
       const auto* fn = job_;
-      const uint32_t begin = static_cast<uint32_t>(uint64_t(n_) * index / chunks_);
-      const uint32_t end = chunkEnd(index);
       lock.unlock();
       std::exception_ptr err;
       try {
-        (*fn)(begin, end);
+        runPieces(*fn);
       } catch (...) {
         err = std::current_exception();
       }
@@ -139,8 +144,9 @@ class ThreadPool {
   std::mutex mu_;
   std::condition_variable cv_, done_;
   const std::function<void(uint32_t, uint32_t)>* job_ = nullptr;
-  uint32_t n_ = 0;
-  unsigned chunks_ = 0, pending_ = 0;
+  uint32_t n_ = 0, pieces_ = 0;
+  std::atomic<uint32_t> next_{0};
+  unsigned active_ = 0, pending_ = 0;
   uint64_t generation_ = 0;
   std::atomic<uint64_t> published_{0};
   bool stop_ = false;

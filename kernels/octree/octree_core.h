@@ -88,32 +88,38 @@ HG_OFN hg_int octMinI(hg_int a, hg_int b) { return a < b ? a : b; }
 HG_OFN hg_int octMaxI(hg_int a, hg_int b) { return a > b ? a : b; }
 HG_OFN hg_uint octMinU(hg_uint a, hg_uint b) { return a < b ? a : b; }
 
-// The pixel i (covering [i - 0.5, i + 0.5)) that holds x/w - (c - 0.5), i.e. the largest i with
-// (i - c) * w <= x, clamped to [-1, W]: -1 and W stand for "left of" and "right of the image".
-// The guess from the division is corrected by exact steps, so the result does not depend on
-// how precisely a backend divides.
-HG_OFN hg_int octPixel(float x, float w, float c, hg_int W) {
-  HG_PRECISE float g = x / w + c;
+// Pixels within 1/64 pixel of the projection count as touched: the float projection is within
+// about 1e-3 pixel of the exact one for a cell of a few metres.
+#define HG_OCT_C_LO 0.484375f  // 0.5 - 1/64
+#define HG_OCT_C_HI 0.515625f  // 0.5 + 1/64
+
+// The touched pixel span [lo, hi] of the image coordinate x/w along an axis of W pixels, pixel i
+// covering [i - 0.5, i + 0.5) grown by 1/64: lo is the largest i with (i - C_LO) * w <= x, hi the
+// largest with (i - C_HI) * w <= x, both clamped to [-1, W] (-1 and W stand for "before" and
+// "after the image"). `guess` approximates x/w; exact multiply-and-compare steps settle the
+// result, so it does not depend on how precisely a backend divides. hi is lo or lo + 1, since
+// the two offsets differ by less than a pixel.
+HG_OFN hg_int octPixelLo(float x, float w, float guess, hg_int W) {
+  HG_PRECISE float g = guess + HG_OCT_C_LO;
   g = g < -2.0f ? -2.0f : g;
   g = g > HG_OF(W + 1) ? HG_OF(W + 1) : g;
   hg_int i = octMaxI(-1, octMinI(W, HG_OI(HG_FLOORF(g))));
   for (;;) {
-    HG_PRECISE float t = (HG_OF(i) - c) * w;
+    HG_PRECISE float t = (HG_OF(i) - HG_OCT_C_LO) * w;
     if (i <= -1 || t <= x) break;
     i -= 1;
   }
   for (;;) {
-    HG_PRECISE float t = (HG_OF(i + 1) - c) * w;
+    HG_PRECISE float t = (HG_OF(i + 1) - HG_OCT_C_LO) * w;
     if (i >= W || t > x) break;
     i += 1;
   }
   return i;
 }
-
-// Pixels within 1/64 pixel of the projection count as touched: the float projection is within
-// about 1e-3 pixel of the exact one for a cell of a few metres.
-#define HG_OCT_C_LO 0.484375f  // 0.5 - 1/64
-#define HG_OCT_C_HI 0.515625f  // 0.5 + 1/64
+HG_OFN hg_int octPixelHi(float x, float w, hg_int lo, hg_int W) {
+  HG_PRECISE float t = (HG_OF(lo + 1) - HG_OCT_C_HI) * w;
+  return (lo < W && t <= x) ? lo + 1 : lo;
+}
 
 // The touched pixels of the box [g, g + span]^3 (finest-grid units) in camera table entry cb.
 HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span) {
@@ -131,22 +137,39 @@ HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, 
               p7 = HG_AS_FLOAT(cam[cb + 7u]);
   float p8 = HG_AS_FLOAT(cam[cb + 8u]), p9 = HG_AS_FLOAT(cam[cb + 9u]), p10 = HG_AS_FLOAT(cam[cb + 10u]),
               p11 = HG_AS_FLOAT(cam[cb + 11u]);
-  hg_int xmin = W, xmax = -1, ymin = H, ymax = -1;
+  // Each product and partial sum once: corner k's u is ((p0 x + p1 y) + p2 z) + p3 with the same
+  // operations in the same order whichever corner shares them.
+  float fx0 = HG_OF(gx), fx1 = HG_OF(gx + span), fy0 = HG_OF(gy), fy1 = HG_OF(gy + span);
+  float fz0 = HG_OF(gz), fz1 = HG_OF(gz + span);
+  HG_PRECISE float ux[2] = {p0 * fx0, p0 * fx1};
+  HG_PRECISE float uy[2] = {p1 * fy0, p1 * fy1};
+  HG_PRECISE float uz[2] = {p2 * fz0, p2 * fz1};
+  HG_PRECISE float vx[2] = {p4 * fx0, p4 * fx1};
+  HG_PRECISE float vy[2] = {p5 * fy0, p5 * fy1};
+  HG_PRECISE float vz[2] = {p6 * fz0, p6 * fz1};
+  HG_PRECISE float wx[2] = {p8 * fx0, p8 * fx1};
+  HG_PRECISE float wy[2] = {p9 * fy0, p9 * fy1};
+  HG_PRECISE float wz[2] = {p10 * fz0, p10 * fz1};
+  HG_PRECISE float ws[8];
   for (hg_uint k = 0u; k < 8u; ++k) {
-    float fx = HG_OF(gx + ((k & 1u) != 0u ? span : 0u));
-    float fy = HG_OF(gy + ((k & 2u) != 0u ? span : 0u));
-    float fz = HG_OF(gz + ((k & 4u) != 0u ? span : 0u));
-    HG_PRECISE float u = ((p0 * fx + p1 * fy) + p2 * fz) + p3;
-    HG_PRECISE float v = ((p4 * fx + p5 * fy) + p6 * fz) + p7;
-    HG_PRECISE float w = ((p8 * fx + p9 * fy) + p10 * fz) + p11;
-    if (!(w > 0.001f)) {
+    ws[k] = ((wx[k & 1u] + wy[(k >> 1u) & 1u]) + wz[k >> 2u]) + p11;
+    if (!(ws[k] > 0.001f)) {
       r.flags = HG_OCT_P_BEHIND;
       return r;
     }
-    xmin = octMinI(xmin, octPixel(u, w, HG_OCT_C_LO, W));
-    xmax = octMaxI(xmax, octPixel(u, w, HG_OCT_C_HI, W));
-    ymin = octMinI(ymin, octPixel(v, w, HG_OCT_C_LO, H));
-    ymax = octMaxI(ymax, octPixel(v, w, HG_OCT_C_HI, H));
+  }
+  hg_int xmin = W, xmax = -1, ymin = H, ymax = -1;
+  for (hg_uint k = 0u; k < 8u; ++k) {
+    HG_PRECISE float u = ((ux[k & 1u] + uy[(k >> 1u) & 1u]) + uz[k >> 2u]) + p3;
+    HG_PRECISE float v = ((vx[k & 1u] + vy[(k >> 1u) & 1u]) + vz[k >> 2u]) + p7;
+    HG_PRECISE float w = ws[k];
+    HG_PRECISE float inv = 1.0f / w;
+    hg_int lo = octPixelLo(u, w, u * inv, W);
+    xmin = octMinI(xmin, lo);
+    xmax = octMaxI(xmax, octPixelHi(u, w, lo, W));
+    lo = octPixelLo(v, w, v * inv, H);
+    ymin = octMinI(ymin, lo);
+    ymax = octMaxI(ymax, octPixelHi(v, w, lo, H));
   }
   if (xmax < 0 || ymax < 0 || xmin > W - 1 || ymin > H - 1) return r;
   r.flags = HG_OCT_P_VISIBLE;
@@ -165,11 +188,38 @@ HG_OFN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg
   return (word >> (x & 31u)) & 1u;
 }
 
+// Level 0 read row by row over r: the same answers as octWalk's descent (one bit per pixel,
+// 32 pixels per word), cheaper for rectangles of a few rows.
+HG_OFN hg_uint octScanRows(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
+  hg_uint lb = cb + HG_OCT_CAM_LEVEL;
+  hg_uint pitch = cam[lb + 2u];
+  hg_uint base = pbase + cam[lb + 3u] + (changes != 0u ? 2u * cam[lb + 4u] : 0u);
+  hg_uint x0 = HG_OU(r.x0), x1 = HG_OU(r.x1);
+  hg_uint w0 = x0 >> 5u, w1 = (x1 - 1u) >> 5u;
+  hg_uint seen = 0u;
+  for (hg_uint y = HG_OU(r.y0); y < HG_OU(r.y1); ++y)
+    for (hg_uint wi = w0; wi <= w1; ++wi) {
+      hg_uint lo = wi == w0 ? (x0 & 31u) : 0u, hi = wi == w1 ? ((x1 - 1u) & 31u) : 31u;
+      hg_uint mask = (0xFFFFFFFFu >> (31u - hi)) & (0xFFFFFFFFu << lo);
+      hg_uint v = pyr[base + y * pitch + wi] & mask;
+      if (changes != 0u) {
+        if (v != 0u) return 1u;
+        continue;
+      }
+      if (v != 0u) seen |= 2u;
+      if (v != mask) seen |= 1u;
+      if (seen == 3u) return HG_OCT_Q_MIXED;
+    }
+  if (changes != 0u) return 0u;
+  return seen == 2u ? HG_OCT_Q_FULL : HG_OCT_Q_EMPTY;
+}
+
 // Walks the pyramid at word offset pbase over the pixels of r (already clipped, non-empty).
 // changes == 0: returns HG_OCT_Q_EMPTY/FULL/MIXED for the pixels' states; changes != 0:
-// returns 1 when some pixel changed since the previous frame, else 0. Starts at the finest level
-// whose nodes are at least as large as r (r then spans at most 2x2 of them), stops at coherent
-// nodes and as soon as the answer is known.
+// returns 1 when some pixel changed since the previous frame, else 0. Looks first at the at most
+// 2x2 nodes of the finest level whose nodes are at least as large as r, which settle most
+// rectangles; what they leave open is read row by row at level 0 when r has few rows, else by
+// descending from them, stopping at coherent nodes and as soon as the answer is known.
 HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
   hg_uint W = cam[cb + HG_OCT_CAM_WIDTH], H = cam[cb + HG_OCT_CAM_HEIGHT];
   hg_uint levels = cam[cb + HG_OCT_CAM_LEVELS];
@@ -177,6 +227,27 @@ HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, h
   hg_uint ext = (x1 - x0) > (y1 - y0) ? (x1 - x0) : (y1 - y0);
   hg_uint L = 0u;
   while (L + 1u < levels && (1u << L) < ext) L += 1u;
+  hg_uint seen = 0u;  // bit 0: an empty pixel, bit 1: a full one
+  bool open = false;
+  for (hg_uint y = y0 >> L; y <= (y1 - 1u) >> L; ++y)
+    for (hg_uint x = x0 >> L; x <= (x1 - 1u) >> L; ++x) {
+      bool inside = (x << L) >= x0 && octMinU((x + 1u) << L, W) <= x1 && (y << L) >= y0 && octMinU((y + 1u) << L, H) <= y1;
+      if (changes != 0u) {
+        if (octBit(HG_OCT_BUFS_ARG cb, pbase, L, 2u, x, y) == 0u) continue;
+        if (inside || L == 0u) return 1u;
+        open = true;
+      } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, L, 1u, x, y) != 0u) {
+        seen |= 2u;
+      } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, L, 0u, x, y) == 0u) {
+        seen |= 1u;
+      } else {
+        if (inside) return HG_OCT_Q_MIXED;
+        open = true;
+      }
+      if (seen == 3u) return HG_OCT_Q_MIXED;
+    }
+  if (!open) return changes != 0u ? 0u : (seen == 2u ? HG_OCT_Q_FULL : HG_OCT_Q_EMPTY);
+  if (y1 - y0 <= 32u) return octScanRows(HG_OCT_BUFS_ARG cb, pbase, r, changes);
   hg_uint stx[HG_OCT_STACK];
   hg_uint sty[HG_OCT_STACK];
   hg_uint n = 0u;
@@ -186,7 +257,7 @@ HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, h
       sty[n] = y;
       n += 1u;
     }
-  hg_uint seen = 0u;  // bit 0: an empty pixel, bit 1: a full one
+  seen = 0u;
   while (n > 0u) {
     n -= 1u;
     hg_uint l = stx[n] >> 16u, x = stx[n] & 0xFFFFu, y = sty[n];
@@ -248,47 +319,68 @@ HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   return HG_OCT_V_UNDECIDED;
 }
 
-// Whether some present camera has a changed pixel under the node. A node across a camera's
-// plane has no rectangle, but its children do: any change in that image may concern them.
-HG_OFN bool octChanged(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span) {
-  for (hg_uint c = 0u; c < p.cameras; ++c) {
-    hg_uint cb = c * HG_OCT_CAM_WORDS;
-    hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
-    if ((flags & HG_OCT_CAM_PRESENT) == 0u) continue;
-    OctRect r = octProject(HG_OCT_BUFS_ARG cb, gx, gy, gz, span);
-    if ((r.flags & HG_OCT_P_BEHIND) != 0u) {
-      r.x0 = 0;
-      r.y0 = 0;
-      r.x1 = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
-      r.y1 = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
-    } else if ((r.flags & HG_OCT_P_VISIBLE) == 0u) {
-      continue;
-    }
-    if (octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], r, 1u) != 0u) return true;
-    if ((flags & HG_OCT_CAM_ROBOT) != 0u && octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], r, 1u) != 0u)
-      return true;
+// Whether camera c has a changed pixel under a node with projection r. A node across the
+// camera's plane has no rectangle, but its children do: any change in that image may concern them.
+HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r) {
+  hg_uint cb = c * HG_OCT_CAM_WORDS;
+  hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
+  if ((flags & HG_OCT_CAM_PRESENT) == 0u) return false;
+  if ((r.flags & HG_OCT_P_BEHIND) != 0u) {
+    r.x0 = 0;
+    r.y0 = 0;
+    r.x1 = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
+    r.y1 = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
+  } else if ((r.flags & HG_OCT_P_VISIBLE) == 0u) {
+    return false;
   }
-  return false;
+  if (octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], r, 1u) != 0u) return true;
+  return (flags & HG_OCT_CAM_ROBOT) != 0u && octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], r, 1u) != 0u;
 }
 
-// The node's new state from every camera's vote (octree.h states the rules).
+// The votes so far on one node.
+HG_STRUCT(OctVotes) {
+  hg_uint free;        // some camera voted free
+  hg_uint evidence;    // a mixed vote over more than 2x2 pixels
+  hg_uint visibility;  // an undecided vote
+  hg_uint seen;        // some camera sees foreground on it
+};
+
+HG_OFN OctVotes octNoVotes() {
+  OctVotes a;
+  a.free = 0u;
+  a.evidence = 0u;
+  a.visibility = 0u;
+  a.seen = 0u;
+  return a;
+}
+
+HG_OFN OctVotes octAddVote(HG_OCT_BUFS_PARAM OctVotes a, hg_uint c, OctRect r, hg_uint st) {
+  hg_uint v = octVote(HG_OCT_BUFS_ARG c, r, st);
+  if (v == HG_OCT_V_FREE) a.free = 1u;
+  if (v == HG_OCT_V_MIXED) {
+    a.seen = 1u;
+    // Children of a node that touches at most 2x2 pixels cannot be told apart any better.
+    if (r.x1 - r.x0 > 2 || r.y1 - r.y0 > 2) a.evidence = 1u;
+  }
+  if (v == HG_OCT_V_OCCUPIED) a.seen = 1u;
+  if (v == HG_OCT_V_UNDECIDED) a.visibility = 1u;
+  return a;
+}
+
+// The node's new state from the votes (octree.h states the rules).
+HG_OFN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
+  if (a.free != 0u) return HG_OCT_FREE;
+  bool split = p.depth < p.maxDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
+  return split ? HG_OCT_MIXED : (a.seen != 0u ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
+}
+
+// The node decided afresh (the recursive reference walk's step).
 HG_OFN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
                          hg_uint st) {
-  bool evidence = false, visibility = false, seen = false;
-  for (hg_uint c = 0u; c < p.cameras; ++c) {
-    OctRect r = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-    hg_uint v = octVote(HG_OCT_BUFS_ARG c, r, st);
-    if (v == HG_OCT_V_FREE) return HG_OCT_FREE;
-    if (v == HG_OCT_V_MIXED) {
-      seen = true;
-      // Children of a node that touches at most 2x2 pixels cannot be told apart any better.
-      if (r.x1 - r.x0 > 2 || r.y1 - r.y0 > 2) evidence = true;
-    }
-    if (v == HG_OCT_V_OCCUPIED) seen = true;
-    if (v == HG_OCT_V_UNDECIDED) visibility = true;
-  }
-  bool split = p.depth < p.maxDepth && (evidence || (visibility && p.depth < p.unknownDepth));
-  return split ? HG_OCT_MIXED : (seen ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
+  OctVotes a = octNoVotes();
+  for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c)
+    a = octAddVote(HG_OCT_BUFS_ARG a, c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st);
+  return octVerdict(p, a);
 }
 
 HG_OFN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
@@ -306,11 +398,29 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
   hg_uint state = oldState, mode = oldChild != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE, bits = 0u;
   if ((zf & HG_OCT_F_COPY) == 0u) {
-    if ((zf & HG_OCT_F_FORCE) == 0u && old != HG_OCT_NONE &&
-        !octChanged(HG_OCT_BUFS_ARG p, gx, gy, gz, span)) {
+    // Each present camera's projection at most once, for the change test and the votes, and
+    // only as far as needed: the change test stops at the first changed camera, the votes at
+    // the first free one.
+    OctRect rs[HG_OCT_MAX_CAMERAS];
+    hg_uint projected = 0u;
+    bool changed = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
+    for (hg_uint c = 0u; c < p.cameras && !changed; ++c) {
+      if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
+      rs[c] = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+      projected |= 1u << c;
+      changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c]);
+    }
+    if (!changed) {
       bits = HG_OCT_R_KEPT;
     } else {
-      state = octDecide(HG_OCT_BUFS_ARG p, gx, gy, gz, span, tree[nb + HG_OCT_N_STATIC]);
+      OctVotes a = octNoVotes();
+      hg_uint st = tree[nb + HG_OCT_N_STATIC];
+      for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
+        if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
+        if (((projected >> c) & 1u) == 0u) rs[c] = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        a = octAddVote(HG_OCT_BUFS_ARG a, c, rs[c], st);
+      }
+      state = octVerdict(p, a);
       mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
       bits = HG_OCT_R_CHECKED;
       if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
