@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "backends/backends.h"
+#include "bench/bench_devices.h"
 #include "host/common/mask_ops.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octree_update.h"
@@ -61,48 +62,55 @@ const Rig& rig() {
 
 // Every voxel centre into every camera: free when some camera that sees it shows background
 // there, not under the arm and not behind a static obstacle (the same rules as the octree, per
-// voxel centre instead of per projected box).
+// voxel centre instead of per projected box). occupied[(z n + y) n + x].
+void carve(const Rig& r, uint32_t n, std::vector<uint8_t>& occupied) {
+  const Eigen::Vector3d size = (r.scene.cell.hi - r.scene.cell.lo) / double(n);
+  occupied.resize(size_t(n) * n * n);
+  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  auto slab = [&](uint32_t z0, uint32_t z1) {
+    for (uint32_t z = z0; z < z1; ++z)
+      for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+          const Eigen::Vector3d p = r.scene.cell.lo + Eigen::Vector3d((x + 0.5) * size.x(), (y + 0.5) * size.y(), (z + 0.5) * size.z());
+          const StaticOcclusionNode& st = r.statics->leafAt(p);
+          bool isFree = false;
+          for (uint32_t c = 0; c < r.scene.cameras.size() && !isFree; ++c) {
+            const Camera& cam = r.scene.cameras[c];
+            Eigen::Vector2d px;
+            if (!cam.project(p, px) || !cam.inImage(px) || (st.partial >> c & 1)) continue;
+            const size_t i = size_t(std::lround(px.y())) * cam.width + size_t(std::lround(px.x()));
+            isFree = !r.sil[0][c][i] && !r.robot[0][c][i];
+          }
+          occupied[(size_t(z) * n + y) * n + x] = !isFree;
+        }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(slab, n * t / threads, n * (t + 1) / threads);
+  slab(0, n / threads);
+  for (auto& t : pool) t.join();
+}
+
 void BM_VoxelCarving(benchmark::State& state) {
   const Rig& r = rig();
-  const uint32_t n = uint32_t(state.range(0));
-  const Eigen::Vector3d size = (r.scene.cell.hi - r.scene.cell.lo) / double(n);
-  std::vector<uint8_t> occupied(size_t(n) * n * n);
-  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  uint64_t freeCount = 0;
+  std::vector<uint8_t> occupied;
   for (auto _ : state) {
-    auto slab = [&](uint32_t z0, uint32_t z1) {
-      for (uint32_t z = z0; z < z1; ++z)
-        for (uint32_t y = 0; y < n; ++y)
-          for (uint32_t x = 0; x < n; ++x) {
-            const Eigen::Vector3d p = r.scene.cell.lo + Eigen::Vector3d((x + 0.5) * size.x(), (y + 0.5) * size.y(), (z + 0.5) * size.z());
-            const StaticOcclusionNode& st = r.statics->leafAt(p);
-            bool isFree = false;
-            for (uint32_t c = 0; c < r.scene.cameras.size() && !isFree; ++c) {
-              const Camera& cam = r.scene.cameras[c];
-              Eigen::Vector2d px;
-              if (!cam.project(p, px) || !cam.inImage(px) || (st.partial >> c & 1)) continue;
-              const size_t i = size_t(std::lround(px.y())) * cam.width + size_t(std::lround(px.x()));
-              isFree = !r.sil[0][c][i] && !r.robot[0][c][i];
-            }
-            occupied[(size_t(z) * n + y) * n + x] = !isFree;
-          }
-    };
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(slab, n * t / threads, n * (t + 1) / threads);
-    slab(0, n / threads);
-    for (auto& t : pool) t.join();
+    carve(r, uint32_t(state.range(0)), occupied);
     benchmark::DoNotOptimize(occupied.data());
   }
+  uint64_t freeCount = 0;
   for (uint8_t v : occupied) freeCount += !v;
   state.counters["free_fraction"] = double(freeCount) / double(occupied.size());
 }
 BENCHMARK(BM_VoxelCarving)->Name("voxel_carving/1920x1080/n")->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The octree at depth d (2^d cells per axis), alternating between the two frames: each
-// iteration is a frame whose pyramids changed against the previous one.
+const BackendKind kKinds[] = {BackendKind::Cpu, BackendKind::Vulkan, BackendKind::OpenCL};
+
+// The octree at depth d (2^d cells per axis) on a backend, alternating between the two frames:
+// each iteration is a frame whose pyramids changed against the previous one.
 void BM_Octree(benchmark::State& state, bool incremental) {
   const Rig& r = rig();
-  auto dev = createDevice(BackendKind::Cpu);
+  Device* dev = bench::deviceOrSkip(kKinds[state.range(1)], state);
+  if (!dev) return;
   OctreeUpdate o(*dev, r.scene.cameras, r.scene.cell, uint32_t(state.range(0)), r.statics.get());
   o.update(r.inputs(1));
   int f = 0;
@@ -124,8 +132,42 @@ void BM_Octree(benchmark::State& state, bool incremental) {
 }
 void BM_OctreeIncremental(benchmark::State& s) { BM_Octree(s, true); }
 void BM_OctreeFull(benchmark::State& s) { BM_Octree(s, false); }
-BENCHMARK(BM_OctreeIncremental)->Name("octree_update/host/1920x1080/depth")->Arg(7)->Arg(8)->Arg(9)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_OctreeFull)->Name("octree_rebuild/host/1920x1080/depth")->Arg(7)->Arg(8)->Arg(9)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: depth, backend (0 cpu, 1 vulkan, 2 opencl).
+BENCHMARK(BM_OctreeIncremental)->Name("octree_update/1920x1080/depth_backend")->ArgsProduct({{7, 8, 9}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctreeFull)->Name("octree_rebuild/1920x1080/depth_backend")->ArgsProduct({{7, 8, 9}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Where the octree at depth 8 and carving at 256^3 resolve the same voxels (a depth-8 leaf is
+// one carving voxel; a coarser leaf covers several), do they agree? The octree judges a voxel by
+// every pixel its box touches, carving by the pixel of its centre, so the octree may keep what
+// carving frees, never the other way round.
+void BM_OctreeVsCarving(benchmark::State& state) {
+  const Rig& r = rig();
+  Device* dev = bench::deviceOrSkip(BackendKind::Cpu, state);
+  if (!dev) return;
+  constexpr uint32_t kDepth = 8, n = 1u << kDepth;
+  std::vector<uint8_t> carved;
+  uint64_t octFreeCarvedOcc = 0, carvedFreeOctNot = 0, same = 0;
+  for (auto _ : state) {
+    OctreeUpdate o(*dev, r.scene.cameras, r.scene.cell, kDepth, r.statics.get());
+    o.update(r.inputs(0));
+    carve(r, n, carved);
+    octFreeCarvedOcc = carvedFreeOctNot = same = 0;
+    const Eigen::Vector3d size = (r.scene.cell.hi - r.scene.cell.lo) / double(n);
+    for (uint32_t z = 0; z < n; ++z)
+      for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+          const Eigen::Vector3d p = r.scene.cell.lo + Eigen::Vector3d((x + 0.5) * size.x(), (y + 0.5) * size.y(), (z + 0.5) * size.z());
+          const bool octFree = o.stateAt(p) == OctState::Free, carvedFree = !carved[(size_t(z) * n + y) * n + x];
+          octFreeCarvedOcc += octFree && !carvedFree;
+          carvedFreeOctNot += carvedFree && !octFree;
+          same += octFree == carvedFree;
+        }
+  }
+  state.counters["agree_fraction"] = double(same) / double(size_t(n) * n * n);
+  state.counters["octree_free_carving_not"] = double(octFreeCarvedOcc);
+  state.counters["carving_free_octree_not"] = double(carvedFreeOctNot);
+}
+BENCHMARK(BM_OctreeVsCarving)->Name("octree_vs_carving/1920x1080/256")->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hg

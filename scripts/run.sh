@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
-# The main job: build, list the backends, build quadtrees of a generated 1920x1080 mask
-# sequence on every available backend with per-pass timings, preview the default synthetic
-# workcell, and run the occlusion stage on a short synthetic dataset (JSON reports and PNG
-# previews in build/reports/).
+# The main job: build, list the backends, and reconstruct the default synthetic workcell (every
+# camera node's segmentation, the server's occlusion stage and octree update, frame by frame,
+# scored against the ground truth). Then each stage on its own: quadtrees of a generated
+# 1920x1080 mask sequence, a preview of the workcell, and a short quarter-size dataset through
+# occlusion, segmentation and the octree on every available backend (JSON reports, PNG
+# previews and octrees in build/reports/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh build
 mkdir -p build/reports
 ./build/host/hullgraph devices --report build/reports/devices.json
+# The default workcell (generated once at 960x540, 120 frames, and cached), octree depth 9.
+./build/host/hullgraph reconstruct --out build/reports/reconstruct-default \
+  --report build/reports/reconstruct-default.json
 for backend in cpu vulkan opencl; do
   if ./build/host/hullgraph devices | grep -q "^$backend *available"; then
     ./build/host/hullgraph quadtree --backend "$backend" --width 1920 --height 1080 --frames 30 \
@@ -44,10 +49,14 @@ if [[ -f "$vtest" ]]; then
   ./build/host/hullgraph segment --video "$vtest" --frames 300 --peers mog2 --no-silhouettes \
     --out build/reports/segment-vtest --report build/reports/segment-vtest.json
 fi
-# The server's octree of dynamic obstacles from the same frames (CPU host code for now; the
-# octree kernels are still to come): from ground-truth silhouettes (no occupied voxel may come out
-# free) and from the camera nodes' own, scored against the ground truth.
-./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 7 --silhouettes gt \
+# The server's octree of dynamic obstacles from the same frames: from ground-truth silhouettes
+# (no occupied voxel may come out free, else exit 1), then from the camera nodes' own on every
+# backend, scored against the ground truth.
+./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 8 --silhouettes gt \
   --out build/reports/reconstruct-gt --report build/reports/reconstruct-gt.json
-./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 7 \
-  --out build/reports/reconstruct --report build/reports/reconstruct.json
+for backend in cpu vulkan opencl; do
+  if ./build/host/hullgraph devices | grep -q "^$backend *available"; then
+    ./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 8 --backend "$backend" \
+      --out "build/reports/reconstruct-$backend" --report "build/reports/reconstruct-$backend.json"
+  fi
+done

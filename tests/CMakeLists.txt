@@ -187,8 +187,15 @@ add_test(NAME cli.reconstruct_gt COMMAND ${HG_EXPECT} 0 "wrote .*octree.ply" -- 
   --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-gt.json)
 add_test(NAME cli.reconstruct_segment COMMAND ${HG_EXPECT} 0 "wrote .*octree.ply" -- $<TARGET_FILE:hullgraph>
   reconstruct --dataset ${HG_SYNTH_DIR} --depth 6 --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-seg)
-set_tests_properties(cli.reconstruct_gt cli.reconstruct_segment PROPERTIES FIXTURES_REQUIRED synth_small
-  LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
+# The whole pipeline, octree included, on the GPU backends (with ground-truth silhouettes: the
+# safety check runs on their octrees too).
+foreach(backend vulkan opencl)
+  add_test(NAME cli.reconstruct_${backend} COMMAND ${HG_EXPECT} 0 "wrote .*octree.ply" -- $<TARGET_FILE:hullgraph>
+    reconstruct --dataset ${HG_SYNTH_DIR} --depth 6 --silhouettes gt --backend ${backend} --frames 12
+    --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-${backend})
+endforeach()
+set_tests_properties(cli.reconstruct_gt cli.reconstruct_segment cli.reconstruct_vulkan cli.reconstruct_opencl
+  PROPERTIES FIXTURES_REQUIRED synth_small LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
 set_tests_properties(cli.reconstruct_gt PROPERTIES FIXTURES_SETUP reconstruct_bt)
 # OctoMap's own tools read the .bt.
 find_program(HG_BT2VRML bt2vrml)
@@ -198,6 +205,7 @@ if(HG_BT2VRML)
     FAIL_REGULAR_EXPRESSION "rror|annot")
 endif()
 hg_cli_error(cli.reconstruct_missing_dataset reconstruct --dataset /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+hg_cli_error(cli.reconstruct_bad_depth reconstruct --dataset /nonexistent --depth 13 --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 hg_cli_error(cli.reconstruct_bad_preview reconstruct --dataset ${HG_SYNTH_DIR} --preview-frame 99 --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 hg_cli_error(cli.reconstruct_bad_silhouettes reconstruct --dataset ${HG_SYNTH_DIR} --silhouettes magic --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.reconstruct_bad_preview cli.reconstruct_bad_silhouettes PROPERTIES FIXTURES_REQUIRED synth_small)

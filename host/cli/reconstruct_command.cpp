@@ -30,7 +30,7 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
                                "Camera-node segmentation, robot occlusion and the octree of dynamic obstacles, frame by "
                                "frame, against the ground truth");
   c->add_option("--dataset", a.dataset, "Dataset folder (default: the default workcell at 960x540, generated once and cached)");
-  c->add_option("--out", a.out, "Write octree.bt, octree.ply and preview.png here")->required();
+  c->add_option("--out", a.out, "Write octree.bt, octree.ply and preview.png here (default: hullgraph-reconstruct)");
   c->add_option("--backend", a.backend, "cpu, vulkan or opencl (camera nodes, occlusion and the octree)");
   c->add_option("--depth", a.depth, "Octree depth (9: 512 cells per axis)")->check(CLI::Range(1, 12));
   c->add_option("--unknown-depth", a.unknownDepth,
@@ -123,7 +123,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   OctreeUpdate octree(*dev, cams, scene.cell, a.depth, &statics, a.unknownDepth);
 
   json perFrame = json::array();
-  double segMs = 0, occMs = 0, octMs = 0, maxFn = 0, maxFnAll = 0, iouSum = 0, excessSum = 0;
+  double segMs = 0, occMs = 0, octMs = 0, levelsMs = 0, maxFn = 0, maxFnAll = 0, iouSum = 0, excessSum = 0;
   uint64_t visited = 0, kept = 0;
   uint32_t scored = 0;
   std::vector<RgbImage> previewImages(nc);
@@ -167,7 +167,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     }
     const OctreeStats st = a.fullUpdate ? octree.rebuild(inputs) : octree.update(inputs);
     json row = {{"frame", f},           {"segmentation_ms", seg}, {"occlusion_ms", occ},
-                {"octree_ms", st.ms},   {"visited", st.visited},  {"kept", st.kept},
+                {"octree_ms", st.ms},   {"octree_levels_ms", st.deviceMs}, {"visited", st.visited},  {"kept", st.kept},
                 {"changed", st.changed}, {"leaves", st.leaves},    {"nodes", st.nodes},
                 {"occupied_m3", st.occupiedVolume}, {"unknown_m3", st.unknownVolume}};
     double fn = -1, iou = -1;
@@ -191,6 +191,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     segMs += seg;
     occMs += occ;
     octMs += st.ms;
+    levelsMs += st.deviceMs;
     visited += st.visited;
     kept += st.kept;
     if (f % 8 == 0 || f + 1 == frames)
@@ -215,9 +216,9 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const double n = frames;
   std::printf("reconstruct: %s, %zu cameras %ux%u, %u frames, octree depth %u, silhouettes %s, backend %s\n", dir.c_str(), nc,
               cams[0].width, cams[0].height, frames, a.depth, a.silhouettes.c_str(), a.backend.c_str());
-  std::printf("  per frame: segmentation %.1f ms (%.1f ms per camera), occlusion %.1f ms, octree update %.1f ms (host), "
-              "%.0f nodes checked, %.0f subtrees kept\n",
-              segMs / n, segMs / n / nc, occMs / n, octMs / n, visited / n, kept / n);
+  std::printf("  per frame: segmentation %.1f ms (%.1f ms per camera), occlusion %.1f ms, octree update %.1f ms "
+              "(its levels %.1f ms on the device), %.0f nodes checked, %.0f subtrees kept\n",
+              segMs / n, segMs / n / nc, occMs / n, octMs / n, levelsMs / n, visited / n, kept / n);
   std::printf("  once: static occlusion octree depth %u in %.0f ms\n", staticDepth, staticMs);
   if (scored)
     std::printf("  accuracy after start-up (%u frames): false-negative volume max %.6f m^3, IoU mean %.3f, excess %.3f m^3\n",
@@ -233,7 +234,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                          {"silhouettes", a.silhouettes},
                          {"frames", frames},
                          {"static_occlusion_ms", staticMs},
-                         {"mean_ms", {{"segmentation", segMs / n}, {"occlusion", occMs / n}, {"octree", octMs / n}}},
+                         {"mean_ms", {{"segmentation", segMs / n}, {"occlusion", occMs / n}, {"octree", octMs / n}, {"octree_levels", levelsMs / n}}},
                          {"accuracy",
                           {{"scored_frames", scored},
                            {"max_false_negative_m3", maxFn},

@@ -10,7 +10,7 @@
 namespace hg {
 
 struct ReconstructArgs {
-  std::string dataset, out, backend = "cpu", report, silhouettes = "segment";
+  std::string dataset, out = "hullgraph-reconstruct", backend = "cpu", report, silhouettes = "segment";
   uint32_t depth = 9, staticDepth = 0, frames = 0;
   int previewFrame = -1, unknownDepth = -1;
   bool fullUpdate = false;
