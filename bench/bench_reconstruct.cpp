@@ -25,7 +25,8 @@ struct Rig {
   std::unique_ptr<StaticOcclusion> statics;
   // Two frames: masks and pyramids (the second against the first, the first against the second).
   std::vector<std::vector<uint8_t>> sil[2], robot[2];
-  std::vector<QuadtreePyramid> silPyr[2], robotPyr[2];
+  // [2]: frame 0 again, against itself (no pixel changed).
+  std::vector<QuadtreePyramid> silPyr[3], robotPyr[3];
   Rig() {
     std::vector<PolygonMesh> obstacles;
     for (const auto& o : scene.statics) obstacles.push_back(o.mesh);
@@ -46,6 +47,10 @@ struct Rig {
         const auto prevRobot = quadtreeReference(layout, robot[1 - f][c].data(), nullptr);
         silPyr[f].emplace_back(layout, quadtreeReference(layout, sil[f][c].data(), prevSil.data()));
         robotPyr[f].emplace_back(layout, quadtreeReference(layout, robot[f][c].data(), prevRobot.data()));
+        if (f == 0) {
+          silPyr[2].emplace_back(layout, quadtreeReference(layout, sil[0][c].data(), silPyr[0].back().words().data()));
+          robotPyr[2].emplace_back(layout, quadtreeReference(layout, robot[0][c].data(), robotPyr[0].back().words().data()));
+        }
       }
   }
   std::vector<OctreeCameraInput> inputs(int f) const {
@@ -107,20 +112,20 @@ const BackendKind kKinds[] = {BackendKind::Cpu, BackendKind::Vulkan, BackendKind
 
 // The octree at depth d (2^d cells per axis) on a backend, alternating between the two frames:
 // each iteration is a frame whose pyramids changed against the previous one.
-void BM_Octree(benchmark::State& state, bool incremental) {
+void BM_Octree(benchmark::State& state, bool incremental, bool unchanged = false) {
   const Rig& r = rig();
   Device* dev = bench::deviceOrSkip(kKinds[state.range(1)], state);
   if (!dev) return;
   OctreeUpdate o(*dev, r.scene.cameras, r.scene.cell, uint32_t(state.range(0)), r.statics.get());
-  o.update(r.inputs(1));
-  int f = 0;
+  o.update(r.inputs(unchanged ? 0 : 1));
+  int f = unchanged ? 2 : 0;
   double visited = 0, kept = 0, deviceMs = 0;
   for (auto _ : state) {
     const OctreeStats& s = incremental ? o.update(r.inputs(f)) : o.rebuild(r.inputs(f));
     visited += double(s.visited);
     kept += double(s.kept);
     deviceMs += s.deviceMs;
-    f ^= 1;
+    if (!unchanged) f ^= 1;
   }
   state.counters["nodes_checked"] = visited / double(state.iterations());
   state.counters["subtrees_kept"] = kept / double(state.iterations());
@@ -132,9 +137,13 @@ void BM_Octree(benchmark::State& state, bool incremental) {
 }
 void BM_OctreeIncremental(benchmark::State& s) { BM_Octree(s, true); }
 void BM_OctreeFull(benchmark::State& s) { BM_Octree(s, false); }
+// The same frame again: nothing changed, so the frame only copies the tree (the floor of the
+// incremental update's cost).
+void BM_OctreeUnchanged(benchmark::State& s) { BM_Octree(s, true, true); }
 // Args: depth, backend (0 cpu, 1 vulkan, 2 opencl).
 BENCHMARK(BM_OctreeIncremental)->Name("octree_update/1920x1080/depth_backend")->ArgsProduct({{7, 8, 9}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OctreeFull)->Name("octree_rebuild/1920x1080/depth_backend")->ArgsProduct({{7, 8, 9}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctreeUnchanged)->Name("octree_unchanged/1920x1080/depth_backend")->ArgsProduct({{9}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Where the octree at depth 8 and carving at 256^3 resolve the same voxels (a depth-8 leaf is
 // one carving voxel; a coarser leaf covers several), do they agree? The octree judges a voxel by
