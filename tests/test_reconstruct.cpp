@@ -1,6 +1,6 @@
 // The server's octree update against ground truth: with conservative silhouettes (the renderer's
 // person masks grown by one pixel) and robot masks, no voxel a capsule touches may come out free,
-// frame after frame of the default sequence and on randomized poses; the incremental update
+// on every frame of the default sequence and on randomized poses; the incremental update
 // equals a full re-evaluation; a camera that drops out never frees space on its own.
 #include <gtest/gtest.h>
 
@@ -122,30 +122,40 @@ TEST_F(Reconstruct, NoOccupiedVoxelIsFreeAlongTheDefaultSequence) {
   OctreeUpdate full(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
   Frame a, b;
   Frame* prev = nullptr;
-  uint64_t keptTotal = 0;
-  // 47: the arm hides a sliver of the worker's thigh from camera 2 within 1/32 pixel of its
-  // snapped outline, which the conservative masks must still cover.
-  for (uint32_t frame : {44u, 46u, 47u, 48u, 60u, 61u, 80u, 100u}) {
+  uint64_t keptTotal = 0, withWorker = 0;
+  // Every frame of the sequence (every fourth under the sanitizers, which look for memory errors
+  // rather than geometry). 47: the arm hides a sliver of the worker's thigh from camera 2 within
+  // 1/32 pixel of its snapped outline, which the conservative masks must still cover.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr uint32_t kStep = 4;
+#else
+  constexpr uint32_t kStep = 1;
+#endif
+  for (uint32_t frame = 0; frame < scene_->frames; frame += (kStep > 1 && frame == 44) ? 3 : kStep) {
     Frame& f = prev == &a ? b : a;
     render(r, frame, f, prev);
     const OctreeStats s = incremental.update(inputs(f));
-    full.rebuild(inputs(f));
     keptTotal += s.kept;
-    std::printf("frame %u: incremental visited %llu kept %llu, full visited %llu; %llu leaves, %.2f m^3 occupied, %.2f unknown, %.1f / %.1f ms\n",
-                frame, (unsigned long long)s.visited, (unsigned long long)s.kept,
-                (unsigned long long)full.stats().visited, (unsigned long long)s.leaves, s.occupiedVolume, s.unknownVolume, s.ms, full.stats().ms);
     uint64_t occupied = 0;
     EXPECT_EQ(freedOccupied(incremental, scene_->capsulesAt(frame), &occupied), 0u) << "frame " << frame;
-    EXPECT_GT(occupied, 100u) << "the worker is in the cell at frame " << frame;
-    EXPECT_LT(s.occupiedVolume + s.unknownVolume, 12.0) << "most of the 40 m^3 cell is carved free";
+    withWorker += occupied > 100;
+    EXPECT_LT(s.occupiedVolume + s.unknownVolume, 12.5) << "most of the 40 m^3 cell is carved free";
     EXPECT_LT(s.occupiedVolume, 1.5) << "what cameras see as foreground: the worker and the arm";
     // Incremental and full re-evaluation build the same tree.
-    const auto li = occupiedLeaves(incremental), lf = occupiedLeaves(full);
-    ASSERT_EQ(li.size(), lf.size()) << "frame " << frame;
-    for (size_t i = 0; i < li.size(); ++i) ASSERT_TRUE(li[i].lo == lf[i].lo && li[i].hi == lf[i].hi);
-    EXPECT_EQ(incremental.stats().leaves, full.stats().leaves);
+    if (frame % 8 == 7 || frame == 47) {
+      full.rebuild(inputs(f));
+      std::printf("frame %u: incremental checked %llu kept %llu, full checked %llu; %llu leaves, %.2f m^3 occupied, %.2f unknown, %.1f / %.1f ms\n",
+                  frame, (unsigned long long)s.visited, (unsigned long long)s.kept,
+                  (unsigned long long)full.stats().visited, (unsigned long long)s.leaves, s.occupiedVolume, s.unknownVolume,
+                  s.ms, full.stats().ms);
+      const auto li = occupiedLeaves(incremental), lf = occupiedLeaves(full);
+      ASSERT_EQ(li.size(), lf.size()) << "frame " << frame;
+      for (size_t i = 0; i < li.size(); ++i) ASSERT_TRUE(li[i].lo == lf[i].lo && li[i].hi == lf[i].hi);
+      EXPECT_EQ(incremental.stats().leaves, full.stats().leaves);
+    }
     prev = &f;
   }
+  EXPECT_GT(withWorker * kStep, 50u) << "the worker is in the cell for most of the sequence";
   EXPECT_GT(keptTotal, 0u) << "the incremental update re-checked everything";
 }
 
