@@ -21,6 +21,7 @@ add_library(hg_kernels SHARED
   segment/segment_fast.cpp
   segment/segment_passes.cpp
   octree/octree_ref.cpp
+  octree/octree_fast.cpp
   octree/octree_passes.cpp)
 add_dependencies(hg_kernels hg_kernel_blobs)
 target_include_directories(hg_kernels

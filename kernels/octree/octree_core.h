@@ -181,6 +181,15 @@ HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, 
   return r;
 }
 
+// The CPU backend's fast path (octree_fast.cpp) includes this text with HG_OCT_FAST_PROJECT
+// naming a vectorized projection with the same results; everything else is shared.
+#if defined(__cplusplus) && defined(HG_OCT_FAST_PROJECT)
+OctRect HG_OCT_FAST_PROJECT(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span);
+#define HG_OCT_PROJECT HG_OCT_FAST_PROJECT
+#else
+#define HG_OCT_PROJECT octProject
+#endif
+
 // One bit of a pyramid node: plane 0 any, 1 all, 2 changed (see quadtree_params.h).
 HG_OFN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint plane, hg_uint x, hg_uint y) {
   hg_uint lb = cb + HG_OCT_CAM_LEVEL + 5u * l;
@@ -406,7 +415,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
     bool changed = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
     for (hg_uint c = 0u; c < p.cameras && !changed; ++c) {
       if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
-      rs[c] = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+      rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
       changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c]);
     }
@@ -417,7 +426,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
       hg_uint st = tree[nb + HG_OCT_N_STATIC];
       for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
         if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
-        if (((projected >> c) & 1u) == 0u) rs[c] = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        if (((projected >> c) & 1u) == 0u) rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
         a = octAddVote(HG_OCT_BUFS_ARG a, c, rs[c], st);
       }
       state = octVerdict(p, a);
