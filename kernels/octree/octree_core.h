@@ -197,6 +197,25 @@ HG_OFN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg
   return (word >> (x & 31u)) & 1u;
 }
 
+// One pyramid node of a walk (see octWalk), given what the walk has seen so far (bit 0: an empty
+// pixel, bit 1: a full one): returns the new `seen` | action << 2, action 0: the node is
+// settled, 1: the walk's answer is known (a change, or both kinds of pixel), 2: look inside it.
+HG_OFN hg_uint octVisit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint x, hg_uint y, bool inside,
+                        hg_uint changes, hg_uint seen) {
+  if (changes != 0u) {
+    if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 2u, x, y) == 0u) return seen;
+    return seen | ((inside || l == 0u) ? 4u : 8u);
+  }
+  if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 1u, x, y) != 0u) {
+    seen |= 2u;
+  } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 0u, x, y) == 0u) {
+    seen |= 1u;
+  } else {
+    return seen | (inside ? 4u : 8u);
+  }
+  return seen == 3u ? (seen | 4u) : seen;
+}
+
 // Level 0 read row by row over r: the same answers as octWalk's descent (one bit per pixel,
 // 32 pixels per word), cheaper for rectangles of a few rows.
 HG_OFN hg_uint octScanRows(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
@@ -241,19 +260,10 @@ HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, h
   for (hg_uint y = y0 >> L; y <= (y1 - 1u) >> L; ++y)
     for (hg_uint x = x0 >> L; x <= (x1 - 1u) >> L; ++x) {
       bool inside = (x << L) >= x0 && octMinU((x + 1u) << L, W) <= x1 && (y << L) >= y0 && octMinU((y + 1u) << L, H) <= y1;
-      if (changes != 0u) {
-        if (octBit(HG_OCT_BUFS_ARG cb, pbase, L, 2u, x, y) == 0u) continue;
-        if (inside || L == 0u) return 1u;
-        open = true;
-      } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, L, 1u, x, y) != 0u) {
-        seen |= 2u;
-      } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, L, 0u, x, y) == 0u) {
-        seen |= 1u;
-      } else {
-        if (inside) return HG_OCT_Q_MIXED;
-        open = true;
-      }
-      if (seen == 3u) return HG_OCT_Q_MIXED;
+      hg_uint v = octVisit(HG_OCT_BUFS_ARG cb, pbase, L, x, y, inside, changes, seen);
+      seen = v & 3u;
+      if ((v >> 2u) == 1u) return changes != 0u ? 1u : HG_OCT_Q_MIXED;
+      if ((v >> 2u) == 2u) open = true;
     }
   if (!open) return changes != 0u ? 0u : (seen == 2u ? HG_OCT_Q_FULL : HG_OCT_Q_EMPTY);
   if (y1 - y0 <= 32u) return octScanRows(HG_OCT_BUFS_ARG cb, pbase, r, changes);
@@ -273,22 +283,10 @@ HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, h
     hg_uint nx0 = x << l, ny0 = y << l;
     hg_uint nx1 = octMinU((x + 1u) << l, W), ny1 = octMinU((y + 1u) << l, H);
     bool inside = nx0 >= x0 && nx1 <= x1 && ny0 >= y0 && ny1 <= y1;
-    bool descend = false;
-    if (changes != 0u) {
-      if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 2u, x, y) != 0u) {
-        if (inside || l == 0u) return 1u;
-        descend = true;
-      }
-    } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 1u, x, y) != 0u) {
-      seen |= 2u;
-    } else if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 0u, x, y) == 0u) {
-      seen |= 1u;
-    } else {
-      if (inside) return HG_OCT_Q_MIXED;
-      descend = true;
-    }
-    if (seen == 3u) return HG_OCT_Q_MIXED;
-    if (descend) {
+    hg_uint v = octVisit(HG_OCT_BUFS_ARG cb, pbase, l, x, y, inside, changes, seen);
+    seen = v & 3u;
+    if ((v >> 2u) == 1u) return changes != 0u ? 1u : HG_OCT_Q_MIXED;
+    if ((v >> 2u) == 2u) {
       hg_uint cl = l - 1u;
       hg_uint lw = cam[cb + HG_OCT_CAM_LEVEL + 5u * cl], lh = cam[cb + HG_OCT_CAM_LEVEL + 5u * cl + 1u];
       for (hg_uint cy = 2u * y; cy < 2u * y + 2u; ++cy)
@@ -352,6 +350,7 @@ HG_STRUCT(OctVotes) {
   hg_uint evidence;    // a mixed vote over more than 2x2 pixels
   hg_uint visibility;  // an undecided vote
   hg_uint seen;        // some camera sees foreground on it
+  hg_uint freeCam;     // the camera that voted free, + 1 (0: none)
 };
 
 HG_OFN OctVotes octNoVotes() {
@@ -360,12 +359,16 @@ HG_OFN OctVotes octNoVotes() {
   a.evidence = 0u;
   a.visibility = 0u;
   a.seen = 0u;
+  a.freeCam = 0u;
   return a;
 }
 
 HG_OFN OctVotes octAddVote(HG_OCT_BUFS_PARAM OctVotes a, hg_uint c, OctRect r, hg_uint st) {
   hg_uint v = octVote(HG_OCT_BUFS_ARG c, r, st);
-  if (v == HG_OCT_V_FREE) a.free = 1u;
+  if (v == HG_OCT_V_FREE) {
+    a.free = 1u;
+    a.freeCam = c + 1u;
+  }
   if (v == HG_OCT_V_MIXED) {
     a.seen = 1u;
     // Children of a node that touches at most 2x2 pixels cannot be told apart any better.
@@ -403,9 +406,11 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   hg_uint old = tree[nb + HG_OCT_N_OLD];
   hg_uint span = 1u << (p.maxDepth - p.depth);
   hg_uint gx = (xy & 0xFFFFu) * span, gy = (xy >> 16u) * span, gz = (zf & 0xFFFFu) * span;
-  hg_uint oldState = old != HG_OCT_NONE ? (prev[octNodeBase(old) + HG_OCT_N_RESULT] & 3u) : HG_OCT_UNKNOWN;
+  hg_uint oldResult = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_RESULT] : HG_OCT_UNKNOWN;
+  hg_uint oldState = oldResult & 3u;
   hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
   hg_uint state = oldState, mode = oldChild != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE, bits = 0u;
+  hg_uint freeCam = (oldResult >> HG_OCT_R_FREE_CAM_SHIFT) & 63u;
   if ((zf & HG_OCT_F_COPY) == 0u) {
     // Each present camera's projection at most once, for the change test and the votes, and
     // only as far as needed: the change test stops at the first changed camera, the votes at
@@ -413,11 +418,20 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
     OctRect rs[HG_OCT_MAX_CAMERAS];
     hg_uint projected = 0u;
     bool changed = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
-    for (hg_uint c = 0u; c < p.cameras && !changed; ++c) {
-      if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
+    if (!changed && oldState == HG_OCT_FREE && freeCam != 0u) {
+      // A free node stays free while the camera that freed it sees nothing new there: that
+      // camera's vote alone decides, whatever the others see.
+      hg_uint c = freeCam - 1u;
       rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
       changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c]);
+    } else {
+      for (hg_uint c = 0u; c < p.cameras && !changed; ++c) {
+        if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
+        rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        projected |= 1u << c;
+        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c]);
+      }
     }
     if (!changed) {
       bits = HG_OCT_R_KEPT;
@@ -430,13 +444,14 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
         a = octAddVote(HG_OCT_BUFS_ARG a, c, rs[c], st);
       }
       state = octVerdict(p, a);
+      freeCam = a.freeCam;
       mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
       bits = HG_OCT_R_CHECKED;
       if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
         bits |= HG_OCT_R_CHANGED;
     }
   }
-  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits;
+  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits | (state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT : 0u);
   tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
 }
 

@@ -68,6 +68,7 @@
 #define HG_OCT_R_CHECKED 16u   // the node's projections were checked this frame
 #define HG_OCT_R_KEPT 32u      // no changed pixel under it: kept with its subtree
 #define HG_OCT_R_CHANGED 64u   // its state or its subdivision differs from the previous frame
+#define HG_OCT_R_FREE_CAM_SHIFT 8u  // bits 8..13 of a free node: the camera that freed it, + 1
 
 // octree.check / octree.emit: one invocation per node of `depth`, dispatched indirectly.
 // octree.scan: one workgroup; turns child counts of level `depth` into child indices and
