@@ -327,12 +327,14 @@ HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
 }
 
 // Whether camera c has a changed pixel under a node with projection r. A node across the
-// camera's plane has no rectangle, but its children do: any change in that image may concern them.
-HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r) {
+// camera's plane has no rectangle and the camera's vote on it ignores the image, but its
+// children's votes do not: a node with children must see any change in that image, a leaf none.
+HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChildren) {
   hg_uint cb = c * HG_OCT_CAM_WORDS;
   hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
   if ((flags & HG_OCT_CAM_PRESENT) == 0u) return false;
   if ((r.flags & HG_OCT_P_BEHIND) != 0u) {
+    if (!hasChildren) return false;
     r.x0 = 0;
     r.y0 = 0;
     r.x1 = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
@@ -424,13 +426,13 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
       hg_uint c = freeCam - 1u;
       rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
-      changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c]);
+      changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], oldChild != 0u);
     } else {
       for (hg_uint c = 0u; c < p.cameras && !changed; ++c) {
         if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
         rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
         projected |= 1u << c;
-        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c]);
+        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], oldChild != 0u);
       }
     }
     if (!changed) {
