@@ -76,28 +76,31 @@ const OctreeStats& OctreeUpdate::run(const std::vector<OctreeCameraInput>& input
   first_ = false;
   const std::vector<uint32_t>& tree = kernels_->run(inputs_, force || presenceChanged);
   stats_.deviceMs = kernels_->deviceMs();
+  // One pass over the levels as laid out (level d's nodes are contiguous) instead of a walk.
   const uint32_t n = octreeNodeCount(tree);
   nodes_.resize(n);
-  for (uint32_t i = 0; i < n; ++i) {
-    const uint32_t r = octreeResult(tree, i);
-    nodes_[i] = {octreeChild(tree, i), OctState(r & 3u)};
-    stats_.visited += (r & HG_OCT_R_CHECKED) != 0;
-    stats_.kept += (r & HG_OCT_R_KEPT) != 0;
-    stats_.changed += (r & HG_OCT_R_CHANGED) != 0;
-  }
-  walk(0, 0, 0, 0, 0, [&](uint32_t i, uint32_t d, uint32_t, uint32_t, uint32_t) {
-    ++stats_.nodes;
-    if (nodes_[i].firstChild) return;
-    ++stats_.leaves;
-    const Eigen::Vector3d s = (root_.hi - root_.lo) / double(1u << d);
-    if (nodes_[i].state == OctState::Occupied) {
-      ++stats_.occupiedLeaves;
-      stats_.occupiedVolume += s.x() * s.y() * s.z();
-    } else if (nodes_[i].state == OctState::Unknown) {
-      ++stats_.unknownLeaves;
-      stats_.unknownVolume += s.x() * s.y() * s.z();
+  const Eigen::Vector3d cell = root_.hi - root_.lo;
+  for (uint32_t d = 0; d <= grid_.maxDepth; ++d) {
+    const uint32_t begin = tree[HG_OCT_H_START + d], end = begin + tree[HG_OCT_H_COUNT + d];
+    const double volume = cell.prod() / double(uint64_t(1) << (3 * d));
+    for (uint32_t i = begin; i < end && i < n; ++i) {
+      const uint32_t r = octreeResult(tree, i), child = octreeChild(tree, i);
+      nodes_[i] = {child, OctState(r & 3u)};
+      stats_.visited += (r & HG_OCT_R_CHECKED) != 0;
+      stats_.kept += (r & HG_OCT_R_KEPT) != 0;
+      stats_.changed += (r & HG_OCT_R_CHANGED) != 0;
+      ++stats_.nodes;
+      if (child) continue;
+      ++stats_.leaves;
+      if (nodes_[i].state == OctState::Occupied) {
+        ++stats_.occupiedLeaves;
+        stats_.occupiedVolume += volume;
+      } else if (nodes_[i].state == OctState::Unknown) {
+        ++stats_.unknownLeaves;
+        stats_.unknownVolume += volume;
+      }
     }
-  });
+  }
   stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return stats_;
 }
