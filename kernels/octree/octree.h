@@ -14,6 +14,17 @@
 //   octree.emit   per node with children: writes the 8 children of the next level.
 // The tree buffer is a history resource: the previous frame's tree is the other half.
 //
+// What "no changed pixel" means, so that the incremental tree is the full re-evaluation's
+// (the conformance suite checks it every frame): the change flags of every present camera's
+// silhouette and robot pyramids over the node's touched pixels; for a node that was free, only
+// those of the camera that freed it (its vote alone frees the node again); for a node across a
+// camera's plane, every pixel of that image if the node has children, none if it is a leaf (that
+// camera's vote on it does not look at the image). A camera that comes or goes makes the next
+// frame check every node (OctreeUpdate does that).
+//
+// The CPU backend runs octree.check with the corner projection in AVX2 lanes
+// (octree_fast.cpp), lane k doing corner k's scalar operations in the same order.
+//
 // Per node and camera (octree_core.h): the 8 corners are projected (pinhole, undistorted images:
 // cameras with lens distortion are refused; undistort the images first), and the touched pixels
 // (within 1/64 pixel) are queried in the silhouette and robot pyramids. A camera votes
