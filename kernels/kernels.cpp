@@ -4,6 +4,20 @@
 
 namespace hg {
 
+void addKernel(KernelRegistry& registry, const KernelSpec& spec) {
+  KernelDesc d;
+  d.name = spec.name;
+  d.bufferCount = spec.buffers;
+  d.paramBytes = spec.paramBytes;
+  d.localSize = {spec.localX, 1, 1};
+  d.cpuReference = spec.reference;
+  d.cpuFast = spec.fast;
+  d.spirv = spec.spirv;
+  d.openclSource = spec.openclSource;
+  d.openclEntry = spec.openclEntry;
+  registry.add(std::move(d));
+}
+
 const KernelRegistry& KernelRegistry::global() {
   static const KernelRegistry registry = [] {
     KernelRegistry r;

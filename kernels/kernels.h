@@ -1,8 +1,31 @@
 #pragma once
 // Registration of every kernel family into the global registry.
+#include <span>
+#include <string_view>
+
 #include "engine/kernel_registry.h"
 
+// The SPIR-V of a kernel where glslang was available at build time, else none (the Vulkan
+// backend then reports the kernel unavailable).
+#if HG_HAVE_SPIRV
+#define HG_SPV(x) std::span<const uint32_t>(x)
+#else
+#define HG_SPV(x) std::span<const uint32_t>()
+#endif
+
 namespace hg {
+
+// A 1D kernel's registration, for addKernel.
+struct KernelSpec {
+  const char* name = "";
+  uint32_t buffers = 0, paramBytes = 0, localX = 1;
+  CpuKernelFn reference = nullptr, fast = nullptr;
+  std::span<const uint32_t> spirv;
+  std::string_view openclSource;
+  const char* openclEntry = "";
+};
+void addKernel(KernelRegistry& registry, const KernelSpec& spec);
+
 void registerUtilKernels(KernelRegistry& registry);
 void registerQuadtreeKernels(KernelRegistry& registry);
 void registerRasterKernels(KernelRegistry& registry);

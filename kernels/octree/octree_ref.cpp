@@ -110,27 +110,12 @@ std::vector<uint8_t> octreeReferencePreorder(const OctreeInputs& inputs, const O
 void registerOctreeKernels(KernelRegistry& r) {
   auto k = [&](const char* name, uint32_t local, CpuKernelFn fn, std::span<const uint32_t> spirv, const char* entry,
                CpuKernelFn fast = nullptr) {
-    KernelDesc d;
-    d.name = name;
-    d.bufferCount = 5;
-    d.paramBytes = sizeof(OctreeLevelParams);
-    d.localSize = {local, 1, 1};
-    d.cpuReference = fn;
-    d.cpuFast = fast;
-    d.spirv = spirv;
-    d.openclSource = hg_cl_octree;
-    d.openclEntry = entry;
-    r.add(std::move(d));
+    addKernel(r, {.name = name, .buffers = 5, .paramBytes = sizeof(OctreeLevelParams), .localX = local,
+                  .reference = fn, .fast = fast, .spirv = spirv, .openclSource = hg_cl_octree, .openclEntry = entry});
   };
-#if HG_HAVE_SPIRV
-#define HG_SPV(x) std::span<const uint32_t>(x)
-#else
-#define HG_SPV(x) std::span<const uint32_t>()
-#endif
   k("octree.check", HG_OCT_LOCAL_X, checkRef, HG_SPV(hg_spv_octree_check), "octree_check", octreeCheckFast());
   k("octree.scan", HG_OCT_SCAN_LOCAL_X, scanRef, HG_SPV(hg_spv_octree_scan), "octree_scan");
   k("octree.emit", HG_OCT_LOCAL_X, emitRef, HG_SPV(hg_spv_octree_emit), "octree_emit");
-#undef HG_SPV
 }
 
 }  // namespace hg

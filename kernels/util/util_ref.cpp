@@ -58,28 +58,14 @@ void groupsForRef(const CpuKernelArgs& a) {
 void registerUtilKernels(KernelRegistry& r) {
   auto k = [&](const char* name, uint32_t buffers, uint32_t paramBytes, CpuKernelFn fn,
                std::span<const uint32_t> spirv, const char* entry) {
-    KernelDesc d;
-    d.name = name;
-    d.bufferCount = buffers;
-    d.paramBytes = paramBytes;
-    d.localSize = {HG_UTIL_LOCAL_X, 1, 1};
-    d.cpuReference = fn;
-    d.spirv = spirv;
-    d.openclSource = hg_cl_util;
-    d.openclEntry = entry;
-    r.add(std::move(d));
+    addKernel(r, {.name = name, .buffers = buffers, .paramBytes = paramBytes, .localX = HG_UTIL_LOCAL_X,
+                  .reference = fn, .spirv = spirv, .openclSource = hg_cl_util, .openclEntry = entry});
   };
-#if HG_HAVE_SPIRV
-#define HG_SPV(x) std::span<const uint32_t>(x)
-#else
-#define HG_SPV(x) std::span<const uint32_t>()
-#endif
   k("util.empty", 0, 0, emptyRef, HG_SPV(hg_spv_util_empty), "util_empty");
   k("util.iota", 1, sizeof(UtilIotaParams), iotaRef, HG_SPV(hg_spv_util_iota), "util_iota");
   k("util.add", 2, sizeof(UtilCountParams), addRef, HG_SPV(hg_spv_util_add), "util_add");
   k("util.groups_for", 2, sizeof(UtilCountParams), groupsForRef,
     HG_SPV(hg_spv_util_groups_for), "util_groups_for");
-#undef HG_SPV
 }
 
 }  // namespace hg
