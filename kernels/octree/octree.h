@@ -101,7 +101,7 @@ class OctreeKernels {
   const std::vector<uint32_t>& run(const OctreeInputs& inputs, bool force);
   const std::vector<uint32_t>& tree() const { return tree_; }
   uint32_t capacity() const { return capacity_; }
-  // Device time of the last frame's passes (ms) and the dispatches it recorded.
+  // Device time of the last frame's passes (ms).
   double deviceMs() const { return deviceMs_; }
   FrameGraph& graph();
 
