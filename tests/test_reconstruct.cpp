@@ -215,7 +215,7 @@ TEST_F(Reconstruct, ACameraThatDropsOutNeverFreesSpaceOnItsOwn) {
   // With no camera at all nothing is free.
   o.update(std::vector<OctreeCameraInput>(scene_->cameras.size()));
   EXPECT_EQ(o.stats().leaves, 1u);
-  EXPECT_EQ(o.nodes()[0].state, OctState::Unknown);
+  EXPECT_EQ(o.node(0).state, OctState::Unknown);
 }
 
 TEST_F(Reconstruct, OctomapExportIsConservativeAndReadsBack) {

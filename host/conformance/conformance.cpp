@@ -192,7 +192,7 @@ std::string runQuadtree(Device& dev, uint32_t w, uint32_t h, Pattern pattern) {
 
 }  // namespace
 
-std::string firstMismatch(const std::vector<uint32_t>& got, const std::vector<uint32_t>& want,
+std::string firstMismatch(std::span<const uint32_t> got, std::span<const uint32_t> want,
                           const std::function<std::string(size_t)>& describe) {
   if (got.size() != want.size())
     return "size " + std::to_string(got.size()) + " words, expected " + std::to_string(want.size());

@@ -3,6 +3,7 @@
 // device against the CPU reference, on random, structured and edge inputs, integers bit-exact.
 #include <functional>
 #include <string>
+#include <span>
 #include <vector>
 
 #include "engine/device.h"
@@ -33,7 +34,7 @@ std::vector<ConformanceResult> runConformance(Device& device, const std::string&
                                               const std::function<void(size_t, size_t)>& progress = {});
 
 // Words `got` vs `want`: "" if identical, else where they first differ (`describe` names a word).
-std::string firstMismatch(const std::vector<uint32_t>& got, const std::vector<uint32_t>& want,
+std::string firstMismatch(std::span<const uint32_t> got, std::span<const uint32_t> want,
                           const std::function<std::string(size_t)>& describe);
 
 }  // namespace hg

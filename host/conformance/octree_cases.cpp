@@ -137,11 +137,11 @@ std::string runOctree(Device& dev, const OctCase& oc) {
   // The CPU backend's trees, word for word.
   std::vector<std::vector<uint32_t>> cpuTrees;
   auto cpu = createDevice(BackendKind::Cpu);
-  runFrames(*cpu, oc, cams, grid, statics, [&](uint32_t, const OctreeInputs&, const std::vector<uint32_t>& t) {
-    cpuTrees.push_back(t);
+  runFrames(*cpu, oc, cams, grid, statics, [&](uint32_t, const OctreeInputs&, std::span<const uint32_t> t) {
+    cpuTrees.emplace_back(t.begin(), t.end());
     return std::string();
   });
-  return runFrames(dev, oc, cams, grid, statics, [&](uint32_t f, const OctreeInputs& in, const std::vector<uint32_t>& t) {
+  return runFrames(dev, oc, cams, grid, statics, [&](uint32_t f, const OctreeInputs& in, std::span<const uint32_t> t) {
     const std::vector<uint8_t> want = octreeReferencePreorder(in, statics), got = octreePreorder(t);
     if (got.size() != want.size())
       return std::to_string(got.size()) + " nodes, the reference walk has " + std::to_string(want.size());

@@ -100,7 +100,7 @@ OctomapExport writeOctomapBt(const OctreeUpdate& octree, const std::string& path
   // Free first, then occupied and unknown over it: where both touch a voxel, occupied wins.
   std::function<void(uint32_t, uint32_t, uint32_t, uint32_t, uint32_t)> walk = [&](uint32_t n, uint32_t d, uint32_t x,
                                                                                   uint32_t y, uint32_t z) {
-    const OctNode& node = octree.nodes()[n];
+    const OctNode node = octree.node(n);
     if (node.firstChild) {
       for (uint32_t i = 0; i < 8; ++i)
         walk(node.firstChild + i, d + 1, 2 * x + (i & 1), 2 * y + ((i >> 1) & 1), 2 * z + (i >> 2));

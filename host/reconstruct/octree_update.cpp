@@ -47,7 +47,6 @@ OctreeUpdate::OctreeUpdate(Device& device, std::vector<Camera> cameras, const Bo
       throw InputError("static occlusion was built for another cell");
   }
   kernels_ = std::make_unique<OctreeKernels>(device, inputs_, staticNodes(statics));
-  nodes_.push_back({0, OctState::Unknown});  // nothing is known before the first frame
   present_.assign(cameras_.size(), false);
 }
 
@@ -74,28 +73,27 @@ const OctreeStats& OctreeUpdate::run(const std::vector<OctreeCameraInput>& input
     inputs_.set(c, inputs[c].silhouette, inputs[c].robot);
   }
   first_ = false;
-  const std::vector<uint32_t>& tree = kernels_->run(inputs_, force || presenceChanged);
+  tree_ = kernels_->run(inputs_, force || presenceChanged);
+  const std::span<const uint32_t> tree = tree_;
   stats_.deviceMs = kernels_->deviceMs();
   // One pass over the levels as laid out (level d's nodes are contiguous) instead of a walk.
   const uint32_t n = octreeNodeCount(tree);
-  nodes_.resize(n);
   const Eigen::Vector3d cell = root_.hi - root_.lo;
   for (uint32_t d = 0; d <= grid_.maxDepth; ++d) {
     const uint32_t begin = tree[HG_OCT_H_START + d], end = begin + tree[HG_OCT_H_COUNT + d];
     const double volume = cell.prod() / double(uint64_t(1) << (3 * d));
     for (uint32_t i = begin; i < end && i < n; ++i) {
       const uint32_t r = octreeResult(tree, i), child = octreeChild(tree, i);
-      nodes_[i] = {child, OctState(r & 3u)};
       stats_.visited += (r & HG_OCT_R_CHECKED) != 0;
       stats_.kept += (r & HG_OCT_R_KEPT) != 0;
       stats_.changed += (r & HG_OCT_R_CHANGED) != 0;
       ++stats_.nodes;
       if (child) continue;
       ++stats_.leaves;
-      if (nodes_[i].state == OctState::Occupied) {
+      if ((r & 3u) == HG_OCT_OCCUPIED) {
         ++stats_.occupiedLeaves;
         stats_.occupiedVolume += volume;
-      } else if (nodes_[i].state == OctState::Unknown) {
+      } else if ((r & 3u) == HG_OCT_UNKNOWN) {
         ++stats_.unknownLeaves;
         stats_.unknownVolume += volume;
       }
@@ -112,13 +110,13 @@ OctState OctreeUpdate::stateAt(const Eigen::Vector3d& p) const {
   if ((p.array() < root_.lo.array()).any() || (p.array() >= root_.hi.array()).any()) return OctState::Unknown;
   Box3 b = root_;
   uint32_t n = 0;
-  while (nodes_[n].firstChild) {
+  while (const uint32_t first = node(n).firstChild) {
     const Eigen::Vector3d mid = 0.5 * (b.lo + b.hi);
     const uint32_t k = (p.x() >= mid.x() ? 1 : 0) | (p.y() >= mid.y() ? 2 : 0) | (p.z() >= mid.z() ? 4 : 0);
     for (int a = 0; a < 3; ++a) (k >> a & 1 ? b.lo[a] : b.hi[a]) = mid[a];
-    n = nodes_[n].firstChild + k;
+    n = first + k;
   }
-  return nodes_[n].state;
+  return node(n).state;
 }
 
 }  // namespace hg

@@ -60,7 +60,13 @@ class OctreeUpdate {
   // measured against); the tree and the next incremental frame are as after update().
   const OctreeStats& rebuild(const std::vector<OctreeCameraInput>& inputs);
 
-  const std::vector<OctNode>& nodes() const { return nodes_; }
+  // Node n of the current tree (0 is the root; nothing is known before the first frame). The
+  // tree is the kernels' own, valid until the next frame.
+  OctNode node(uint32_t n) const {
+    if (tree_.empty()) return {};
+    return {octreeChild(tree_, n), OctState(octreeState(tree_, n))};
+  }
+  uint32_t nodeCount() const { return tree_.empty() ? 1 : octreeNodeCount(tree_); }
   const OctreeStats& stats() const { return stats_; }
   uint32_t maxDepth() const { return grid_.maxDepth; }
   uint32_t unknownDepth() const { return grid_.unknownDepth; }
@@ -73,7 +79,8 @@ class OctreeUpdate {
   template <class F>
   void forEachOccupiedLeaf(F&& f) const {
     walk(0, 0, 0, 0, 0, [&](uint32_t n, uint32_t d, uint32_t x, uint32_t y, uint32_t z) {
-      if (nodes_[n].firstChild == 0 && nodes_[n].state == OctState::Occupied) f(box(d, x, y, z), d);
+      const OctNode node = this->node(n);
+      if (node.firstChild == 0 && node.state == OctState::Occupied) f(box(d, x, y, z), d);
     });
   }
   Box3 box(uint32_t depth, uint32_t x, uint32_t y, uint32_t z) const;
@@ -83,7 +90,7 @@ class OctreeUpdate {
   template <class F>
   void walk(uint32_t n, uint32_t d, uint32_t x, uint32_t y, uint32_t z, F&& f) const {
     f(n, d, x, y, z);
-    if (const uint32_t c = nodes_[n].firstChild)
+    if (const uint32_t c = node(n).firstChild)
       for (uint32_t i = 0; i < 8; ++i)
         walk(c + i, d + 1, 2 * x + (i & 1), 2 * y + ((i >> 1) & 1), 2 * z + (i >> 2), f);
   }
@@ -93,7 +100,7 @@ class OctreeUpdate {
   OctreeGrid grid_;
   OctreeInputs inputs_;
   std::unique_ptr<OctreeKernels> kernels_;
-  std::vector<OctNode> nodes_;
+  std::span<const uint32_t> tree_;
   std::vector<bool> present_;  // cameras that had a frame last cycle
   bool first_ = true;
   OctreeStats stats_;

@@ -45,6 +45,7 @@
 // the reconstruction is conservative.
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "engine/camera.h"
@@ -97,9 +98,11 @@ class OctreeKernels {
   ~OctreeKernels();
 
   // One frame from `inputs` (the shape given at construction). force: check every node.
-  // Returns the new tree (header and nodes as laid out in octree_params.h).
-  const std::vector<uint32_t>& run(const OctreeInputs& inputs, bool force);
-  const std::vector<uint32_t>& tree() const { return tree_; }
+  // Returns the new tree (header and nodes as laid out in octree_params.h), valid until the
+  // next run: on a device that keeps buffers in host memory (the CPU backend) it is the tree
+  // buffer itself, elsewhere a downloaded copy.
+  std::span<const uint32_t> run(const OctreeInputs& inputs, bool force);
+  std::span<const uint32_t> tree() const { return view_; }
   uint32_t capacity() const { return capacity_; }
   // Device time of the last frame's passes (ms).
   double deviceMs() const { return deviceMs_; }
@@ -112,25 +115,26 @@ class OctreeKernels {
   uint32_t capacity_;
   struct Graph;
   std::unique_ptr<Graph> g_;
-  std::vector<uint32_t> tree_;
+  std::vector<uint32_t> tree_;  // the download, where the tree buffer is not in host memory
+  std::span<const uint32_t> view_;
   double deviceMs_ = 0;
 };
 
 // Node count of a downloaded tree, its node i's state and first child (0: leaf).
-uint32_t octreeNodeCount(const std::vector<uint32_t>& tree);
-inline uint32_t octreeState(const std::vector<uint32_t>& tree, uint32_t i) {
+uint32_t octreeNodeCount(std::span<const uint32_t> tree);
+inline uint32_t octreeState(std::span<const uint32_t> tree, uint32_t i) {
   return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT] & 3u;
 }
-inline uint32_t octreeChild(const std::vector<uint32_t>& tree, uint32_t i) {
+inline uint32_t octreeChild(std::span<const uint32_t> tree, uint32_t i) {
   return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_CHILD];
 }
-inline uint32_t octreeResult(const std::vector<uint32_t>& tree, uint32_t i) {
+inline uint32_t octreeResult(std::span<const uint32_t> tree, uint32_t i) {
   return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT];
 }
 
 // The tree's node states in pre-order (children in octant order): a canonical form that does
 // not depend on how nodes are laid out.
-std::vector<uint8_t> octreePreorder(const std::vector<uint32_t>& tree);
+std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree);
 
 // The reference: every node decided afresh, recursively from the root, with the same per-node
 // logic (octree_core.h); returns the states in pre-order. The conformance suite compares each

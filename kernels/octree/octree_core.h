@@ -171,7 +171,14 @@ HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, 
     ymin = octMinI(ymin, lo);
     ymax = octMaxI(ymax, octPixelHi(v, w, lo, H));
   }
-  if (xmax < 0 || ymax < 0 || xmin > W - 1 || ymin > H - 1) return r;
+  if (xmax < 0 || ymax < 0 || xmin > W - 1 || ymin > H - 1) {
+    // Out of view: the extent (clamped to [-1, W]) for octChangeRect's margin.
+    r.x0 = xmin;
+    r.y0 = ymin;
+    r.x1 = xmax + 1;
+    r.y1 = ymax + 1;
+    return r;
+  }
   r.flags = HG_OCT_P_VISIBLE;
   if (xmin >= 0 && ymin >= 0 && xmax <= W - 1 && ymax <= H - 1) r.flags |= HG_OCT_P_INSIDE;
   r.x0 = octMaxI(xmin, 0);
@@ -326,25 +333,52 @@ HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   return HG_OCT_V_UNDECIDED;
 }
 
+// The pixels whose changes concern a node with children, or none (x0 == x1): the rectangle
+// grown by 1 + 1/32 of its extent (or from its extent when out of view), so that it holds every
+// descendant's touched pixels, which rounding may put a hair outside the node's own. Children
+// then test only the cameras that had a change there (octCheckNode).
+HG_OFN OctRect octChangeRect(OctRect r, hg_int W, hg_int H) {
+  hg_int ext = octMaxI(r.x1 - r.x0, r.y1 - r.y0);
+  hg_int g = 1 + ext / 32;
+  OctRect o;
+  o.x0 = octMaxI(r.x0 - g, 0);
+  o.y0 = octMaxI(r.y0 - g, 0);
+  o.x1 = octMinI(r.x1 + g, W);
+  o.y1 = octMinI(r.y1 + g, H);
+  o.flags = HG_OCT_P_VISIBLE;
+  if (o.x0 >= o.x1 || o.y0 >= o.y1) o.x1 = o.x0;
+  return o;
+}
+
 // Whether camera c has a changed pixel under a node with projection r. A node across the
 // camera's plane has no rectangle and the camera's vote on it ignores the image, but its
 // children's votes do not: a node with children must see any change in that image, a leaf none.
+// A node with children looks at octChangeRect, so that its answer holds for its descendants.
 HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChildren) {
   hg_uint cb = c * HG_OCT_CAM_WORDS;
   hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
   if ((flags & HG_OCT_CAM_PRESENT) == 0u) return false;
+  hg_int W = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]), H = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
   if ((r.flags & HG_OCT_P_BEHIND) != 0u) {
     if (!hasChildren) return false;
     r.x0 = 0;
     r.y0 = 0;
-    r.x1 = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
-    r.y1 = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
+    r.x1 = W;
+    r.y1 = H;
+  } else if (hasChildren) {
+    r = octChangeRect(r, W, H);
+    if (r.x0 == r.x1) return false;
   } else if ((r.flags & HG_OCT_P_VISIBLE) == 0u) {
     return false;
   }
   if (octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], r, 1u) != 0u) return true;
   return (flags & HG_OCT_CAM_ROBOT) != 0u && octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], r, 1u) != 0u;
 }
+
+// Cameras a node must test for changes: those its parent found changed (see octCheckNode);
+// cameras from HG_OCT_MASK_CAMERAS on have no bit and are always tested.
+HG_OFN bool octCandidate(hg_uint cand, hg_uint c) { return c >= HG_OCT_MASK_CAMERAS || ((cand >> c) & 1u) != 0u; }
+HG_OFN hg_uint octMaskBit(hg_uint c) { return c < HG_OCT_MASK_CAMERAS ? (1u << c) : 0u; }
 
 // The votes so far on one node.
 HG_STRUCT(OctVotes) {
@@ -413,27 +447,38 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
   hg_uint state = oldState, mode = oldChild != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE, bits = 0u;
   hg_uint freeCam = (oldResult >> HG_OCT_R_FREE_CAM_SHIFT) & 63u;
+  // Written by octree.emit (or the frame's header for the root): the cameras with a change near
+  // the parent. Only they can have a change under this node.
+  hg_uint cand = tree[nb + HG_OCT_N_RESULT] >> HG_OCT_R_MASK_SHIFT;
+  hg_uint changedMask = 0u;
   if ((zf & HG_OCT_F_COPY) == 0u) {
     // Each present camera's projection at most once, for the change test and the votes, and
     // only as far as needed: the change test stops at the first changed camera, the votes at
     // the first free one.
     OctRect rs[HG_OCT_MAX_CAMERAS];
     hg_uint projected = 0u;
+    bool hasChildren = oldChild != 0u;
     bool changed = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
+    hg_uint next = 0u;  // the first camera whose change test has not run
     if (!changed && oldState == HG_OCT_FREE && freeCam != 0u) {
       // A free node stays free while the camera that freed it sees nothing new there: that
-      // camera's vote alone decides, whatever the others see.
+      // camera's vote alone decides, whatever the others see. (A free node has no children.)
       hg_uint c = freeCam - 1u;
-      rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-      projected |= 1u << c;
-      changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], oldChild != 0u);
-    } else {
-      for (hg_uint c = 0u; c < p.cameras && !changed; ++c) {
-        if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
+      if (octCandidate(cand, c)) {
         rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
         projected |= 1u << c;
-        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], oldChild != 0u);
+        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
       }
+    } else if (!changed) {
+      hg_uint c = 0u;
+      for (; c < p.cameras && !changed; ++c) {
+        if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u || !octCandidate(cand, c)) continue;
+        rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        projected |= 1u << c;
+        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
+        if (changed) changedMask |= octMaskBit(c);
+      }
+      next = c;
     }
     if (!changed) {
       bits = HG_OCT_R_KEPT;
@@ -442,7 +487,10 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
       hg_uint st = tree[nb + HG_OCT_N_STATIC];
       for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
         if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
-        if (((projected >> c) & 1u) == 0u) rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        if (((projected >> c) & 1u) == 0u) {
+          rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+          projected |= 1u << c;
+        }
         a = octAddVote(HG_OCT_BUFS_ARG a, c, rs[c], st);
       }
       state = octVerdict(p, a);
@@ -451,9 +499,19 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
       bits = HG_OCT_R_CHECKED;
       if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
         bits |= HG_OCT_R_CHANGED;
+      // The children are checked against their previous nodes: tell them which of the remaining
+      // cameras have a change near this node.
+      if (mode == HG_OCT_CHILD_CHECK)
+        for (hg_uint c = next; c < p.cameras; ++c) {
+          if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u || !octCandidate(cand, c)) continue;
+          if (((projected >> c) & 1u) == 0u) rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+          if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], true)) changedMask |= octMaskBit(c);
+        }
     }
   }
-  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits | (state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT : 0u);
+  hg_uint tag = state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT
+                                     : (mode == HG_OCT_CHILD_CHECK ? changedMask << HG_OCT_R_MASK_SHIFT : 0u);
+  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits | tag;
   tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
 }
 
@@ -473,6 +531,8 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   if (mode == HG_OCT_CHILD_FRESH) flags |= HG_OCT_F_FORCE;
   if (mode == HG_OCT_CHILD_COPY) flags |= HG_OCT_F_COPY;
   hg_uint x = xy & 0xFFFFu, y = xy >> 16u, z = zf & 0xFFFFu;
+  // Children checked against their previous nodes start with the cameras changed near this one.
+  hg_uint cand = mode == HG_OCT_CHILD_CHECK ? tree[nb + HG_OCT_N_RESULT] & (0xFFFFFFFFu << HG_OCT_R_MASK_SHIFT) : 0u;
   for (hg_uint k = 0u; k < 8u; ++k) {
     hg_uint cb = octNodeBase(first + k);
     tree[cb + HG_OCT_N_XY] = (2u * x + (k & 1u)) | ((2u * y + ((k >> 1u) & 1u)) << 16u);
@@ -480,7 +540,7 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     tree[cb + HG_OCT_N_STATIC] = stChild != 0u ? stChild + k : st;
     tree[cb + HG_OCT_N_OLD] = (mode != HG_OCT_CHILD_FRESH && oldChild != 0u) ? oldChild + k : HG_OCT_NONE;
     tree[cb + HG_OCT_N_CHILD] = 0u;
-    tree[cb + HG_OCT_N_RESULT] = 0u;
+    tree[cb + HG_OCT_N_RESULT] = cand;
   }
 }
 

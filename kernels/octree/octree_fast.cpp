@@ -105,7 +105,10 @@ HG_AVX2 OctRect octProjectAvx2(const hg_uint* cam, const hg_uint*, const hg_uint
   const __m256i vlo = pixelLo(v, w, _mm256_mul_ps(v, inv), H);
   const int xmin = hmin(ulo), xmax = hmax(pixelHi(u, w, ulo, W));
   const int ymin = hmin(vlo), ymax = hmax(pixelHi(v, w, vlo, H));
-  if (xmax < 0 || ymax < 0 || xmin > W - 1 || ymin > H - 1) return r;
+  if (xmax < 0 || ymax < 0 || xmin > W - 1 || ymin > H - 1) {
+    r = {xmin, ymin, xmax + 1, ymax + 1, 0u};  // as octProject: the extent out of view
+    return r;
+  }
   r.flags = HG_OCT_P_VISIBLE;
   if (xmin >= 0 && ymin >= 0 && xmax <= W - 1 && ymax <= H - 1) r.flags |= HG_OCT_P_INSIDE;
   r.x0 = std::max(xmin, 0);

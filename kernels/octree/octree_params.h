@@ -69,6 +69,11 @@
 #define HG_OCT_R_KEPT 32u      // no changed pixel under it: kept with its subtree
 #define HG_OCT_R_CHANGED 64u   // its state or its subdivision differs from the previous frame
 #define HG_OCT_R_FREE_CAM_SHIFT 8u  // bits 8..13 of a free node: the camera that freed it, + 1
+// Bits 8..31 of a node whose children are checked: the cameras (0..23) with a change near it
+// (see octCheckNode); octree.emit hands them to the children, whose result word holds them
+// until they are checked. The root's come from the frame's header node.
+#define HG_OCT_R_MASK_SHIFT 8u
+#define HG_OCT_MASK_CAMERAS 24u
 
 // octree.check / octree.emit: one invocation per node of `depth`, dispatched indirectly.
 // octree.scan: one workgroup; turns child counts of level `depth` into child indices and

@@ -1,6 +1,7 @@
 // The octree family's host side: camera table and pyramid packing, and the frame graph that runs
 // the levels.
 #include <bit>
+#include <algorithm>
 #include <cmath>
 
 #include "engine/error.h"
@@ -115,7 +116,9 @@ void OctreeKernels::build(const OctreeInputs& shape) {
   g.cam = fg.createPersistent("octree.cameras", shape.cameraTable().size() * 4);
   g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramids().size(), 1) * 4);
   g.sta = fg.createPersistent("octree.statics", statics_.size() * 4);
-  g.tree = fg.createHistory("octree.tree", treeBytes);
+  // The CPU backend's buffers are host memory either way; a host-visible tree is read in place.
+  g.tree = fg.createHistory("octree.tree", treeBytes,
+                            device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
   fg.addPass(
       "octree.upload",
       [&](PassBuilder& b) {
@@ -167,7 +170,7 @@ void OctreeKernels::build(const OctreeInputs& shape) {
   fg.compile();
 }
 
-const std::vector<uint32_t>& OctreeKernels::run(const OctreeInputs& inputs, bool force) {
+std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool force) {
   for (int attempt = 0;; ++attempt) {
     Graph& g = *g_;
     g.inputs = &inputs;
@@ -181,17 +184,24 @@ const std::vector<uint32_t>& OctreeKernels::run(const OctreeInputs& inputs, bool
     uint32_t* root = &g.init[HG_OCT_HEADER_WORDS];
     root[HG_OCT_N_ZF] = fresh ? HG_OCT_F_FORCE : 0;
     root[HG_OCT_N_OLD] = fresh ? HG_OCT_NONE : 0;
+    root[HG_OCT_N_RESULT] = 0xFFFFFFFFu << HG_OCT_R_MASK_SHIFT;  // any camera may have changed
     g.graph.execute();
     deviceMs_ = 0;
     for (const auto& t : g.graph.passTimings()) deviceMs_ += t.gpuNs * 1e-6;
     Buffer& buf = g.graph.persistentBuffer(g.tree);
-    tree_.resize(HG_OCT_HEADER_WORDS);
-    device_.download(buf, 0, tree_.data(), HG_OCT_HEADER_WORDS * 4);
-    if (!tree_[HG_OCT_H_OVERFLOW]) {
-      const uint32_t n = tree_[HG_OCT_H_NODES];
-      tree_.resize(HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * n);
-      device_.download(buf, HG_OCT_HEADER_WORDS * 4, tree_.data() + HG_OCT_HEADER_WORDS, size_t(HG_OCT_NODE_WORDS) * n * 4);
-      return tree_;
+    const auto* mapped = static_cast<const uint32_t*>(buf.mapped());
+    uint32_t header[HG_OCT_HEADER_WORDS];
+    if (mapped)
+      std::copy(mapped, mapped + HG_OCT_HEADER_WORDS, header);
+    else
+      device_.download(buf, 0, header, sizeof header);
+    if (!header[HG_OCT_H_OVERFLOW]) {
+      const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * header[HG_OCT_H_NODES];
+      if (mapped) return view_ = {mapped, words};
+      // Grown without shrinking first, so that the download is the only pass over the memory.
+      if (tree_.size() < words) tree_.resize(words);
+      device_.download(buf, 0, tree_.data(), words * 4);
+      return view_ = {tree_.data(), words};
     }
     // Too many nodes: a larger tree, and this frame checked anew (the old tree is gone).
     if (capacity_ >= (1u << 28)) throw DeviceError("octree: more than 2^28 nodes");

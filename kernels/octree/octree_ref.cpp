@@ -82,7 +82,7 @@ struct Walk {
   }
 };
 
-void preorder(const std::vector<uint32_t>& tree, uint32_t n, std::vector<uint8_t>& out) {
+void preorder(std::span<const uint32_t> tree, uint32_t n, std::vector<uint8_t>& out) {
   out.push_back(uint8_t(octreeState(tree, n)));
   if (const uint32_t c = octreeChild(tree, n))
     for (uint32_t k = 0; k < 8; ++k) preorder(tree, c + k, out);
@@ -90,12 +90,12 @@ void preorder(const std::vector<uint32_t>& tree, uint32_t n, std::vector<uint8_t
 
 }  // namespace
 
-uint32_t octreeNodeCount(const std::vector<uint32_t>& tree) {
+uint32_t octreeNodeCount(std::span<const uint32_t> tree) {
   if (tree.size() < HG_OCT_HEADER_WORDS) throw std::invalid_argument("octree: truncated tree");
   return tree[HG_OCT_H_NODES];
 }
 
-std::vector<uint8_t> octreePreorder(const std::vector<uint32_t>& tree) {
+std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree) {
   std::vector<uint8_t> out;
   if (octreeNodeCount(tree) > 0) preorder(tree, 0, out);
   return out;
