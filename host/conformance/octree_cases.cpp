@@ -1,4 +1,4 @@
-// Conformance cases of the octree family: a short sequence of frames through the level-by-level
+// Conformance cases of the octree family: six frames through the level-by-level
 // kernels (incremental, a camera dropping out and coming back) against the recursive reference
 // walk's node states, and the tree's words against the CPU backend's, bit for bit.
 #include <cmath>
@@ -97,10 +97,13 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
   OctreeKernels k(dev, in, statics, oc.capacity);
   std::vector<QuadtreePyramid> sil(cams.size()), robot(cams.size());
   std::vector<bool> had(cams.size(), false);
-  for (uint32_t f = 0; f < 4; ++f) {
+  // Frames 1, 2 and 5 are incremental; 3 and 4 check everything (camera 1 goes and comes
+  // back). Odd cameras show the previous frame's masks again on odd frames, so that a node
+  // re-checked for some cameras' changes takes the others' votes from its previous self.
+  for (uint32_t f = 0; f < 6; ++f) {
     bool presenceChanged = f == 0;
     for (uint32_t c = 0; c < cams.size(); ++c) {
-      const bool present = !(f == 2 && c == 1);  // camera 1 drops out for a frame
+      const bool present = !(f == 3 && c == 1);  // camera 1 drops out for a frame
       if (present != had[c]) presenceChanged = true;
       if (!present) {
         in.set(c, nullptr, nullptr);
@@ -108,7 +111,7 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
         continue;
       }
       std::vector<uint8_t> s, r;
-      masks(oc, cams[c], c, f, s, r);
+      masks(oc, cams[c], c, c % 2 == 1 && f % 2 == 1 ? f - 1 : f, s, r);
       const QuadtreeLayout layout(cams[c].width, cams[c].height);
       const bool prev = !sil[c].words().empty();
       sil[c] = QuadtreePyramid(layout, quadtreeReference(layout, s.data(), prev ? sil[c].words().data() : nullptr));
@@ -164,12 +167,16 @@ void addOctreeCases(const AddCase& add) {
   struct Size {
     uint32_t cameras, width, height, depth;
   };
-  const Size sizes[] = {{1, 1, 1, 4}, {2, 17, 9, 5}, {4, 64, 48, 6}, {8, 160, 120, 6}, {3, 641, 479, 5}, {8, 1920, 1080, 5}};
+  const Size sizes[] = {{1, 1, 1, 4},     {1, 64, 48, 6},    {2, 17, 9, 5},       {2, 160, 120, 6},
+                        {4, 64, 48, 6},   {8, 160, 120, 6},  {3, 641, 479, 5},    {8, 1920, 1080, 5}};
   const OctPattern patterns[] = {OctPattern::Spheres, OctPattern::Noise, OctPattern::Empty, OctPattern::Full};
   for (const Size& s : sizes)
     for (OctPattern p : patterns)
       for (bool statics : {true, false}) {
         if (s.width == 1920 && (p != OctPattern::Spheres || !statics)) continue;  // the big one once
+        // One camera behind a random static tree sees next to nothing; alone, it decides every
+        // node, so a wrong vote of its own cannot hide behind another camera's.
+        if (s.cameras == 1 && s.width > 1 && statics) continue;
         OctCase c;
         c.cameras = s.cameras, c.width = s.width, c.height = s.height, c.pattern = p;
         // Noise is mixed everywhere and splits every node: one level less keeps it quick.

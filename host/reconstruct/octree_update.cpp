@@ -47,7 +47,7 @@ OctreeUpdate::OctreeUpdate(Device& device, std::vector<Camera> cameras, const Bo
       throw InputError("static occlusion was built for another cell");
   }
   kernels_ = std::make_unique<OctreeKernels>(device, inputs_, staticNodes(statics));
-  present_.assign(cameras_.size(), false);
+  present_.assign(cameras_.size(), 0);
 }
 
 Box3 OctreeUpdate::box(uint32_t d, uint32_t x, uint32_t y, uint32_t z) const {
@@ -64,10 +64,11 @@ const OctreeStats& OctreeUpdate::run(const std::vector<OctreeCameraInput>& input
                      std::to_string(cameras_.size()) + " cameras");
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = OctreeStats{};
-  // A camera that comes or goes changes what every node it sees may be: check everything.
+  // A camera that comes or goes changes what every node it sees may be, and so does a robot mask
+  // that comes or goes (its pixels' change flags say nothing then): check everything.
   bool presenceChanged = first_;
   for (uint32_t c = 0; c < cameras_.size(); ++c) {
-    const bool p = inputs[c].silhouette != nullptr;
+    const uint8_t p = (inputs[c].silhouette ? 1 : 0) | (inputs[c].silhouette && inputs[c].robot ? 2 : 0);
     if (p != present_[c]) presenceChanged = true;
     present_[c] = p;
     inputs_.set(c, inputs[c].silhouette, inputs[c].robot);

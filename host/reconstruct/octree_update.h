@@ -6,7 +6,7 @@
 //
 // Incremental: a node whose touched pixels hold no changed pixel in any camera's silhouette or
 // robot pyramid (and whose cameras kept their presence) keeps its state and subtree unchecked.
-// A camera that comes or goes makes the next frame check every node.
+// A camera, or its robot mask, that comes or goes makes the next frame check every node.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -101,7 +101,7 @@ class OctreeUpdate {
   OctreeInputs inputs_;
   std::unique_ptr<OctreeKernels> kernels_;
   std::span<const uint32_t> tree_;
-  std::vector<bool> present_;  // cameras that had a frame last cycle
+  std::vector<uint8_t> present_;  // per camera last cycle: 1 a frame, 2 a robot mask
   bool first_ = true;
   OctreeStats stats_;
 };

@@ -19,8 +19,15 @@
 // silhouette and robot pyramids over the node's touched pixels; for a node that was free, only
 // those of the camera that freed it (its vote alone frees the node again); for a node across a
 // camera's plane, every pixel of that image if the node has children, none if it is a leaf (that
-// camera's vote on it does not look at the image). A camera that comes or goes makes the next
-// frame check every node (OctreeUpdate does that).
+// camera's vote on it does not look at the image). A camera (or its robot mask) that comes or
+// goes makes the next frame check every node (OctreeUpdate does that).
+//
+// What spares work without changing the result:
+//   - a node with children tests its changes over its rectangle grown by 1 + 1/32 of its extent,
+//     which holds every descendant's, and hands the cameras that had one to its children: only
+//     those can have a change under them, so they test no other;
+//   - a node keeps its cameras' votes (HG_OCT_N_VOTES, cameras 0..9); re-checked because some
+//     cameras changed, it takes the others' votes from its previous self.
 //
 // The CPU backend runs octree.check with the corner projection in AVX2 lanes
 // (octree_fast.cpp), lane k doing corner k's scalar operations in the same order.

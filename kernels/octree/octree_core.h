@@ -399,20 +399,32 @@ HG_OFN OctVotes octNoVotes() {
   return a;
 }
 
-HG_OFN OctVotes octAddVote(HG_OCT_BUFS_PARAM OctVotes a, hg_uint c, OctRect r, hg_uint st) {
+// A camera's vote as kept in a node's vote word: the HG_OCT_V_* value, with a MIXED vote over at
+// most 2x2 pixels as HG_OCT_V_MIXED + 1 (children of such a node cannot be told apart any
+// better in that camera, so it is no evidence for a split).
+HG_OFN hg_uint octVoteCode(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, hg_uint st) {
   hg_uint v = octVote(HG_OCT_BUFS_ARG c, r, st);
-  if (v == HG_OCT_V_FREE) {
+  return (v == HG_OCT_V_MIXED && r.x1 - r.x0 <= 2 && r.y1 - r.y0 <= 2) ? v + 1u : v;
+}
+
+HG_OFN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
+  if (code == HG_OCT_V_FREE) {
     a.free = 1u;
     a.freeCam = c + 1u;
   }
-  if (v == HG_OCT_V_MIXED) {
-    a.seen = 1u;
-    // Children of a node that touches at most 2x2 pixels cannot be told apart any better.
-    if (r.x1 - r.x0 > 2 || r.y1 - r.y0 > 2) a.evidence = 1u;
-  }
-  if (v == HG_OCT_V_OCCUPIED) a.seen = 1u;
-  if (v == HG_OCT_V_UNDECIDED) a.visibility = 1u;
+  if (code == HG_OCT_V_MIXED) a.evidence = 1u;
+  if (code == HG_OCT_V_MIXED || code == HG_OCT_V_MIXED + 1u || code == HG_OCT_V_OCCUPIED) a.seen = 1u;
+  if (code == HG_OCT_V_UNDECIDED) a.visibility = 1u;
   return a;
+}
+
+HG_OFN hg_uint octStoredVote(hg_uint votes, hg_uint c) {
+  return c < HG_OCT_VOTE_CAMERAS ? (votes >> (HG_OCT_VOTE_BITS * c)) & 7u : HG_OCT_VOTE_NONE;
+}
+HG_OFN hg_uint octStoreVote(hg_uint votes, hg_uint c, hg_uint code) {
+  if (c >= HG_OCT_VOTE_CAMERAS) return votes;
+  hg_uint sh = HG_OCT_VOTE_BITS * c;
+  return (votes & ~(7u << sh)) | (code << sh);
 }
 
 // The node's new state from the votes (octree.h states the rules).
@@ -427,14 +439,23 @@ HG_OFN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_u
                          hg_uint st) {
   OctVotes a = octNoVotes();
   for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c)
-    a = octAddVote(HG_OCT_BUFS_ARG a, c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st);
+    a = octAddVote(a, c, octVoteCode(HG_OCT_BUFS_ARG c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st));
   return octVerdict(p, a);
 }
 
 HG_OFN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
 
-// octree.check for node `item` of level p.depth: its state, child mode and result bits, and its
-// child count (0 or 8) in the child word for octree.scan.
+HG_OFN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
+  return (cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) != 0u;
+}
+
+// octree.check for node `item` of level p.depth: its state, child mode, result bits and votes,
+// and its child count (0 or 8) in the child word for octree.scan.
+//
+// What a node re-uses from its previous self: a camera with no changed pixel under it votes as
+// it did (its vote depends on nothing else; a camera that comes or goes makes OctreeUpdate check
+// everything). Only cameras in the mask its parent handed down can have a change under it.
+// A free node keeps only its freeing camera's vote: it is the only one tested while it stays free.
 HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
   if (item >= tree[HG_OCT_H_COUNT + p.depth]) return;
   hg_uint nb = octNodeBase(tree[HG_OCT_H_START + p.depth] + item);
@@ -445,6 +466,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   hg_uint oldResult = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_RESULT] : HG_OCT_UNKNOWN;
   hg_uint oldState = oldResult & 3u;
   hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
+  hg_uint votes = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_VOTES] : HG_OCT_VOTES_NONE;
   hg_uint state = oldState, mode = oldChild != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE, bits = 0u;
   hg_uint freeCam = (oldResult >> HG_OCT_R_FREE_CAM_SHIFT) & 63u;
   // Written by octree.emit (or the frame's header for the root): the cameras with a change near
@@ -452,15 +474,14 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   hg_uint cand = tree[nb + HG_OCT_N_RESULT] >> HG_OCT_R_MASK_SHIFT;
   hg_uint changedMask = 0u;
   if ((zf & HG_OCT_F_COPY) == 0u) {
-    // Each present camera's projection at most once, for the change test and the votes, and
-    // only as far as needed: the change test stops at the first changed camera, the votes at
-    // the first free one.
+    // Each camera's projection at most once, and only where a change test or a vote needs it.
     OctRect rs[HG_OCT_MAX_CAMERAS];
     hg_uint projected = 0u;
     bool hasChildren = oldChild != 0u;
-    bool changed = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
-    hg_uint next = 0u;  // the first camera whose change test has not run
-    if (!changed && oldState == HG_OCT_FREE && freeCam != 0u) {
+    bool fresh = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
+    bool changed = fresh;
+    hg_uint changedCams = 0u;  // cameras 0..31 with a change under the node
+    if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u) {
       // A free node stays free while the camera that freed it sees nothing new there: that
       // camera's vote alone decides, whatever the others see. (A free node has no children.)
       hg_uint c = freeCam - 1u;
@@ -469,50 +490,55 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
         projected |= 1u << c;
         changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
       }
-    } else if (!changed) {
-      hg_uint c = 0u;
-      for (; c < p.cameras && !changed; ++c) {
-        if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u || !octCandidate(cand, c)) continue;
+      // The other cameras' votes were not kept up to date.
+      votes = octStoreVote(HG_OCT_VOTES_NONE, c, changed ? HG_OCT_VOTE_NONE : octStoredVote(votes, c));
+    } else if (!fresh) {
+      for (hg_uint c = 0u; c < p.cameras; ++c) {
+        if (!octPresent(HG_OCT_BUFS_ARG c) || !octCandidate(cand, c)) continue;
         rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
         projected |= 1u << c;
-        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
-        if (changed) changedMask |= octMaskBit(c);
+        if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren)) {
+          changed = true;
+          changedCams |= 1u << c;
+          changedMask |= octMaskBit(c);
+        }
       }
-      next = c;
     }
     if (!changed) {
       bits = HG_OCT_R_KEPT;
     } else {
       OctVotes a = octNoVotes();
       hg_uint st = tree[nb + HG_OCT_N_STATIC];
+      hg_uint newVotes = HG_OCT_VOTES_NONE;
       for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
-        if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u) continue;
-        if (((projected >> c) & 1u) == 0u) {
-          rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-          projected |= 1u << c;
+        if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
+        hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
+        if (code == HG_OCT_VOTE_NONE) {
+          if (((projected >> c) & 1u) == 0u) {
+            rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+            projected |= 1u << c;
+          }
+          code = octVoteCode(HG_OCT_BUFS_ARG c, rs[c], st);
         }
-        a = octAddVote(HG_OCT_BUFS_ARG a, c, rs[c], st);
+        newVotes = octStoreVote(newVotes, c, code);
+        a = octAddVote(a, c, code);
       }
       state = octVerdict(p, a);
       freeCam = a.freeCam;
+      // Unless a camera freed it, every present camera voted (absent ones are none: a camera
+      // that comes back makes the frame check everything).
+      votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE) : newVotes;
       mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
       bits = HG_OCT_R_CHECKED;
       if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
         bits |= HG_OCT_R_CHANGED;
-      // The children are checked against their previous nodes: tell them which of the remaining
-      // cameras have a change near this node.
-      if (mode == HG_OCT_CHILD_CHECK)
-        for (hg_uint c = next; c < p.cameras; ++c) {
-          if ((cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) == 0u || !octCandidate(cand, c)) continue;
-          if (((projected >> c) & 1u) == 0u) rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-          if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], true)) changedMask |= octMaskBit(c);
-        }
     }
   }
   hg_uint tag = state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT
                                      : (mode == HG_OCT_CHILD_CHECK ? changedMask << HG_OCT_R_MASK_SHIFT : 0u);
   tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits | tag;
   tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
+  tree[nb + HG_OCT_N_VOTES] = votes;
 }
 
 // octree.emit for node `item` of level p.depth: writes its 8 children (after octree.scan).

@@ -50,7 +50,15 @@
 #define HG_OCT_N_OLD 3    // the same node in the previous tree, or HG_OCT_NONE
 #define HG_OCT_N_CHILD 4  // index of the first of 8 children, 0 for a leaf (child count 0/8 until the scan)
 #define HG_OCT_N_RESULT 5 // state | child mode << 2 | HG_OCT_R_* bits
-#define HG_OCT_NODE_WORDS 6
+#define HG_OCT_N_VOTES 6  // cameras 0..9's votes on it, HG_OCT_VOTE_BITS each (see octCheckNode)
+#define HG_OCT_NODE_WORDS 7
+
+// Vote codes kept per node and camera, so that a node re-checked for a change in some cameras
+// takes the others' votes from its previous self.
+#define HG_OCT_VOTE_BITS 3u
+#define HG_OCT_VOTE_CAMERAS 10u
+#define HG_OCT_VOTE_NONE 7u         // not taken (or no longer valid)
+#define HG_OCT_VOTES_NONE 0x3FFFFFFFu  // every camera's HG_OCT_VOTE_NONE
 
 #define HG_OCT_F_FORCE (1u << 16)  // check regardless of change flags
 #define HG_OCT_F_COPY (1u << 17)   // inside a subtree kept unchanged: copy the previous node
