@@ -312,6 +312,35 @@ HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, h
   return seen == 2u ? HG_OCT_Q_FULL : HG_OCT_Q_EMPTY;
 }
 
+// Whether some pixel of r (clipped, non-empty) may have changed since the previous frame: the
+// change bits of the pyramid nodes that r touches at HG_OCT_CHANGE_LEVELS levels below the
+// level whose nodes are as large as r, so at most a few words in a few rows. It may answer yes
+// for a change just outside r (those nodes overhang it), which only costs a check: a camera
+// said changed votes afresh.
+#ifndef HG_OCT_CHANGE_LEVELS
+#define HG_OCT_CHANGE_LEVELS 2u
+#endif
+HG_OFN bool octChanged(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r) {
+  hg_uint levels = cam[cb + HG_OCT_CAM_LEVELS];
+  hg_uint x0 = HG_OU(r.x0), y0 = HG_OU(r.y0), x1 = HG_OU(r.x1), y1 = HG_OU(r.y1);
+  hg_uint ext = (x1 - x0) > (y1 - y0) ? (x1 - x0) : (y1 - y0);
+  hg_uint L = 0u;
+  while (L + 1u < levels && (1u << L) < ext) L += 1u;
+  L = L > HG_OCT_CHANGE_LEVELS ? L - HG_OCT_CHANGE_LEVELS : 0u;
+  hg_uint lb = cb + HG_OCT_CAM_LEVEL + 5u * L;
+  hg_uint pitch = cam[lb + 2u];
+  hg_uint base = pbase + cam[lb + 3u] + 2u * cam[lb + 4u];
+  hg_uint nx0 = x0 >> L, nx1 = (x1 - 1u) >> L;
+  hg_uint w0 = nx0 >> 5u, w1 = nx1 >> 5u;
+  for (hg_uint y = y0 >> L; y <= (y1 - 1u) >> L; ++y)
+    for (hg_uint wi = w0; wi <= w1; ++wi) {
+      hg_uint lo = wi == w0 ? (nx0 & 31u) : 0u, hi = wi == w1 ? (nx1 & 31u) : 31u;
+      hg_uint mask = (0xFFFFFFFFu >> (31u - hi)) & (0xFFFFFFFFu << lo);
+      if ((pyr[base + y * pitch + wi] & mask) != 0u) return true;
+    }
+  return false;
+}
+
 // Camera c's vote on a node with touched pixels pr and static occlusion node st.
 HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   hg_uint cb = c * HG_OCT_CAM_WORDS;
@@ -371,8 +400,8 @@ HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChi
   } else if ((r.flags & HG_OCT_P_VISIBLE) == 0u) {
     return false;
   }
-  if (octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], r, 1u) != 0u) return true;
-  return (flags & HG_OCT_CAM_ROBOT) != 0u && octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], r, 1u) != 0u;
+  // The silhouette pyramid's change plane holds the robot mask's changes too (OctreeInputs).
+  return octChanged(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], r);
 }
 
 // Cameras a node must test for changes: those its parent found changed (see octCheckNode);

@@ -3,7 +3,8 @@
 //
 // Buffers of octree.check / octree.scan / octree.emit:
 //   0 cameras  (words): per camera HG_OCT_CAM_WORDS words, see HG_OCT_CAM_* below.
-//   1 pyramids (words): every camera's silhouette and robot quadtree pyramids (quadtree layout).
+//   1 pyramids (words): every camera's silhouette and robot quadtree pyramids (quadtree layout;
+//                       the silhouette's change plane also holds the robot's changes).
 //   2 statics  (words): the static occlusion octree, 3 words per node {firstChild, partial, full};
 //                       node 0 is the root. A rig without static obstacles passes one zero node.
 //   3 previous tree, 4 tree: header (HG_OCT_HEADER_WORDS words) then HG_OCT_NODE_WORDS per node.

@@ -70,6 +70,15 @@ void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const Quad
   if (robot) {
     put(*robot, e[HG_OCT_CAM_ROBOT_OFF], "robot");
     e[HG_OCT_CAM_FLAGS] |= HG_OCT_CAM_ROBOT;
+    // The kernels ask "did a silhouette or robot pixel change here" in one walk: the robot's
+    // change flags are merged into the silhouette pyramid's change plane.
+    const uint32_t sil = e[HG_OCT_CAM_SIL], rob = e[HG_OCT_CAM_ROBOT_OFF];
+    for (uint32_t l = 0; l < layouts_[c].levelCount(); ++l) {
+      const QuadtreeLevel& q = layouts_[c].level(l);
+      uint32_t* dst = &pyramids_[sil + q.offset + 2 * q.plane];
+      const uint32_t* src = &pyramids_[rob + q.offset + 2 * q.plane];
+      for (uint32_t i = 0; i < q.plane; ++i) dst[i] |= src[i];
+    }
   }
 }
 
