@@ -125,6 +125,28 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
   return {};
 }
 
+// The header's per-level counts (summed by octree.scan) against the nodes themselves.
+std::string statsMismatch(std::span<const uint32_t> t, uint32_t maxDepth) {
+  for (uint32_t d = 0; d <= maxDepth; ++d) {
+    uint32_t want[HG_OCT_STAT_WORDS] = {};
+    for (uint32_t i = t[HG_OCT_H_START + d], e = i + t[HG_OCT_H_COUNT + d]; i < e; ++i) {
+      const uint32_t r = octreeResult(t, i), leaf = octreeChild(t, i) == 0;
+      want[HG_OCT_S_CHECKED] += (r & HG_OCT_R_CHECKED) != 0;
+      want[HG_OCT_S_KEPT] += (r & HG_OCT_R_KEPT) != 0;
+      want[HG_OCT_S_CHANGED] += (r & HG_OCT_R_CHANGED) != 0;
+      want[HG_OCT_S_LEAVES] += leaf;
+      want[HG_OCT_S_OCCUPIED] += leaf && (r & 3u) == HG_OCT_OCCUPIED;
+      want[HG_OCT_S_UNKNOWN] += leaf && (r & 3u) == HG_OCT_UNKNOWN;
+    }
+    for (uint32_t k = 0; k < HG_OCT_STAT_WORDS; ++k)
+      if (t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + k] != want[k])
+        return "level " + std::to_string(d) + " statistic " + std::to_string(k) + ": " +
+               std::to_string(t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + k]) + " in the header, " +
+               std::to_string(want[k]) + " in the nodes";
+  }
+  return {};
+}
+
 std::string runOctree(Device& dev, const OctCase& oc) {
   const std::vector<Camera> cams = ringCameras(oc);
   OctreeGrid grid;
@@ -153,6 +175,7 @@ std::string runOctree(Device& dev, const OctCase& oc) {
         return "node " + std::to_string(i) + " in pre-order: state " + std::to_string(got[i]) + ", reference " +
                std::to_string(want[i]);
     if (want.size() < 2 && oc.pattern == OctPattern::Spheres && oc.width >= 17) return std::string("the tree never split: a vacuous case");
+    if (const std::string s = statsMismatch(t, grid.maxDepth); !s.empty()) return s;
     return firstMismatch(t, cpuTrees[f], [](size_t w) {
       if (w < HG_OCT_HEADER_WORDS) return "header word " + std::to_string(w);
       return "node " + std::to_string((w - HG_OCT_HEADER_WORDS) / HG_OCT_NODE_WORDS) + " word " +

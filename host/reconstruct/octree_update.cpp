@@ -77,28 +77,20 @@ const OctreeStats& OctreeUpdate::run(const std::vector<OctreeCameraInput>& input
   tree_ = kernels_->run(inputs_, force || presenceChanged);
   const std::span<const uint32_t> tree = tree_;
   stats_.deviceMs = kernels_->deviceMs();
-  // One pass over the levels as laid out (level d's nodes are contiguous) instead of a walk.
-  const uint32_t n = octreeNodeCount(tree);
+  // The levels' counts from the header (octree.scan sums them on the device).
+  stats_.nodes = octreeNodeCount(tree);
   const Eigen::Vector3d cell = root_.hi - root_.lo;
   for (uint32_t d = 0; d <= grid_.maxDepth; ++d) {
-    const uint32_t begin = tree[HG_OCT_H_START + d], end = begin + tree[HG_OCT_H_COUNT + d];
+    const uint32_t* s = &tree[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d];
     const double volume = cell.prod() / double(uint64_t(1) << (3 * d));
-    for (uint32_t i = begin; i < end && i < n; ++i) {
-      const uint32_t r = octreeResult(tree, i), child = octreeChild(tree, i);
-      stats_.visited += (r & HG_OCT_R_CHECKED) != 0;
-      stats_.kept += (r & HG_OCT_R_KEPT) != 0;
-      stats_.changed += (r & HG_OCT_R_CHANGED) != 0;
-      ++stats_.nodes;
-      if (child) continue;
-      ++stats_.leaves;
-      if ((r & 3u) == HG_OCT_OCCUPIED) {
-        ++stats_.occupiedLeaves;
-        stats_.occupiedVolume += volume;
-      } else if ((r & 3u) == HG_OCT_UNKNOWN) {
-        ++stats_.unknownLeaves;
-        stats_.unknownVolume += volume;
-      }
-    }
+    stats_.visited += s[HG_OCT_S_CHECKED];
+    stats_.kept += s[HG_OCT_S_KEPT];
+    stats_.changed += s[HG_OCT_S_CHANGED];
+    stats_.leaves += s[HG_OCT_S_LEAVES];
+    stats_.occupiedLeaves += s[HG_OCT_S_OCCUPIED];
+    stats_.unknownLeaves += s[HG_OCT_S_UNKNOWN];
+    stats_.occupiedVolume += volume * s[HG_OCT_S_OCCUPIED];
+    stats_.unknownVolume += volume * s[HG_OCT_S_UNKNOWN];
   }
   stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return stats_;

@@ -15,7 +15,8 @@ kernel void octree_emit(global const uint* cam, global const uint* pyr, global c
 }
 
 // One workgroup: each work-item sums a contiguous chunk of child counts, work-item 0 scans the
-// sums, then each rewrites its chunk as child indices.
+// sums, then each rewrites its chunk as child indices. The level's statistics are summed per
+// work-item and added atomically.
 __attribute__((reqd_work_group_size(HG_OCT_SCAN_LOCAL_X, 1, 1)))
 kernel void octree_scan(global const uint* cam, global const uint* pyr, global const uint* sta,
                         global const uint* prev, global uint* tree, const OctreeLevelParams p) {
@@ -27,7 +28,14 @@ kernel void octree_scan(global const uint* cam, global const uint* pyr, global c
   const uint chunk = (n + HG_OCT_SCAN_LOCAL_X - 1u) / HG_OCT_SCAN_LOCAL_X;
   const uint b = min(t * chunk, n), e = min(b + chunk, n);
   uint s = 0u;
-  for (uint i = b; i < e; ++i) s += tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
+  uint counts[HG_OCT_STAT_WORDS] = {0u, 0u, 0u, 0u, 0u, 0u};
+  for (uint i = b; i < e; ++i) {
+    s += tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
+    const uint bits = octStatBits(tree, start + i);
+    for (uint k = 0u; k < HG_OCT_STAT_WORDS; ++k) counts[k] += (bits >> k) & 1u;
+  }
+  for (uint k = 0u; k < HG_OCT_STAT_WORDS; ++k)
+    if (counts[k] != 0u) atomic_add(&tree[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth + k], counts[k]);
   part[t] = s;
   barrier(CLK_LOCAL_MEM_FENCE);
   if (t == 0u) {

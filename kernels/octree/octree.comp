@@ -27,7 +27,8 @@ void main() { octEmitNode(p, gl_GlobalInvocationID.x); }
 
 #elif defined(KERNEL_SCAN)
 // One workgroup: each invocation sums a contiguous chunk of child counts, invocation 0 scans
-// the sums, then each rewrites its chunk as child indices.
+// the sums, then each rewrites its chunk as child indices. The level's statistics are summed per
+// invocation and added atomically.
 shared uint part[HG_OCT_SCAN_LOCAL_X];
 void main() {
   uint t = gl_LocalInvocationID.x;
@@ -37,7 +38,14 @@ void main() {
   uint chunk = (n + HG_OCT_SCAN_LOCAL_X - 1u) / HG_OCT_SCAN_LOCAL_X;
   uint b = min(t * chunk, n), e = min(b + chunk, n);
   uint s = 0u;
-  for (uint i = b; i < e; ++i) s += tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
+  uint counts[HG_OCT_STAT_WORDS] = uint[HG_OCT_STAT_WORDS](0u, 0u, 0u, 0u, 0u, 0u);
+  for (uint i = b; i < e; ++i) {
+    s += tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
+    uint bits = octStatBits(start + i);
+    for (uint k = 0u; k < HG_OCT_STAT_WORDS; ++k) counts[k] += (bits >> k) & 1u;
+  }
+  for (uint k = 0u; k < HG_OCT_STAT_WORDS; ++k)
+    if (counts[k] != 0u) atomicAdd(tree[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth + k], counts[k]);
   part[t] = s;
   memoryBarrierShared();
   barrier();

@@ -599,6 +599,18 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   }
 }
 
+// Node i's contribution to its level's statistics (HG_OCT_S_*), before the scan rewrites its
+// child word.
+HG_OFN hg_uint octStatBits(HG_OCT_TREEW_PARAM hg_uint i) {
+  hg_uint nb = octNodeBase(i);
+  hg_uint r = tree[nb + HG_OCT_N_RESULT];
+  hg_uint s = ((r & HG_OCT_R_CHECKED) != 0u ? 1u : 0u) | ((r & HG_OCT_R_KEPT) != 0u ? 2u : 0u) |
+              ((r & HG_OCT_R_CHANGED) != 0u ? 4u : 0u);
+  if (tree[nb + HG_OCT_N_CHILD] == 0u)
+    s |= 8u | ((r & 3u) == HG_OCT_OCCUPIED ? 16u : 0u) | ((r & 3u) == HG_OCT_UNKNOWN ? 32u : 0u);
+  return s;
+}
+
 // octree.scan's last step: level p.depth + 1 starts at `next` and holds `total` nodes, unless
 // that exceeds the capacity (then the tree is marked incomplete and the descent stops).
 HG_OFN void octScanFinish(HG_OCT_TREEW_PARAM OctreeLevelParams p, hg_uint next, hg_uint total) {

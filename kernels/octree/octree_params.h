@@ -36,13 +36,21 @@
 #define HG_OCT_CAM_PRESENT 1u
 #define HG_OCT_CAM_ROBOT 2u
 
-// Tree header.
+// Tree header. Levels run to HG_OCT_MAX_DEPTH + 1: the scan of the deepest level sizes an empty one.
 #define HG_OCT_H_NODES 0        // nodes in use
 #define HG_OCT_H_OVERFLOW 1     // 1: the node capacity was exceeded; the tree is incomplete
-#define HG_OCT_H_START 4        // levelStart[HG_OCT_MAX_DEPTH + 1]
-#define HG_OCT_H_COUNT 20       // levelCount[...]
-#define HG_OCT_H_ARGS 36        // IndirectGroups per level (3 words each)
-#define HG_OCT_HEADER_WORDS 96
+#define HG_OCT_H_START 4        // levelStart[HG_OCT_MAX_DEPTH + 2]
+#define HG_OCT_H_COUNT 18       // levelCount[...]
+#define HG_OCT_H_ARGS 32        // IndirectGroups per level (3 words each)
+#define HG_OCT_H_STATS 74       // per level HG_OCT_STAT_WORDS counts, summed by octree.scan
+#define HG_OCT_S_CHECKED 0      // nodes with HG_OCT_R_CHECKED
+#define HG_OCT_S_KEPT 1         // ... HG_OCT_R_KEPT
+#define HG_OCT_S_CHANGED 2      // ... HG_OCT_R_CHANGED
+#define HG_OCT_S_LEAVES 3
+#define HG_OCT_S_OCCUPIED 4     // occupied leaves
+#define HG_OCT_S_UNKNOWN 5      // unknown leaves
+#define HG_OCT_STAT_WORDS 6
+#define HG_OCT_HEADER_WORDS (HG_OCT_H_STATS + HG_OCT_STAT_WORDS * (HG_OCT_MAX_DEPTH + 1))
 
 // Node record.
 #define HG_OCT_N_XY 0     // x | y << 16 at the node's depth
@@ -85,8 +93,8 @@
 #define HG_OCT_MASK_CAMERAS 24u
 
 // octree.check / octree.emit: one invocation per node of `depth`, dispatched indirectly.
-// octree.scan: one workgroup; turns child counts of level `depth` into child indices and
-// sizes level depth + 1.
+// octree.scan: one workgroup; turns child counts of level `depth` into child indices, sizes
+// level depth + 1 and counts the level's statistics (HG_OCT_H_STATS, zero before the frame).
 HG_STRUCT(OctreeLevelParams) {
   hg_uint depth;
   hg_uint maxDepth;

@@ -168,9 +168,9 @@ void OctreeKernels::build(const OctreeInputs& shape) {
           const OctreeLevelParams p = g.inputs->params(d, capacity_);
           const size_t args = (HG_OCT_H_ARGS + 3 * d) * 4;
           ctx.dispatchIndirect("octree.check", t, args, {cam, pyr, sta, prevTree, t}, p);
-          if (d == maxDepth) break;
           ctx.barrier(t, AccessShaderWrite, all);
           ctx.dispatch("octree.scan", Groups{1, 1, 1}, {cam, pyr, sta, prevTree, t}, p);
+          if (d == maxDepth) break;  // the deepest level's scan only counts
           ctx.barrier(t, AccessShaderWrite, all);
           ctx.dispatchIndirect("octree.emit", t, args, {cam, pyr, sta, prevTree, t}, p);
           ctx.barrier(t, AccessShaderWrite, all);

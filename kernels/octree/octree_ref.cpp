@@ -46,7 +46,7 @@ void emitRef(const CpuKernelArgs& a) {
   forEachInvocation(a, [&](uint32_t i) { octEmitNode(b.cam, b.pyr, b.sta, b.prev, b.tree, p, i); });
 }
 
-// The exclusive prefix sum of the level's child counts, in order.
+// The exclusive prefix sum of the level's child counts, in order, and the level's statistics.
 void scanRef(const CpuKernelArgs& a) {
   if (a.groupBegin != 0) return;  // one workgroup does it all
   const Bufs b = bufs(a);
@@ -55,7 +55,10 @@ void scanRef(const CpuKernelArgs& a) {
   const uint32_t n = tree[HG_OCT_H_COUNT + p.depth], start = tree[HG_OCT_H_START + p.depth];
   const uint32_t next = start + n;
   uint32_t run = 0;
+  uint32_t* stats = tree + HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
   for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t s = octStatBits(tree, start + i);
+    for (uint32_t k = 0; k < HG_OCT_STAT_WORDS; ++k) stats[k] += (s >> k) & 1u;
     uint32_t& c = tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
     const uint32_t count = c;
     c = count ? next + run : 0;
