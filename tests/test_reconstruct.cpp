@@ -74,7 +74,7 @@ class Reconstruct : public ::testing::Test {
   static std::vector<uint8_t> robotMask(const Camera& cam, const TriangleMesh& arm) {
     std::vector<uint8_t> mask;
     std::vector<uint32_t> depth;
-    rasterReference(setupRaster(cam, arm.vertices, arm.triangles, RasterOptions{}), mask, depth);
+    rasterReference(setupRaster(cam, arm.vertices, arm.triangles, octreeRobotMaskOptions()), mask, depth);
     return mask;
   }
   static std::vector<OctreeCameraInput> inputs(const Frame& f) {

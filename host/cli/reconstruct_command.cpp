@@ -107,7 +107,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const StaticOcclusion statics = StaticOcclusion::build(cams, obstacles, scene.cell, staticDepth, threads);
   const double staticMs = msSince(t);
 
-  OcclusionPipeline occlusion(*dev, cams, scene.robot, RasterOptions{}, &statics, /*keepMasks=*/true);
+  OcclusionPipeline occlusion(*dev, cams, scene.robot, octreeRobotMaskOptions(), &statics, /*keepMasks=*/true);
   SegmentOptions segOpt;
   segOpt.setFrameRate(scene.fps);
   segOpt.trainingFrames = uint32_t(std::lround(scene.startup * scene.fps));

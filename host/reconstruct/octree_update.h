@@ -18,6 +18,7 @@
 #include "host/synth/capsule.h"
 #include "kernels/octree/octree.h"
 #include "kernels/quadtree/quadtree.h"
+#include "kernels/raster/raster.h"
 
 namespace hg {
 
@@ -29,6 +30,17 @@ struct OctNode {
   uint32_t firstChild = 0;  // 8 consecutive children; 0 for a leaf
   OctState state = OctState::Unknown;
 };
+
+// How the robot masks that feed the octree are rendered: conservative coverage grown by one
+// pixel. The part of a person visible beside the arm can be thinner than a pixel; a pixel-centre
+// silhouette (even grown by a pixel, the neighbour being the arm) misses it, and the background
+// pixel it falls in would free the space. So background next to the arm is not trusted.
+inline RasterOptions octreeRobotMaskOptions() {
+  RasterOptions o;
+  o.coverage = RasterCoverage::Conservative;
+  o.dilation = 1;
+  return o;
+}
 
 // One camera's inputs for a frame; silhouette null = no frame this cycle (the camera abstains).
 struct OctreeCameraInput {
