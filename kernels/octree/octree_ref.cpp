@@ -55,15 +55,18 @@ void scanRef(const CpuKernelArgs& a) {
   const uint32_t n = tree[HG_OCT_H_COUNT + p.depth], start = tree[HG_OCT_H_START + p.depth];
   const uint32_t next = start + n;
   uint32_t run = 0;
-  uint32_t* stats = tree + HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
+  // Counted by how often each combination of the six bits occurs: one increment per node.
+  uint32_t combos[64] = {};
   for (uint32_t i = 0; i < n; ++i) {
-    const uint32_t s = octStatBits(tree, start + i);
-    for (uint32_t k = 0; k < HG_OCT_STAT_WORDS; ++k) stats[k] += (s >> k) & 1u;
+    ++combos[octStatBits(tree, start + i)];
     uint32_t& c = tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
     const uint32_t count = c;
     c = count ? next + run : 0;
     run += count;
   }
+  uint32_t* stats = tree + HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
+  for (uint32_t s = 0; s < 64; ++s)
+    for (uint32_t k = 0; k < HG_OCT_STAT_WORDS; ++k) stats[k] += combos[s] * ((s >> k) & 1u);
   octScanFinish(tree, p, next, run);
 }
 
