@@ -478,8 +478,22 @@ HG_OFN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
   return (cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) != 0u;
 }
 
+// A node inside a subtree kept unchanged, as octree.emit writes it: the previous node `old`'s
+// state, votes and freeing camera, its children to be copied too, no check this frame.
+HG_OFN void octCopyNode(HG_OCT_TREE_PARAM hg_uint nb, hg_uint old) {
+  hg_uint ob = octNodeBase(old);
+  hg_uint r = prev[ob + HG_OCT_N_RESULT];
+  hg_uint state = r & 3u;
+  hg_uint mode = prev[ob + HG_OCT_N_CHILD] != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE;
+  hg_uint tag = state == HG_OCT_FREE ? r & (63u << HG_OCT_R_FREE_CAM_SHIFT) : 0u;
+  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | tag;
+  tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
+  tree[nb + HG_OCT_N_VOTES] = prev[ob + HG_OCT_N_VOTES];
+}
+
 // octree.check for node `item` of level p.depth: its state, child mode, result bits and votes,
-// and its child count (0 or 8) in the child word for octree.scan.
+// and its child count (0 or 8) in the child word for octree.scan. Nodes inside a subtree kept
+// unchanged were written whole by octree.emit (octCopyNode).
 //
 // What a node re-uses from its previous self: a camera with no changed pixel under it votes as
 // it did (its vote depends on nothing else; a camera that comes or goes makes OctreeUpdate check
@@ -488,7 +502,9 @@ HG_OFN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
 HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
   if (item >= tree[HG_OCT_H_COUNT + p.depth]) return;
   hg_uint nb = octNodeBase(tree[HG_OCT_H_START + p.depth] + item);
-  hg_uint xy = tree[nb + HG_OCT_N_XY], zf = tree[nb + HG_OCT_N_ZF];
+  hg_uint zf = tree[nb + HG_OCT_N_ZF];
+  if ((zf & HG_OCT_F_COPY) != 0u) return;
+  hg_uint xy = tree[nb + HG_OCT_N_XY];
   hg_uint old = tree[nb + HG_OCT_N_OLD];
   hg_uint span = 1u << (p.maxDepth - p.depth);
   hg_uint gx = (xy & 0xFFFFu) * span, gy = (xy >> 16u) * span, gz = (zf & 0xFFFFu) * span;
@@ -502,7 +518,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   // the parent. Only they can have a change under this node.
   hg_uint cand = tree[nb + HG_OCT_N_RESULT] >> HG_OCT_R_MASK_SHIFT;
   hg_uint changedMask = 0u;
-  if ((zf & HG_OCT_F_COPY) == 0u) {
+  {
     // Each camera's projection at most once, and only where a change test or a vote needs it.
     OctRect rs[HG_OCT_MAX_CAMERAS];
     hg_uint projected = 0u;
@@ -594,8 +610,12 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     tree[cb + HG_OCT_N_ZF] = (2u * z + (k >> 2u)) | flags;
     tree[cb + HG_OCT_N_STATIC] = stChild != 0u ? stChild + k : st;
     tree[cb + HG_OCT_N_OLD] = (mode != HG_OCT_CHILD_FRESH && oldChild != 0u) ? oldChild + k : HG_OCT_NONE;
-    tree[cb + HG_OCT_N_CHILD] = 0u;
-    tree[cb + HG_OCT_N_RESULT] = cand;
+    if (mode == HG_OCT_CHILD_COPY) {
+      octCopyNode(HG_OCT_TREE_ARG cb, oldChild + k);
+    } else {
+      tree[cb + HG_OCT_N_CHILD] = 0u;
+      tree[cb + HG_OCT_N_RESULT] = cand;
+    }
   }
 }
 
