@@ -54,7 +54,13 @@ class CorruptingDevice final : public Device {
  public:
   explicit CorruptingDevice(Device& inner) : inner_(inner) {}
   const DeviceInfo& info() const override { return inner_.info(); }
-  BufferPtr createBuffer(const BufferDesc& d) override { return inner_.createBuffer(d); }
+  // Results must reach the host through download() to be corrupted: a buffer the host reads in
+  // place (the CPU backend's octree tree) would bypass the fault, so none is host-visible here.
+  BufferPtr createBuffer(const BufferDesc& d) override {
+    BufferDesc desc = d;
+    if (desc.usage == BufferUsage::HostVisible) desc.usage = BufferUsage::DeviceLocal;
+    return inner_.createBuffer(desc);
+  }
   void upload(Buffer& b, size_t o, const void* d, size_t n) override { inner_.upload(b, o, d, n); }
   void download(Buffer& b, size_t o, void* d, size_t n) override {
     inner_.download(b, o, d, n);

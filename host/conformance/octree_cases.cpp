@@ -167,6 +167,13 @@ std::string runOctree(Device& dev, const OctCase& oc) {
     return std::string();
   });
   return runFrames(dev, oc, cams, grid, statics, [&](uint32_t f, const OctreeInputs& in, std::span<const uint32_t> t) {
+    // Words first: a corrupt tree is reported as such before anything walks its child links.
+    const std::string words = firstMismatch(t, cpuTrees[f], [](size_t w) {
+      if (w < HG_OCT_HEADER_WORDS) return "header word " + std::to_string(w);
+      return "node " + std::to_string((w - HG_OCT_HEADER_WORDS) / HG_OCT_NODE_WORDS) + " word " +
+             std::to_string((w - HG_OCT_HEADER_WORDS) % HG_OCT_NODE_WORDS);
+    });
+    if (!words.empty()) return words;
     const std::vector<uint8_t> want = octreeReferencePreorder(in, statics), got = octreePreorder(t);
     if (got.size() != want.size())
       return std::to_string(got.size()) + " nodes, the reference walk has " + std::to_string(want.size());
@@ -175,12 +182,7 @@ std::string runOctree(Device& dev, const OctCase& oc) {
         return "node " + std::to_string(i) + " in pre-order: state " + std::to_string(got[i]) + ", reference " +
                std::to_string(want[i]);
     if (want.size() < 2 && oc.pattern == OctPattern::Spheres && oc.width >= 17) return std::string("the tree never split: a vacuous case");
-    if (const std::string s = statsMismatch(t, grid.maxDepth); !s.empty()) return s;
-    return firstMismatch(t, cpuTrees[f], [](size_t w) {
-      if (w < HG_OCT_HEADER_WORDS) return "header word " + std::to_string(w);
-      return "node " + std::to_string((w - HG_OCT_HEADER_WORDS) / HG_OCT_NODE_WORDS) + " word " +
-             std::to_string((w - HG_OCT_HEADER_WORDS) % HG_OCT_NODE_WORDS);
-    });
+    return statsMismatch(t, grid.maxDepth);
   });
 }
 

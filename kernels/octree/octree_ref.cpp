@@ -88,10 +88,15 @@ struct Walk {
   }
 };
 
-void preorder(std::span<const uint32_t> tree, uint32_t n, std::vector<uint8_t>& out) {
+void preorder(std::span<const uint32_t> tree, uint32_t n, uint32_t depth, std::vector<uint8_t>& out) {
   out.push_back(uint8_t(octreeState(tree, n)));
-  if (const uint32_t c = octreeChild(tree, n))
-    for (uint32_t k = 0; k < 8; ++k) preorder(tree, c + k, out);
+  if (const uint32_t c = octreeChild(tree, n)) {
+    // Children come after their parent and lie inside the tree; anything else is a corrupt tree.
+    if (depth >= HG_OCT_MAX_DEPTH || c <= n || uint64_t(c) + 8 > octreeNodeCount(tree))
+      throw std::runtime_error("octree: node " + std::to_string(n) + " has children at " + std::to_string(c) +
+                               " in a tree of " + std::to_string(octreeNodeCount(tree)) + " nodes");
+    for (uint32_t k = 0; k < 8; ++k) preorder(tree, c + k, depth + 1, out);
+  }
 }
 
 }  // namespace
@@ -103,7 +108,9 @@ uint32_t octreeNodeCount(std::span<const uint32_t> tree) {
 
 std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree) {
   std::vector<uint8_t> out;
-  if (octreeNodeCount(tree) > 0) preorder(tree, 0, out);
+  const uint32_t n = octreeNodeCount(tree);
+  if (tree.size() < HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * n) throw std::runtime_error("octree: truncated tree");
+  if (n > 0) preorder(tree, 0, 0, out);
   return out;
 }
 
