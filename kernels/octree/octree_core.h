@@ -518,66 +518,64 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   // the parent. Only they can have a change under this node.
   hg_uint cand = tree[nb + HG_OCT_N_RESULT] >> HG_OCT_R_MASK_SHIFT;
   hg_uint changedMask = 0u;
-  {
-    // Each camera's projection at most once, and only where a change test or a vote needs it.
-    OctRect rs[HG_OCT_MAX_CAMERAS];
-    hg_uint projected = 0u;
-    bool hasChildren = oldChild != 0u;
-    bool fresh = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
-    bool changed = fresh;
-    hg_uint changedCams = 0u;  // cameras 0..31 with a change under the node
-    if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u) {
-      // A free node stays free while the camera that freed it sees nothing new there: that
-      // camera's vote alone decides, whatever the others see. (A free node has no children.)
-      hg_uint c = freeCam - 1u;
-      if (octCandidate(cand, c)) {
-        rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-        projected |= 1u << c;
-        changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
-      }
-      // The other cameras' votes were not kept up to date.
-      votes = octStoreVote(HG_OCT_VOTES_NONE, c, changed ? HG_OCT_VOTE_NONE : octStoredVote(votes, c));
-    } else if (!fresh) {
-      for (hg_uint c = 0u; c < p.cameras; ++c) {
-        if (!octPresent(HG_OCT_BUFS_ARG c) || !octCandidate(cand, c)) continue;
-        rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-        projected |= 1u << c;
-        if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren)) {
-          changed = true;
-          changedCams |= 1u << c;
-          changedMask |= octMaskBit(c);
-        }
+  // Each camera's projection at most once, and only where a change test or a vote needs it.
+  OctRect rs[HG_OCT_MAX_CAMERAS];
+  hg_uint projected = 0u;
+  bool hasChildren = oldChild != 0u;
+  bool fresh = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
+  bool changed = fresh;
+  hg_uint changedCams = 0u;  // cameras 0..31 with a change under the node
+  if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u) {
+    // A free node stays free while the camera that freed it sees nothing new there: that
+    // camera's vote alone decides, whatever the others see. (A free node has no children.)
+    hg_uint c = freeCam - 1u;
+    if (octCandidate(cand, c)) {
+      rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+      projected |= 1u << c;
+      changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
+    }
+    // The other cameras' votes were not kept up to date.
+    votes = octStoreVote(HG_OCT_VOTES_NONE, c, changed ? HG_OCT_VOTE_NONE : octStoredVote(votes, c));
+  } else if (!fresh) {
+    for (hg_uint c = 0u; c < p.cameras; ++c) {
+      if (!octPresent(HG_OCT_BUFS_ARG c) || !octCandidate(cand, c)) continue;
+      rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+      projected |= 1u << c;
+      if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren)) {
+        changed = true;
+        changedCams |= 1u << c;
+        changedMask |= octMaskBit(c);
       }
     }
-    if (!changed) {
-      bits = HG_OCT_R_KEPT;
-    } else {
-      OctVotes a = octNoVotes();
-      hg_uint st = tree[nb + HG_OCT_N_STATIC];
-      hg_uint newVotes = HG_OCT_VOTES_NONE;
-      for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
-        if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
-        hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
-        if (code == HG_OCT_VOTE_NONE) {
-          if (((projected >> c) & 1u) == 0u) {
-            rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-            projected |= 1u << c;
-          }
-          code = octVoteCode(HG_OCT_BUFS_ARG c, rs[c], st);
+  }
+  if (!changed) {
+    bits = HG_OCT_R_KEPT;
+  } else {
+    OctVotes a = octNoVotes();
+    hg_uint st = tree[nb + HG_OCT_N_STATIC];
+    hg_uint newVotes = HG_OCT_VOTES_NONE;
+    for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
+      if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
+      hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
+      if (code == HG_OCT_VOTE_NONE) {
+        if (((projected >> c) & 1u) == 0u) {
+          rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+          projected |= 1u << c;
         }
-        newVotes = octStoreVote(newVotes, c, code);
-        a = octAddVote(a, c, code);
+        code = octVoteCode(HG_OCT_BUFS_ARG c, rs[c], st);
       }
-      state = octVerdict(p, a);
-      freeCam = a.freeCam;
-      // Unless a camera freed it, every present camera voted (absent ones are none: a camera
-      // that comes back makes the frame check everything).
-      votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE) : newVotes;
-      mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
-      bits = HG_OCT_R_CHECKED;
-      if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
-        bits |= HG_OCT_R_CHANGED;
+      newVotes = octStoreVote(newVotes, c, code);
+      a = octAddVote(a, c, code);
     }
+    state = octVerdict(p, a);
+    freeCam = a.freeCam;
+    // Unless a camera freed it, every present camera voted (absent ones are none: a camera
+    // that comes back makes the frame check everything).
+    votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE) : newVotes;
+    mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
+    bits = HG_OCT_R_CHECKED;
+    if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
+      bits |= HG_OCT_R_CHANGED;
   }
   hg_uint tag = state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT
                                      : (mode == HG_OCT_CHILD_CHECK ? changedMask << HG_OCT_R_MASK_SHIFT : 0u);
