@@ -78,7 +78,6 @@ class OctreeUpdate {
     if (tree_.empty()) return {};
     return {octreeChild(tree_, n), OctState(octreeState(tree_, n))};
   }
-  uint32_t nodeCount() const { return tree_.empty() ? 1 : octreeNodeCount(tree_); }
   const OctreeStats& stats() const { return stats_; }
   uint32_t maxDepth() const { return grid_.maxDepth; }
   uint32_t unknownDepth() const { return grid_.unknownDepth; }
