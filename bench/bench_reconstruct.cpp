@@ -137,8 +137,8 @@ void BM_Octree(benchmark::State& state, bool incremental, bool unchanged = false
 }
 void BM_OctreeIncremental(benchmark::State& s) { BM_Octree(s, true); }
 void BM_OctreeFull(benchmark::State& s) { BM_Octree(s, false); }
-// The same frame again: nothing changed, so the frame only copies the tree (the floor of the
-// incremental update's cost).
+// The same frame again: nothing changed, so the frame visits only the root (the floor of the
+// incremental update's cost: the inputs' upload and the levels' dispatches).
 void BM_OctreeUnchanged(benchmark::State& s) { BM_Octree(s, true, true); }
 // Args: depth, backend (0 cpu, 1 vulkan, 2 opencl).
 BENCHMARK(BM_OctreeIncremental)->Name("octree_update/1920x1080/depth_backend")->ArgsProduct({{7, 8, 9}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,6 +1,7 @@
 // Conformance cases of the octree family: six frames through the level-by-level
 // kernels (incremental, a camera dropping out and coming back) against the recursive reference
 // walk's node states, and the tree's words against the CPU backend's, bit for bit.
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -125,25 +126,32 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
   return {};
 }
 
-// The header's per-level counts (summed by octree.scan) against the nodes themselves.
+// The header's leaf counts per level (kept by octree.scan as the tree changes) and its count of
+// nodes in use (kept by the pool's bookkeeping) against the tree itself, walked from the root.
 std::string statsMismatch(std::span<const uint32_t> t, uint32_t maxDepth) {
-  for (uint32_t d = 0; d <= maxDepth; ++d) {
-    uint32_t want[HG_OCT_STAT_WORDS] = {};
-    for (uint32_t i = t[HG_OCT_H_START + d], e = i + t[HG_OCT_H_COUNT + d]; i < e; ++i) {
-      const uint32_t r = octreeResult(t, i), leaf = octreeChild(t, i) == 0;
-      want[HG_OCT_S_CHECKED] += (r & HG_OCT_R_CHECKED) != 0;
-      want[HG_OCT_S_KEPT] += (r & HG_OCT_R_KEPT) != 0;
-      want[HG_OCT_S_CHANGED] += (r & HG_OCT_R_CHANGED) != 0;
-      want[HG_OCT_S_LEAVES] += leaf;
-      want[HG_OCT_S_OCCUPIED] += leaf && (r & 3u) == HG_OCT_OCCUPIED;
-      want[HG_OCT_S_UNKNOWN] += leaf && (r & 3u) == HG_OCT_UNKNOWN;
+  std::vector<std::array<uint32_t, 3>> want(maxDepth + 1, {0, 0, 0});
+  uint32_t nodes = 0;
+  auto walk = [&](auto&& self, uint32_t n, uint32_t d) -> void {
+    ++nodes;
+    if (const uint32_t c = octreeChild(t, n)) {
+      for (uint32_t k = 0; k < 8; ++k) self(self, c + k, d + 1);
+      return;
     }
-    for (uint32_t k = 0; k < HG_OCT_STAT_WORDS; ++k)
-      if (t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + k] != want[k])
-        return "level " + std::to_string(d) + " statistic " + std::to_string(k) + ": " +
-               std::to_string(t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + k]) + " in the header, " +
-               std::to_string(want[k]) + " in the nodes";
-  }
+    const uint32_t s = octreeState(t, n);
+    ++want[d][0];
+    want[d][1] += s == HG_OCT_OCCUPIED;
+    want[d][2] += s == HG_OCT_UNKNOWN;
+  };
+  walk(walk, 0, 0);  // after octreePreorder, which rejects child links outside the pool
+  if (nodes != octreeNodeCount(t))
+    return std::to_string(octreeNodeCount(t)) + " nodes in use in the header, " + std::to_string(nodes) + " in the tree";
+  const uint32_t words[3] = {HG_OCT_S_LEAVES, HG_OCT_S_OCCUPIED, HG_OCT_S_UNKNOWN};
+  for (uint32_t d = 0; d <= maxDepth; ++d)
+    for (uint32_t k = 0; k < 3; ++k)
+      if (t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + words[k]] != want[d][k])
+        return "level " + std::to_string(d) + " statistic " + std::to_string(words[k]) + ": " +
+               std::to_string(t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + words[k]]) + " in the header, " +
+               std::to_string(want[d][k]) + " in the tree";
   return {};
 }
 

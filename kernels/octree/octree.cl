@@ -4,55 +4,74 @@
 
 __attribute__((reqd_work_group_size(HG_OCT_LOCAL_X, 1, 1)))
 kernel void octree_check(global const uint* cam, global const uint* pyr, global const uint* sta,
-                         global const uint* prev, global uint* tree, const OctreeLevelParams p) {
-  octCheckNode(cam, pyr, sta, prev, tree, p, (uint)get_global_id(0));
+                         global uint* work, global uint* tree, const OctreeLevelParams p) {
+  octCheckNode(cam, pyr, sta, work, tree, p, (uint)get_global_id(0));
 }
 
 __attribute__((reqd_work_group_size(HG_OCT_LOCAL_X, 1, 1)))
 kernel void octree_emit(global const uint* cam, global const uint* pyr, global const uint* sta,
-                        global const uint* prev, global uint* tree, const OctreeLevelParams p) {
-  octEmitNode(cam, pyr, sta, prev, tree, p, (uint)get_global_id(0));
+                        global uint* work, global uint* tree, const OctreeLevelParams p) {
+  octEmitNode(cam, pyr, sta, work, tree, p, (uint)get_global_id(0));
 }
 
-// One workgroup: each work-item sums a contiguous chunk of child counts, work-item 0 scans the
-// sums, then each rewrites its chunk as child indices. The level's statistics are summed per
-// work-item and added atomically.
+// One workgroup: each work-item counts the actions of a contiguous chunk of items, work-item 0
+// scans the counts, then each numbers its chunk's actions. The statistic bits are summed in
+// local memory.
 __attribute__((reqd_work_group_size(HG_OCT_SCAN_LOCAL_X, 1, 1)))
 kernel void octree_scan(global const uint* cam, global const uint* pyr, global const uint* sta,
-                        global const uint* prev, global uint* tree, const OctreeLevelParams p) {
-  local uint part[HG_OCT_SCAN_LOCAL_X];
+                        global uint* work, global uint* tree, const OctreeLevelParams p) {
+  local uint partActs[HG_OCT_SCAN_LOCAL_X];
+  local uint partAllocs[HG_OCT_SCAN_LOCAL_X];
+  local uint partReleases[HG_OCT_SCAN_LOCAL_X];
+  local uint statSum[9];
   const uint t = get_local_id(0);
-  const uint n = tree[HG_OCT_H_COUNT + p.depth];
-  const uint start = tree[HG_OCT_H_START + p.depth];
+  const uint n = work[HG_OCT_WH_COUNT + p.depth];
+  const uint start = work[HG_OCT_WH_START + p.depth];
   const uint next = start + n;
   const uint chunk = (n + HG_OCT_SCAN_LOCAL_X - 1u) / HG_OCT_SCAN_LOCAL_X;
-  const uint b = min(t * chunk, n), e = min(b + chunk, n);
-  uint s = 0u;
-  uint counts[HG_OCT_STAT_WORDS] = {0u, 0u, 0u, 0u, 0u, 0u};
+  const uint b = start + min(t * chunk, n), e = start + min(t * chunk + chunk, n);
+  if (t < 9u) statSum[t] = 0u;
+  uint acts = 0u, allocs = 0u, releases = 0u;
+  uint counts[9] = {0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u};
   for (uint i = b; i < e; ++i) {
-    s += tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
-    const uint bits = octStatBits(tree, start + i);
-    for (uint k = 0u; k < HG_OCT_STAT_WORDS; ++k) counts[k] += (bits >> k) & 1u;
+    const uint a = work[octItemBase(i) + HG_OCT_I_ACT];
+    const uint act = a & 3u;
+    acts += act != HG_OCT_A_NONE ? 1u : 0u;
+    allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
+    releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
+    for (uint k = 0u; k < 9u; ++k) counts[k] += (a >> (2u + k)) & 1u;
   }
-  for (uint k = 0u; k < HG_OCT_STAT_WORDS; ++k)
-    if (counts[k] != 0u) atomic_add(&tree[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth + k], counts[k]);
-  part[t] = s;
+  partActs[t] = acts;
+  partAllocs[t] = allocs;
+  partReleases[t] = releases;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (uint k = 0u; k < 9u; ++k)
+    if (counts[k] != 0u) atomic_add(&statSum[k], counts[k]);
   barrier(CLK_LOCAL_MEM_FENCE);
   if (t == 0u) {
-    uint run = 0u;
+    // Allocations and releases are numbered from the frame's start.
+    uint ra = 0u, rf = work[HG_OCT_WH_ALLOCS], rr = work[HG_OCT_WH_RELEASES];
     for (uint j = 0u; j < HG_OCT_SCAN_LOCAL_X; ++j) {
-      const uint v = part[j];
-      part[j] = run;
-      run += v;
+      const uint va = partActs[j], vf = partAllocs[j], vr = partReleases[j];
+      partActs[j] = ra;
+      partAllocs[j] = rf;
+      partReleases[j] = rr;
+      ra += va;
+      rf += vf;
+      rr += vr;
     }
-    octScanFinish(tree, p, next, run);
+    octScanFinish(work, tree, p, next, ra, rf, rr, statSum[0], statSum[1], statSum[2], statSum[3] - statSum[6],
+                  statSum[4] - statSum[7], statSum[5] - statSum[8]);
   }
   barrier(CLK_LOCAL_MEM_FENCE | CLK_GLOBAL_MEM_FENCE);
-  uint run = next + part[t];
+  acts = partActs[t];
+  allocs = partAllocs[t];
+  releases = partReleases[t];
   for (uint i = b; i < e; ++i) {
-    const uint nb = octNodeBase(start + i);
-    const uint c = tree[nb + HG_OCT_N_CHILD];
-    tree[nb + HG_OCT_N_CHILD] = c != 0u ? run : 0u;
-    run += c;
+    const uint act = work[octItemBase(i) + HG_OCT_I_ACT] & 3u;
+    octScanItem(work, tree, i, next, acts, allocs, releases);
+    acts += act != HG_OCT_A_NONE ? 1u : 0u;
+    allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
+    releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
   }
 }

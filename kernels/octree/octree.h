@@ -2,17 +2,22 @@
 // The octree family: the server's projection checks and the level-by-level octree update of
 // paper 000 section 2.2.2, as kernels dispatched by a frame graph on any backend.
 //
-// A frame builds the new tree level after level from the previous frame's tree (initially one
-// node spanning the cell, halved along every axis per level):
-//   octree.check  per node of the level: unless its whole subtree is being copied, project the
-//                 node into every camera; if no camera has a changed silhouette or robot pixel
-//                 under it (and it existed last frame), keep its state and copy its subtree;
-//                 otherwise vote and decide (below);
-//   octree.scan   one workgroup: child counts of the level -> child indices (an exclusive
-//                 prefix sum, so every backend lays the tree out identically) and the next
-//                 level's size and indirect dispatch arguments;
-//   octree.emit   per node with children: writes the 8 children of the next level.
-// The tree buffer is a history resource: the previous frame's tree is the other half.
+// The tree is a persistent pool of nodes updated in place (blocks of 8 siblings; blocks of
+// subtrees that go are released to a ring and taken again by later frames). A frame walks it
+// top-down, level after level, from a work list that starts with the root:
+//   octree.check  per item of the level: project the node into the cameras that may have a
+//                 change under it; if none has a changed silhouette or robot pixel there (and
+//                 the node existed last frame), leave it and its subtree untouched; otherwise
+//                 vote, decide (below) and write the node's new state and votes;
+//   octree.scan   one workgroup: numbers the level's actions in item order (the children's
+//                 items, the blocks taken and released), so that every backend lays the tree
+//                 out identically; sizes the next level and its indirect dispatch; keeps the
+//                 level's statistics;
+//   octree.emit   per item that acts on its children: a node that splits gets a block of fresh
+//                 children, a node that stops being mixed releases its block (the items of a
+//                 released subtree are counted out level by level), a node that stays mixed
+//                 hands its children on; each writes its children's items for the next level.
+// A frame's cost is the nodes it visits, not the tree's size: an unchanged tree costs a root.
 //
 // What "no changed pixel" means, so that the incremental tree is the full re-evaluation's
 // (the conformance suite checks it every frame): the change flags of every present camera's
@@ -85,7 +90,7 @@ class OctreeInputs {
   const std::vector<uint32_t>& cameraTable() const { return table_; }
   const std::vector<uint32_t>& pyramids() const { return pyramids_; }
   const OctreeGrid& grid() const { return grid_; }
-  OctreeLevelParams params(uint32_t depth, uint32_t capacity) const;
+  OctreeLevelParams params(uint32_t depth, uint32_t capacity, uint32_t items) const;
 
  private:
   uint32_t cameras_ = 0;
@@ -111,6 +116,8 @@ class OctreeKernels {
   std::span<const uint32_t> run(const OctreeInputs& inputs, bool force);
   std::span<const uint32_t> tree() const { return view_; }
   uint32_t capacity() const { return capacity_; }
+  // Items the work list holds: every node of the pool at most once a frame, and the root.
+  uint32_t workItems() const { return capacity_ + 1; }
   // Device time of the last frame's passes (ms).
   double deviceMs() const { return deviceMs_; }
   FrameGraph& graph();
@@ -127,8 +134,10 @@ class OctreeKernels {
   double deviceMs_ = 0;
 };
 
-// Node count of a downloaded tree, its node i's state and first child (0: leaf).
+// Nodes in use in a downloaded tree, node slots its pool has used (nodes are [0, extent)),
+// node i's state and first child (0: leaf).
 uint32_t octreeNodeCount(std::span<const uint32_t> tree);
+uint32_t octreeExtent(std::span<const uint32_t> tree);
 inline uint32_t octreeState(std::span<const uint32_t> tree, uint32_t i) {
   return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT] & 3u;
 }

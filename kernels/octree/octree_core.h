@@ -22,9 +22,8 @@
 #define HG_PRECISE
 #define HG_OCT_BUFS_PARAM [[maybe_unused]] const hg_uint *cam, [[maybe_unused]] const hg_uint *pyr, [[maybe_unused]] const hg_uint *sta,
 #define HG_OCT_BUFS_ARG cam, pyr, sta,
-#define HG_OCT_TREE_PARAM [[maybe_unused]] const hg_uint *prev, hg_uint *tree,
-#define HG_OCT_TREE_ARG prev, tree,
-#define HG_OCT_TREEW_PARAM hg_uint *tree,
+#define HG_OCT_TREE_PARAM [[maybe_unused]] hg_uint *work, [[maybe_unused]] hg_uint *tree,
+#define HG_OCT_TREE_ARG work, tree,
 namespace hg {
 #elif defined(__OPENCL_VERSION__)
 #pragma OPENCL FP_CONTRACT OFF
@@ -37,10 +36,9 @@ namespace hg {
 #define HG_PRECISE
 #define HG_OCT_BUFS_PARAM global const uint *cam, global const uint *pyr, global const uint *sta,
 #define HG_OCT_BUFS_ARG cam, pyr, sta,
-#define HG_OCT_TREE_PARAM global const uint *prev, global uint *tree,
-#define HG_OCT_TREE_ARG prev, tree,
-#define HG_OCT_TREEW_PARAM global uint *tree,
-#else  // GLSL: the buffers cam[], pyr[], sta[], prev[], tree[] are declared before the include
+#define HG_OCT_TREE_PARAM global uint *work, global uint *tree,
+#define HG_OCT_TREE_ARG work, tree,
+#else  // GLSL: the buffers cam[], pyr[], sta[], work[], tree[] are declared before the include
 #define HG_OFN
 #define HG_OU(x) uint(x)
 #define HG_OI(x) int(x)
@@ -52,7 +50,6 @@ namespace hg {
 #define HG_OCT_BUFS_ARG
 #define HG_OCT_TREE_PARAM
 #define HG_OCT_TREE_ARG
-#define HG_OCT_TREEW_PARAM
 #endif
 
 // Projection result flags.
@@ -473,56 +470,58 @@ HG_OFN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_u
 }
 
 HG_OFN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
+HG_OFN hg_uint octItemBase(hg_uint i) { return HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS * i; }
+// The ring of free blocks: after the pool of `capacity` nodes, one word per block it can hold.
+HG_OFN hg_uint octRingBlocks(hg_uint capacity) { return (capacity - 1u) / 8u; }
+HG_OFN hg_uint octRingBase(hg_uint capacity) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * capacity; }
 
 HG_OFN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
   return (cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) != 0u;
 }
 
-// A node inside a subtree kept unchanged, as octree.emit writes it: the previous node `old`'s
-// state, votes and freeing camera, its children to be copied too, no check this frame.
-HG_OFN void octCopyNode(HG_OCT_TREE_PARAM hg_uint nb, hg_uint old) {
-  hg_uint ob = octNodeBase(old);
-  hg_uint r = prev[ob + HG_OCT_N_RESULT];
-  hg_uint state = r & 3u;
-  hg_uint mode = prev[ob + HG_OCT_N_CHILD] != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE;
-  hg_uint tag = state == HG_OCT_FREE ? r & (63u << HG_OCT_R_FREE_CAM_SHIFT) : 0u;
-  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | tag;
-  tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
-  tree[nb + HG_OCT_N_VOTES] = prev[ob + HG_OCT_N_VOTES];
+// A node's share of its level's leaf counts (HG_OCT_B_LEAF, _OCC, _UNK).
+HG_OFN hg_uint octLeafBits(hg_uint state, bool hasChildren) {
+  if (hasChildren) return 0u;
+  return HG_OCT_B_LEAF | (state == HG_OCT_OCCUPIED ? HG_OCT_B_OCC : 0u) | (state == HG_OCT_UNKNOWN ? HG_OCT_B_UNK : 0u);
 }
 
-// octree.check for node `item` of level p.depth: its state, child mode, result bits and votes,
-// and its child count (0 or 8) in the child word for octree.scan. Nodes inside a subtree kept
-// unchanged were written whole by octree.emit (octCopyNode).
+// octree.check for item `item` of level p.depth: the node's new state and votes, written in
+// place, and in the item the action on its children and its statistic bits for octree.scan.
+// A node with no changed pixel under it is not written at all: its subtree stays as it is.
 //
 // What a node re-uses from its previous self: a camera with no changed pixel under it votes as
 // it did (its vote depends on nothing else; a camera that comes or goes makes OctreeUpdate check
-// everything). Only cameras in the mask its parent handed down can have a change under it.
-// A free node keeps only its freeing camera's vote: it is the only one tested while it stays free.
+// everything). Only cameras in the item's candidates (its parent's changed cameras) can have a
+// change under it. A free node keeps only its freeing camera's vote: it is the only one tested
+// while it stays free.
 HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
-  if (item >= tree[HG_OCT_H_COUNT + p.depth]) return;
-  hg_uint nb = octNodeBase(tree[HG_OCT_H_START + p.depth] + item);
-  hg_uint zf = tree[nb + HG_OCT_N_ZF];
-  if ((zf & HG_OCT_F_COPY) != 0u) return;
-  hg_uint xy = tree[nb + HG_OCT_N_XY];
-  hg_uint old = tree[nb + HG_OCT_N_OLD];
+  if (item >= work[HG_OCT_WH_COUNT + p.depth]) return;
+  hg_uint ib = octItemBase(work[HG_OCT_WH_START + p.depth] + item);
+  hg_uint nb = octNodeBase(work[ib + HG_OCT_I_NODE]);
+  hg_uint zf = work[ib + HG_OCT_I_ZF];
+  bool isNew = (zf & HG_OCT_F_FRESH) != 0u;
+  hg_uint oldResult = isNew ? HG_OCT_UNKNOWN : tree[nb + HG_OCT_N_RESULT];
+  hg_uint oldChild = isNew ? 0u : tree[nb + HG_OCT_N_CHILD];
+  hg_uint oldState = oldResult & 3u;
+  bool hasChildren = oldChild != 0u;
+  hg_uint oldBits = isNew ? 0u : (octLeafBits(oldState, hasChildren) << HG_OCT_B_OLD_SHIFT);
+  if ((zf & HG_OCT_F_RELEASE) != 0u) {
+    // Gone with its parent's subtree: counted out, and its own children released after it.
+    work[ib + HG_OCT_I_ACT] = (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE) | (oldBits << 2u);
+    return;
+  }
+  hg_uint xy = work[ib + HG_OCT_I_XY];
   hg_uint span = 1u << (p.maxDepth - p.depth);
   hg_uint gx = (xy & 0xFFFFu) * span, gy = (xy >> 16u) * span, gz = (zf & 0xFFFFu) * span;
-  hg_uint oldResult = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_RESULT] : HG_OCT_UNKNOWN;
-  hg_uint oldState = oldResult & 3u;
-  hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
-  hg_uint votes = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_VOTES] : HG_OCT_VOTES_NONE;
-  hg_uint state = oldState, mode = oldChild != 0u ? HG_OCT_CHILD_COPY : HG_OCT_CHILD_NONE, bits = 0u;
+  hg_uint votes = isNew ? HG_OCT_VOTES_NONE : tree[nb + HG_OCT_N_VOTES];
+  hg_uint state = oldState;
   hg_uint freeCam = (oldResult >> HG_OCT_R_FREE_CAM_SHIFT) & 63u;
-  // Written by octree.emit (or the frame's header for the root): the cameras with a change near
-  // the parent. Only they can have a change under this node.
-  hg_uint cand = tree[nb + HG_OCT_N_RESULT] >> HG_OCT_R_MASK_SHIFT;
+  hg_uint cand = work[ib + HG_OCT_I_CAND];
   hg_uint changedMask = 0u;
   // Each camera's projection at most once, and only where a change test or a vote needs it.
   OctRect rs[HG_OCT_MAX_CAMERAS];
   hg_uint projected = 0u;
-  bool hasChildren = oldChild != 0u;
-  bool fresh = (zf & HG_OCT_F_FORCE) != 0u || old == HG_OCT_NONE;
+  bool fresh = (zf & HG_OCT_F_FORCE) != 0u || isNew;
   bool changed = fresh;
   hg_uint changedCams = 0u;  // cameras 0..31 with a change under the node
   if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u) {
@@ -549,98 +548,140 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
     }
   }
   if (!changed) {
-    bits = HG_OCT_R_KEPT;
-  } else {
-    OctVotes a = octNoVotes();
-    hg_uint st = tree[nb + HG_OCT_N_STATIC];
-    hg_uint newVotes = HG_OCT_VOTES_NONE;
-    for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
-      if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
-      hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
-      if (code == HG_OCT_VOTE_NONE) {
-        if (((projected >> c) & 1u) == 0u) {
-          rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
-          projected |= 1u << c;
-        }
-        code = octVoteCode(HG_OCT_BUFS_ARG c, rs[c], st);
+    work[ib + HG_OCT_I_ACT] = HG_OCT_A_NONE | (HG_OCT_B_KEPT << 2u);
+    return;
+  }
+  OctVotes a = octNoVotes();
+  hg_uint st = work[ib + HG_OCT_I_STATIC];
+  hg_uint newVotes = HG_OCT_VOTES_NONE;
+  for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
+    if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
+    hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
+    if (code == HG_OCT_VOTE_NONE) {
+      if (((projected >> c) & 1u) == 0u) {
+        rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        projected |= 1u << c;
       }
-      newVotes = octStoreVote(newVotes, c, code);
-      a = octAddVote(a, c, code);
+      code = octVoteCode(HG_OCT_BUFS_ARG c, rs[c], st);
     }
-    state = octVerdict(p, a);
-    freeCam = a.freeCam;
-    // Unless a camera freed it, every present camera voted (absent ones are none: a camera
-    // that comes back makes the frame check everything).
-    votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE) : newVotes;
-    mode = state != HG_OCT_MIXED ? HG_OCT_CHILD_NONE : (oldChild != 0u ? HG_OCT_CHILD_CHECK : HG_OCT_CHILD_FRESH);
-    bits = HG_OCT_R_CHECKED;
-    if (old == HG_OCT_NONE || state != oldState || (oldChild != 0u) != (mode != HG_OCT_CHILD_NONE))
-      bits |= HG_OCT_R_CHANGED;
+    newVotes = octStoreVote(newVotes, c, code);
+    a = octAddVote(a, c, code);
   }
-  hg_uint tag = state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT
-                                     : (mode == HG_OCT_CHILD_CHECK ? changedMask << HG_OCT_R_MASK_SHIFT : 0u);
-  tree[nb + HG_OCT_N_RESULT] = state | (mode << 2u) | bits | tag;
-  tree[nb + HG_OCT_N_CHILD] = mode != HG_OCT_CHILD_NONE ? 8u : 0u;
+  state = octVerdict(p, a);
+  freeCam = a.freeCam;
+  // Unless a camera freed it, every present camera voted (absent ones are none: a camera
+  // that comes back makes the frame check everything).
+  votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE) : newVotes;
+  bool split = state == HG_OCT_MIXED;
+  hg_uint act = split ? (hasChildren ? HG_OCT_A_CHECK : HG_OCT_A_FRESH) : (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE);
+  hg_uint bits = HG_OCT_B_CHECKED | octLeafBits(state, split) | oldBits;
+  if (isNew || state != oldState || hasChildren != split) bits |= HG_OCT_B_CHANGED;
+  tree[nb + HG_OCT_N_RESULT] = state | (state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT : 0u);
   tree[nb + HG_OCT_N_VOTES] = votes;
+  // Children checked against their previous selves test only the cameras changed near this one.
+  if (act == HG_OCT_A_CHECK) work[ib + HG_OCT_I_CAND] = changedMask;
+  work[ib + HG_OCT_I_ACT] = act | (bits << 2u);
 }
 
-// octree.emit for node `item` of level p.depth: writes its 8 children (after octree.scan).
+// The block a frame's allocation number `ord` takes: free blocks from the ring first (released
+// in earlier frames only, so nothing this frame still reads them), then new ones.
+HG_OFN hg_uint octAllocBlock(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint ord) {
+  hg_uint free0 = tree[HG_OCT_H_FREE];
+  if (ord < free0) return tree[octRingBase(p.capacity) + (tree[HG_OCT_H_HEAD] + ord) % octRingBlocks(p.capacity)];
+  return tree[HG_OCT_H_BLOCKS] + (ord - free0);
+}
+
+// octree.emit for item `item` of level p.depth (after octree.scan): the items of its children
+// for the next level, and the block they live in allocated or released.
 HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
-  if (item >= tree[HG_OCT_H_COUNT + p.depth] || tree[HG_OCT_H_OVERFLOW] != 0u) return;
-  hg_uint nb = octNodeBase(tree[HG_OCT_H_START + p.depth] + item);
-  hg_uint first = tree[nb + HG_OCT_N_CHILD];
-  if (first == 0u) return;
-  hg_uint xy = tree[nb + HG_OCT_N_XY], zf = tree[nb + HG_OCT_N_ZF];
-  hg_uint mode = (tree[nb + HG_OCT_N_RESULT] >> 2u) & 3u;
-  hg_uint old = tree[nb + HG_OCT_N_OLD];
-  hg_uint oldChild = old != HG_OCT_NONE ? prev[octNodeBase(old) + HG_OCT_N_CHILD] : 0u;
-  hg_uint st = tree[nb + HG_OCT_N_STATIC];
+  if (item >= work[HG_OCT_WH_COUNT + p.depth] || tree[HG_OCT_H_OVERFLOW] != 0u) return;
+  hg_uint ib = octItemBase(work[HG_OCT_WH_START + p.depth] + item);
+  hg_uint a = work[ib + HG_OCT_I_ACT];
+  hg_uint act = a & 3u, ord = a >> 2u;
+  if (act == HG_OCT_A_NONE) return;
+  hg_uint nb = octNodeBase(work[ib + HG_OCT_I_NODE]);
+  hg_uint xy = work[ib + HG_OCT_I_XY], zf = work[ib + HG_OCT_I_ZF];
+  hg_uint st = work[ib + HG_OCT_I_STATIC];
   hg_uint stChild = sta[3u * st];
-  hg_uint flags = zf & HG_OCT_F_FORCE;
-  if (mode == HG_OCT_CHILD_FRESH) flags |= HG_OCT_F_FORCE;
-  if (mode == HG_OCT_CHILD_COPY) flags |= HG_OCT_F_COPY;
+  hg_uint first = 0u, flags = 0u, cand = 0u;
+  if (act == HG_OCT_A_FRESH) {
+    first = 1u + 8u * octAllocBlock(HG_OCT_TREE_ARG p, ord);
+    tree[nb + HG_OCT_N_CHILD] = first;
+    flags = HG_OCT_F_FRESH | (zf & HG_OCT_F_FORCE);
+  } else if (act == HG_OCT_A_RELEASE) {
+    first = tree[nb + HG_OCT_N_CHILD];
+    // Appended behind the ring's free blocks (see octree.scan: it never reaches those in use).
+    hg_uint pos = (tree[HG_OCT_H_HEAD] + tree[HG_OCT_H_FREE] + ord) % octRingBlocks(p.capacity);
+    tree[octRingBase(p.capacity) + pos] = (first - 1u) / 8u;
+    tree[nb + HG_OCT_N_CHILD] = 0u;
+    flags = HG_OCT_F_RELEASE;
+  } else {
+    first = tree[nb + HG_OCT_N_CHILD];
+    flags = zf & HG_OCT_F_FORCE;
+    cand = work[ib + HG_OCT_I_CAND];
+  }
+  hg_uint next = work[ib + HG_OCT_I_NEXT];
   hg_uint x = xy & 0xFFFFu, y = xy >> 16u, z = zf & 0xFFFFu;
-  // Children checked against their previous nodes start with the cameras changed near this one.
-  hg_uint cand = mode == HG_OCT_CHILD_CHECK ? tree[nb + HG_OCT_N_RESULT] & (0xFFFFFFFFu << HG_OCT_R_MASK_SHIFT) : 0u;
   for (hg_uint k = 0u; k < 8u; ++k) {
-    hg_uint cb = octNodeBase(first + k);
-    tree[cb + HG_OCT_N_XY] = (2u * x + (k & 1u)) | ((2u * y + ((k >> 1u) & 1u)) << 16u);
-    tree[cb + HG_OCT_N_ZF] = (2u * z + (k >> 2u)) | flags;
-    tree[cb + HG_OCT_N_STATIC] = stChild != 0u ? stChild + k : st;
-    tree[cb + HG_OCT_N_OLD] = (mode != HG_OCT_CHILD_FRESH && oldChild != 0u) ? oldChild + k : HG_OCT_NONE;
-    if (mode == HG_OCT_CHILD_COPY) {
-      octCopyNode(HG_OCT_TREE_ARG cb, oldChild + k);
-    } else {
-      tree[cb + HG_OCT_N_CHILD] = 0u;
-      tree[cb + HG_OCT_N_RESULT] = cand;
-    }
+    hg_uint cb = octItemBase(next + k);
+    work[cb + HG_OCT_I_NODE] = first + k;
+    work[cb + HG_OCT_I_XY] = (2u * x + (k & 1u)) | ((2u * y + ((k >> 1u) & 1u)) << 16u);
+    work[cb + HG_OCT_I_ZF] = (2u * z + (k >> 2u)) | flags;
+    work[cb + HG_OCT_I_STATIC] = stChild != 0u ? stChild + k : st;
+    work[cb + HG_OCT_I_CAND] = cand;
+    if (act == HG_OCT_A_FRESH) tree[octNodeBase(first + k) + HG_OCT_N_CHILD] = 0u;
   }
 }
 
-// Node i's contribution to its level's statistics (HG_OCT_S_*), before the scan rewrites its
-// child word.
-HG_OFN hg_uint octStatBits(HG_OCT_TREEW_PARAM hg_uint i) {
-  hg_uint nb = octNodeBase(i);
-  hg_uint r = tree[nb + HG_OCT_N_RESULT];
-  hg_uint s = ((r & HG_OCT_R_CHECKED) != 0u ? 1u : 0u) | ((r & HG_OCT_R_KEPT) != 0u ? 2u : 0u) |
-              ((r & HG_OCT_R_CHANGED) != 0u ? 4u : 0u);
-  if (tree[nb + HG_OCT_N_CHILD] == 0u)
-    s |= 8u | ((r & 3u) == HG_OCT_OCCUPIED ? 16u : 0u) | ((r & 3u) == HG_OCT_UNKNOWN ? 32u : 0u);
-  return s;
+// octree.scan's per-item step, in item order: `run` holds the actions, allocations and
+// releases numbered so far (the latter two from the frame's start). Rewrites the item for
+// octree.emit and returns its statistic bits.
+HG_OFN hg_uint octScanItem(HG_OCT_TREE_PARAM hg_uint i, hg_uint next, hg_uint acts, hg_uint allocs, hg_uint releases) {
+  hg_uint ib = octItemBase(i);
+  hg_uint a = work[ib + HG_OCT_I_ACT];
+  hg_uint act = a & 3u;
+  work[ib + HG_OCT_I_NEXT] = next + 8u * acts;
+  hg_uint ord = act == HG_OCT_A_FRESH ? allocs : (act == HG_OCT_A_RELEASE ? releases : 0u);
+  work[ib + HG_OCT_I_ACT] = act | (ord << 2u);
+  return a >> 2u;
 }
 
-// octree.scan's last step: level p.depth + 1 starts at `next` and holds `total` nodes, unless
-// that exceeds the capacity (then the tree is marked incomplete and the descent stops).
-HG_OFN void octScanFinish(HG_OCT_TREEW_PARAM OctreeLevelParams p, hg_uint next, hg_uint total) {
+// octree.scan's last step: the level's statistics (sums of its items' bits; leaf counts move by
+// what the items added and removed), level p.depth + 1 starting at item `next` with 8 items per
+// action, unless the work list or the pool would overflow (then the tree is marked incomplete
+// and the descent stops), and on the deepest level the pool's bookkeeping for the next frame.
+HG_OFN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg_uint acts, hg_uint allocs,
+                          hg_uint releases, hg_uint checked, hg_uint kept, hg_uint changed, hg_uint leaves,
+                          hg_uint occupied, hg_uint unknown) {
+  hg_uint sb = HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
+  tree[sb + HG_OCT_S_CHECKED] = checked;
+  tree[sb + HG_OCT_S_KEPT] = kept;
+  tree[sb + HG_OCT_S_CHANGED] = changed;
+  // Unsigned arithmetic: the counts fall by what released and re-split nodes took away.
+  tree[sb + HG_OCT_S_LEAVES] += leaves;
+  tree[sb + HG_OCT_S_OCCUPIED] += occupied;
+  tree[sb + HG_OCT_S_UNKNOWN] += unknown;
   hg_uint d = p.depth + 1u;
-  bool over = total > p.capacity || next > p.capacity - total;
+  hg_uint free0 = tree[HG_OCT_H_FREE];
+  hg_uint grown = allocs > free0 ? allocs - free0 : 0u;  // blocks beyond the ring's
+  bool over = acts > (p.items - next) / 8u || grown > octRingBlocks(p.capacity) - tree[HG_OCT_H_BLOCKS];
   if (over) tree[HG_OCT_H_OVERFLOW] = 1u;
-  tree[HG_OCT_H_START + d] = next;
-  tree[HG_OCT_H_COUNT + d] = over ? 0u : total;
-  tree[HG_OCT_H_ARGS + 3u * d] = over ? 0u : (total + HG_OCT_LOCAL_X - 1u) / HG_OCT_LOCAL_X;
-  tree[HG_OCT_H_ARGS + 3u * d + 1u] = 1u;
-  tree[HG_OCT_H_ARGS + 3u * d + 2u] = 1u;
-  tree[HG_OCT_H_NODES] = over ? next : next + total;
+  work[HG_OCT_WH_ALLOCS] = allocs;
+  work[HG_OCT_WH_RELEASES] = releases;
+  work[HG_OCT_WH_START + d] = next;
+  work[HG_OCT_WH_COUNT + d] = over ? 0u : 8u * acts;
+  work[HG_OCT_WH_ARGS + 3u * d] = over ? 0u : (8u * acts + HG_OCT_LOCAL_X - 1u) / HG_OCT_LOCAL_X;
+  work[HG_OCT_WH_ARGS + 3u * d + 1u] = 1u;
+  work[HG_OCT_WH_ARGS + 3u * d + 2u] = 1u;
+  if (p.depth != p.maxDepth || tree[HG_OCT_H_OVERFLOW] != 0u) return;
+  hg_uint used = allocs < free0 ? allocs : free0;
+  hg_uint blocks = tree[HG_OCT_H_BLOCKS] + grown;
+  hg_uint freeNow = free0 - used + releases;
+  tree[HG_OCT_H_HEAD] = (tree[HG_OCT_H_HEAD] + used) % octRingBlocks(p.capacity);
+  tree[HG_OCT_H_FREE] = freeNow;
+  tree[HG_OCT_H_BLOCKS] = blocks;
+  tree[HG_OCT_H_EXTENT] = 1u + 8u * blocks;
+  tree[HG_OCT_H_NODES] = 1u + 8u * (blocks - freeNow);
 }
 
 #if defined(__cplusplus)

@@ -128,12 +128,12 @@ void checkAvx2(const CpuKernelArgs& a) {
   const auto* cam = a.buffers[0].as<const uint32_t>();
   const auto* pyr = a.buffers[1].as<const uint32_t>();
   const auto* sta = a.buffers[2].as<const uint32_t>();
-  const auto* prev = a.buffers[3].as<const uint32_t>();
+  auto* work = a.buffers[3].as<uint32_t>();
   auto* tree = a.buffers[4].as<uint32_t>();
   const auto& p = a.param<OctreeLevelParams>();
   for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
     const uint32_t base = a.groupId(g)[0] * a.localSize[0];
-    for (uint32_t l = 0; l < a.localSize[0]; ++l) octfast::hg::octCheckNode(cam, pyr, sta, prev, tree, p, base + l);
+    for (uint32_t l = 0; l < a.localSize[0]; ++l) octfast::hg::octCheckNode(cam, pyr, sta, work, tree, p, base + l);
   }
 }
 

@@ -7,8 +7,13 @@
 //                       the silhouette's change plane also holds the robot's changes).
 //   2 statics  (words): the static occlusion octree, 3 words per node {firstChild, partial, full};
 //                       node 0 is the root. A rig without static obstacles passes one zero node.
-//   3 previous tree, 4 tree: header (HG_OCT_HEADER_WORDS words) then HG_OCT_NODE_WORDS per node.
-//     Nodes are stored level after level; level d's nodes are [levelStart[d], +levelCount[d]).
+//   3 work     (words): the frame's work lists: header (HG_OCT_WH_WORDS words) then
+//                       HG_OCT_ITEM_WORDS per item; level d's items are
+//                       [levelStart[d], +levelCount[d]), level after level.
+//   4 tree     (words): the persistent octree, updated in place: header (HG_OCT_HEADER_WORDS
+//                       words), the node pool (HG_OCT_NODE_WORDS per node; node 0 is the root,
+//                       then blocks of 8 siblings, block b at nodes 1 + 8b ..), then the ring of
+//                       free blocks (capacity / 8 words).
 #ifndef HG_OCTREE_PARAMS_H
 #define HG_OCTREE_PARAMS_H
 #include "common/hg_shared.h"
@@ -36,31 +41,64 @@
 #define HG_OCT_CAM_PRESENT 1u
 #define HG_OCT_CAM_ROBOT 2u
 
-// Tree header. Levels run to HG_OCT_MAX_DEPTH + 1: the scan of the deepest level sizes an empty one.
-#define HG_OCT_H_NODES 0        // nodes in use
-#define HG_OCT_H_OVERFLOW 1     // 1: the node capacity was exceeded; the tree is incomplete
-#define HG_OCT_H_START 4        // levelStart[HG_OCT_MAX_DEPTH + 2]
-#define HG_OCT_H_COUNT 18       // levelCount[...]
-#define HG_OCT_H_ARGS 32        // IndirectGroups per level (3 words each)
-#define HG_OCT_H_STATS 74       // per level HG_OCT_STAT_WORDS counts, summed by octree.scan
-#define HG_OCT_S_CHECKED 0      // nodes with HG_OCT_R_CHECKED
-#define HG_OCT_S_KEPT 1         // ... HG_OCT_R_KEPT
-#define HG_OCT_S_CHANGED 2      // ... HG_OCT_R_CHANGED
-#define HG_OCT_S_LEAVES 3
-#define HG_OCT_S_OCCUPIED 4     // occupied leaves
-#define HG_OCT_S_UNKNOWN 5      // unknown leaves
+// Work list header, written by the host for level 0 each frame and by octree.scan after.
+#define HG_OCT_WH_START 0      // levelStart[HG_OCT_MAX_DEPTH + 2] (item index)
+#define HG_OCT_WH_COUNT 14     // levelCount[...]
+#define HG_OCT_WH_ARGS 28      // IndirectGroups per level (3 words each)
+#define HG_OCT_WH_ALLOCS 70    // blocks allocated by the levels so far this frame
+#define HG_OCT_WH_RELEASES 71  // blocks released ...
+#define HG_OCT_WH_WORDS 72
+
+// Work item: a node to visit this frame and what the visit decided.
+#define HG_OCT_I_NODE 0    // node index in the pool
+#define HG_OCT_I_XY 1      // x | y << 16 at the level's depth
+#define HG_OCT_I_ZF 2      // z | HG_OCT_F_* flags
+#define HG_OCT_I_STATIC 3  // static occlusion node that covers it
+#define HG_OCT_I_CAND 4    // cameras (0..23) that may have a change under it; after octree.check
+                           // of a node whose children are checked: the cameras with a change near it
+#define HG_OCT_I_NEXT 5    // after octree.scan: the item index of its children's first item
+#define HG_OCT_I_ACT 6     // action (HG_OCT_A_*) | statistic bits << 2 (octree.check), then
+                           // action | block ordinal << 2 (octree.scan)
+#define HG_OCT_ITEM_WORDS 7
+#define HG_OCT_F_FORCE (1u << 16)    // vote afresh in every camera (a frame that checks everything)
+#define HG_OCT_F_FRESH (1u << 17)    // a node allocated this frame: nothing to compare with
+#define HG_OCT_F_RELEASE (1u << 18)  // in a subtree released this frame: count it out, release below
+// Actions on a node's children.
+#define HG_OCT_A_NONE 0u
+#define HG_OCT_A_CHECK 1u    // its children are checked
+#define HG_OCT_A_FRESH 2u    // it splits: a block is allocated and its children checked
+#define HG_OCT_A_RELEASE 3u  // its children's block is released with everything below
+// Statistic bits of an item (octree.scan sums them per level).
+#define HG_OCT_B_CHECKED 1u   // its projections were checked
+#define HG_OCT_B_KEPT 2u      // no changed pixel under it: kept with its subtree, untouched
+#define HG_OCT_B_CHANGED 4u   // its state or subdivision differs from the previous frame
+#define HG_OCT_B_LEAF 8u      // a leaf after the frame (occupied, unknown)
+#define HG_OCT_B_OCC 16u
+#define HG_OCT_B_UNK 32u
+#define HG_OCT_B_OLD_SHIFT 3u // bits 6..8: the same three before the frame
+
+// Tree header: persistent across frames.
+#define HG_OCT_H_NODES 0     // nodes in use
+#define HG_OCT_H_OVERFLOW 1  // 1: the node capacity was exceeded; the tree is incomplete
+#define HG_OCT_H_EXTENT 2    // node slots ever used (1 + 8 blocks): the pool's live prefix
+#define HG_OCT_H_HEAD 3      // ring position of the first free block
+#define HG_OCT_H_FREE 4      // free blocks in the ring
+#define HG_OCT_H_BLOCKS 5    // blocks ever allocated (the pool's bump pointer)
+#define HG_OCT_H_STATS 8     // per level HG_OCT_STAT_WORDS counts, kept by octree.scan
+#define HG_OCT_S_CHECKED 0   // this frame: items with HG_OCT_B_CHECKED
+#define HG_OCT_S_KEPT 1      // this frame: ... HG_OCT_B_KEPT
+#define HG_OCT_S_CHANGED 2   // this frame: ... HG_OCT_B_CHANGED
+#define HG_OCT_S_LEAVES 3    // the tree's leaves at the level
+#define HG_OCT_S_OCCUPIED 4  // ... occupied leaves
+#define HG_OCT_S_UNKNOWN 5   // ... unknown leaves
 #define HG_OCT_STAT_WORDS 6
 #define HG_OCT_HEADER_WORDS (HG_OCT_H_STATS + HG_OCT_STAT_WORDS * (HG_OCT_MAX_DEPTH + 1))
 
 // Node record.
-#define HG_OCT_N_XY 0     // x | y << 16 at the node's depth
-#define HG_OCT_N_ZF 1     // z | flags (HG_OCT_F_*)
-#define HG_OCT_N_STATIC 2 // static occlusion node that covers this node
-#define HG_OCT_N_OLD 3    // the same node in the previous tree, or HG_OCT_NONE
-#define HG_OCT_N_CHILD 4  // index of the first of 8 children, 0 for a leaf (child count 0/8 until the scan)
-#define HG_OCT_N_RESULT 5 // state | child mode << 2 | HG_OCT_R_* bits
-#define HG_OCT_N_VOTES 6  // cameras 0..9's votes on it, HG_OCT_VOTE_BITS each (see octCheckNode)
-#define HG_OCT_NODE_WORDS 7
+#define HG_OCT_N_CHILD 0   // index of the first of 8 children, 0 for a leaf
+#define HG_OCT_N_RESULT 1  // state | HG_OCT_R_FREE_CAM bits
+#define HG_OCT_N_VOTES 2   // cameras 0..9's votes on it, HG_OCT_VOTE_BITS each (see octCheckNode)
+#define HG_OCT_NODE_WORDS 3
 
 // Vote codes kept per node and camera, so that a node re-checked for a change in some cameras
 // takes the others' votes from its previous self.
@@ -69,39 +107,25 @@
 #define HG_OCT_VOTE_NONE 7u         // not taken (or no longer valid)
 #define HG_OCT_VOTES_NONE 0x3FFFFFFFu  // every camera's HG_OCT_VOTE_NONE
 
-#define HG_OCT_F_FORCE (1u << 16)  // check regardless of change flags
-#define HG_OCT_F_COPY (1u << 17)   // inside a subtree kept unchanged: copy the previous node
-
 // States (as hg::OctState).
 #define HG_OCT_FREE 0u
 #define HG_OCT_OCCUPIED 1u
 #define HG_OCT_MIXED 2u
 #define HG_OCT_UNKNOWN 3u
-// Child modes.
-#define HG_OCT_CHILD_NONE 0u
-#define HG_OCT_CHILD_CHECK 1u  // check the children (against their previous nodes)
-#define HG_OCT_CHILD_FRESH 2u  // new children: check them all
-#define HG_OCT_CHILD_COPY 3u   // unchanged subtree: copy the previous children
-#define HG_OCT_R_CHECKED 16u   // the node's projections were checked this frame
-#define HG_OCT_R_KEPT 32u      // no changed pixel under it: kept with its subtree
-#define HG_OCT_R_CHANGED 64u   // its state or its subdivision differs from the previous frame
 #define HG_OCT_R_FREE_CAM_SHIFT 8u  // bits 8..13 of a free node: the camera that freed it, + 1
-// Bits 8..31 of a node whose children are checked: the cameras (0..23) with a change near it
-// (see octCheckNode); octree.emit hands them to the children, whose result word holds them
-// until they are checked. The root's come from the frame's header node.
-#define HG_OCT_R_MASK_SHIFT 8u
-#define HG_OCT_MASK_CAMERAS 24u
+#define HG_OCT_MASK_CAMERAS 24u      // cameras with a bit in HG_OCT_I_CAND
 
-// octree.check / octree.emit: one invocation per node of `depth`, dispatched indirectly.
-// octree.scan: one workgroup; turns child counts of level `depth` into child indices, sizes
-// level depth + 1 and counts the level's statistics (HG_OCT_H_STATS, zero before the frame).
+// octree.check / octree.emit: one invocation per item of level `depth`, dispatched indirectly.
+// octree.scan: one workgroup; numbers the level's actions (the children's items, the blocks
+// allocated and released, all in item order so that every backend lays out the same tree),
+// sizes level depth + 1 and keeps the level's statistics.
 HG_STRUCT(OctreeLevelParams) {
   hg_uint depth;
   hg_uint maxDepth;
   hg_uint unknownDepth;  // deepest level split for visibility reasons only (see octree.h)
   hg_uint cameras;
-  hg_uint capacity;      // nodes the tree buffer holds
-  hg_uint pad0;
+  hg_uint capacity;      // nodes the pool holds (1 + 8 blocks)
+  hg_uint items;         // items the work buffer holds
   hg_uint pad1;
   hg_uint pad2;
 };

@@ -86,24 +86,27 @@ bool OctreeInputs::present(uint32_t c) const {
   return (table_.at(size_t(c) * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS) & HG_OCT_CAM_PRESENT) != 0;
 }
 
-OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity) const {
+OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32_t items) const {
   OctreeLevelParams p{};
   p.depth = depth;
   p.maxDepth = grid_.maxDepth;
   p.unknownDepth = grid_.unknownDepth;
   p.cameras = cameras_;
   p.capacity = capacity;
+  p.items = items;
   return p;
 }
 
 struct OctreeKernels::Graph {
   explicit Graph(Device& d) : graph(d) {}
   FrameGraph graph;
-  ResourceHandle cam, pyr, sta, tree;       // as created
-  ResourceHandle camV, pyrV, staV, prevTree;  // the versions the levels read
+  ResourceHandle cam, pyr, sta, work, tree;  // as created
+  ResourceHandle camV, pyrV, staV;           // the versions the levels read
   const OctreeInputs* inputs = nullptr;
-  bool force = false, staticsUploaded = false;
-  std::vector<uint32_t> init;  // header and root of the frame
+  bool staticsUploaded = false;
+  bool newTree = true;         // the pool holds nothing yet: the frame starts from a bare root
+  std::vector<uint32_t> work0;  // the work list's header and the root's item
+  std::vector<uint32_t> tree0;  // the tree's header and bare root, for a new tree
 };
 
 OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
@@ -121,13 +124,17 @@ void OctreeKernels::build(const OctreeInputs& shape) {
   g_ = std::make_unique<Graph>(device_);
   Graph& g = *g_;
   FrameGraph& fg = g.graph;
-  const size_t treeBytes = (size_t(HG_OCT_HEADER_WORDS) + size_t(HG_OCT_NODE_WORDS) * capacity_) * 4;
+  // Pool, then the ring of free blocks; every node of a frame is at most one item.
+  const size_t treeBytes =
+      (size_t(HG_OCT_HEADER_WORDS) + size_t(HG_OCT_NODE_WORDS) * capacity_ + (capacity_ - 1) / 8) * 4;
+  const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems()) * 4;
   g.cam = fg.createPersistent("octree.cameras", shape.cameraTable().size() * 4);
   g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramids().size(), 1) * 4);
   g.sta = fg.createPersistent("octree.statics", statics_.size() * 4);
+  g.work = fg.createPersistent("octree.work", workBytes);
   // The CPU backend's buffers are host memory either way; a host-visible tree is read in place.
-  g.tree = fg.createHistory("octree.tree", treeBytes,
-                            device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
+  g.tree = fg.createPersistent("octree.tree", treeBytes,
+                               device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
   fg.addPass(
       "octree.upload",
       [&](PassBuilder& b) {
@@ -145,35 +152,43 @@ void OctreeKernels::build(const OctreeInputs& shape) {
         }
       });
   const uint32_t maxDepth = shape.grid().maxDepth;
-  g.prevTree = fg.previous(g.tree);
   fg.addPass(
       "octree.levels",
       [&](PassBuilder& b) {
         b.read(g.camV);
         b.read(g.pyrV);
         b.read(g.staV);
-        b.read(g.prevTree);
-        g.tree = b.write(g.tree, AccessTransferWrite | AccessShaderRead | AccessShaderWrite | AccessIndirectRead);
+        const AccessMask rw = AccessTransferWrite | AccessShaderRead | AccessShaderWrite;
+        g.work = b.readWrite(g.work, rw | AccessIndirectRead);
+        g.tree = b.readWrite(g.tree, rw);
         b.kernel("octree.check");
         b.kernel("octree.scan");
         b.kernel("octree.emit");
         b.sideEffect();
       },
       [this, &g, maxDepth](PassContext& ctx) {
-        const ResourceHandle t = g.tree, cam = g.camV, pyr = g.pyrV, sta = g.staV, prevTree = g.prevTree;
+        const ResourceHandle w = g.work, t = g.tree, cam = g.camV, pyr = g.pyrV, sta = g.staV;
         const AccessMask all = AccessShaderRead | AccessShaderWrite | AccessIndirectRead;
-        ctx.upload(t, g.init.data(), g.init.size() * 4);
-        ctx.barrier(t, AccessTransferWrite, all);
+        ctx.upload(w, g.work0.data(), g.work0.size() * 4);
+        ctx.barrier(w, AccessTransferWrite, all);
+        if (g.newTree) {
+          ctx.upload(t, g.tree0.data(), g.tree0.size() * 4);
+          ctx.barrier(t, AccessTransferWrite, AccessShaderRead | AccessShaderWrite);
+          g.newTree = false;
+        }
         for (uint32_t d = 0; d <= maxDepth; ++d) {
-          const OctreeLevelParams p = g.inputs->params(d, capacity_);
-          const size_t args = (HG_OCT_H_ARGS + 3 * d) * 4;
-          ctx.dispatchIndirect("octree.check", t, args, {cam, pyr, sta, prevTree, t}, p);
-          ctx.barrier(t, AccessShaderWrite, all);
-          ctx.dispatch("octree.scan", Groups{1, 1, 1}, {cam, pyr, sta, prevTree, t}, p);
-          if (d == maxDepth) break;  // the deepest level's scan only counts
-          ctx.barrier(t, AccessShaderWrite, all);
-          ctx.dispatchIndirect("octree.emit", t, args, {cam, pyr, sta, prevTree, t}, p);
-          ctx.barrier(t, AccessShaderWrite, all);
+          const OctreeLevelParams p = g.inputs->params(d, capacity_, workItems());
+          const size_t args = (HG_OCT_WH_ARGS + 3 * d) * 4;
+          ctx.dispatchIndirect("octree.check", w, args, {cam, pyr, sta, w, t}, p);
+          ctx.barrier(w, AccessShaderWrite, all);
+          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
+          ctx.dispatch("octree.scan", Groups{1, 1, 1}, {cam, pyr, sta, w, t}, p);
+          if (d == maxDepth) break;  // the deepest level's scan only counts and settles the pool
+          ctx.barrier(w, AccessShaderWrite, all);
+          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
+          ctx.dispatchIndirect("octree.emit", w, args, {cam, pyr, sta, w, t}, p);
+          ctx.barrier(w, AccessShaderWrite, all);
+          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
         }
       });
   fg.compile();
@@ -183,17 +198,21 @@ std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool fo
   for (int attempt = 0;; ++attempt) {
     Graph& g = *g_;
     g.inputs = &inputs;
-    // Header: level 0 is the root, one workgroup; the root's previous node is the previous
-    // tree's root unless this frame checks everything anew.
-    const bool fresh = force || g.graph.frameIndex() == 0;
-    g.init.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
-    g.init[HG_OCT_H_NODES] = 1;
-    g.init[HG_OCT_H_COUNT] = 1;
-    g.init[HG_OCT_H_ARGS] = 1, g.init[HG_OCT_H_ARGS + 1] = 1, g.init[HG_OCT_H_ARGS + 2] = 1;
-    uint32_t* root = &g.init[HG_OCT_HEADER_WORDS];
-    root[HG_OCT_N_ZF] = fresh ? HG_OCT_F_FORCE : 0;
-    root[HG_OCT_N_OLD] = fresh ? HG_OCT_NONE : 0;
-    root[HG_OCT_N_RESULT] = 0xFFFFFFFFu << HG_OCT_R_MASK_SHIFT;  // any camera may have changed
+    // Level 0 is the root's item, one workgroup. A new tree starts from a bare root: no node
+    // to compare with, so every node of the frame votes afresh.
+    g.work0.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
+    g.work0[HG_OCT_WH_COUNT] = 1;
+    g.work0[HG_OCT_WH_ARGS] = 1, g.work0[HG_OCT_WH_ARGS + 1] = 1, g.work0[HG_OCT_WH_ARGS + 2] = 1;
+    uint32_t* root = &g.work0[HG_OCT_WH_WORDS];
+    root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (g.newTree ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
+    root[HG_OCT_I_CAND] = 0xFFFFFFFFu;  // any camera may have changed
+    if (g.newTree) {
+      g.tree0.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
+      g.tree0[HG_OCT_H_NODES] = 1;
+      g.tree0[HG_OCT_H_EXTENT] = 1;
+      g.tree0[HG_OCT_HEADER_WORDS + HG_OCT_N_RESULT] = HG_OCT_UNKNOWN;
+      g.tree0[HG_OCT_HEADER_WORDS + HG_OCT_N_VOTES] = HG_OCT_VOTES_NONE;
+    }
     g.graph.execute();
     deviceMs_ = 0;
     for (const auto& t : g.graph.passTimings()) deviceMs_ += t.gpuNs * 1e-6;
@@ -205,14 +224,14 @@ std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool fo
     else
       device_.download(buf, 0, header, sizeof header);
     if (!header[HG_OCT_H_OVERFLOW]) {
-      const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * header[HG_OCT_H_NODES];
+      const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * header[HG_OCT_H_EXTENT];
       if (mapped) return view_ = {mapped, words};
       // Grown without shrinking first, so that the download is the only pass over the memory.
       if (tree_.size() < words) tree_.resize(words);
       device_.download(buf, 0, tree_.data(), words * 4);
       return view_ = {tree_.data(), words};
     }
-    // Too many nodes: a larger tree, and this frame checked anew (the old tree is gone).
+    // Too many nodes: a larger pool, and this frame checked anew (the old tree is gone).
     if (capacity_ >= (1u << 28)) throw DeviceError("octree: more than 2^28 nodes");
     capacity_ *= 2;
     build(inputs);

@@ -17,13 +17,13 @@ namespace hg {
 namespace {
 
 struct Bufs {
-  const uint32_t *cam, *pyr, *sta, *prev;
-  uint32_t* tree;
+  const uint32_t *cam, *pyr, *sta;
+  uint32_t *work, *tree;
 };
 
 Bufs bufs(const CpuKernelArgs& a) {
   return {a.buffers[0].as<const uint32_t>(), a.buffers[1].as<const uint32_t>(), a.buffers[2].as<const uint32_t>(),
-          a.buffers[3].as<const uint32_t>(), a.buffers[4].as<uint32_t>()};
+          a.buffers[3].as<uint32_t>(), a.buffers[4].as<uint32_t>()};
 }
 
 template <class F>
@@ -37,37 +37,35 @@ void forEachInvocation(const CpuKernelArgs& a, F&& f) {
 void checkRef(const CpuKernelArgs& a) {
   const Bufs b = bufs(a);
   const auto& p = a.param<OctreeLevelParams>();
-  forEachInvocation(a, [&](uint32_t i) { octCheckNode(b.cam, b.pyr, b.sta, b.prev, b.tree, p, i); });
+  forEachInvocation(a, [&](uint32_t i) { octCheckNode(b.cam, b.pyr, b.sta, b.work, b.tree, p, i); });
 }
 
 void emitRef(const CpuKernelArgs& a) {
   const Bufs b = bufs(a);
   const auto& p = a.param<OctreeLevelParams>();
-  forEachInvocation(a, [&](uint32_t i) { octEmitNode(b.cam, b.pyr, b.sta, b.prev, b.tree, p, i); });
+  forEachInvocation(a, [&](uint32_t i) { octEmitNode(b.cam, b.pyr, b.sta, b.work, b.tree, p, i); });
 }
 
-// The exclusive prefix sum of the level's child counts, in order, and the level's statistics.
+// The level's actions numbered in item order, and its statistics.
 void scanRef(const CpuKernelArgs& a) {
   if (a.groupBegin != 0) return;  // one workgroup does it all
   const Bufs b = bufs(a);
+  uint32_t *work = b.work, *tree = b.tree;
   const auto& p = a.param<OctreeLevelParams>();
-  uint32_t* tree = b.tree;
-  const uint32_t n = tree[HG_OCT_H_COUNT + p.depth], start = tree[HG_OCT_H_START + p.depth];
+  const uint32_t n = work[HG_OCT_WH_COUNT + p.depth], start = work[HG_OCT_WH_START + p.depth];
   const uint32_t next = start + n;
-  uint32_t run = 0;
-  // Counted by how often each combination of the six bits occurs: one increment per node.
-  uint32_t combos[64] = {};
-  for (uint32_t i = 0; i < n; ++i) {
-    ++combos[octStatBits(tree, start + i)];
-    uint32_t& c = tree[octNodeBase(start + i) + HG_OCT_N_CHILD];
-    const uint32_t count = c;
-    c = count ? next + run : 0;
-    run += count;
+  uint32_t acts = 0, allocs = work[HG_OCT_WH_ALLOCS], releases = work[HG_OCT_WH_RELEASES];
+  uint32_t count[9] = {};
+  for (uint32_t i = start; i < next; ++i) {
+    const uint32_t act = work[octItemBase(i) + HG_OCT_I_ACT] & 3u;
+    const uint32_t bits = octScanItem(work, tree, i, next, acts, allocs, releases);
+    for (uint32_t k = 0; k < 9; ++k) count[k] += (bits >> k) & 1u;
+    acts += act != HG_OCT_A_NONE;
+    allocs += act == HG_OCT_A_FRESH;
+    releases += act == HG_OCT_A_RELEASE;
   }
-  uint32_t* stats = tree + HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
-  for (uint32_t s = 0; s < 64; ++s)
-    for (uint32_t k = 0; k < HG_OCT_STAT_WORDS; ++k) stats[k] += combos[s] * ((s >> k) & 1u);
-  octScanFinish(tree, p, next, run);
+  octScanFinish(work, tree, p, next, acts, allocs, releases, count[0], count[1], count[2], count[3] - count[6],
+                count[4] - count[7], count[5] - count[8]);
 }
 
 // The recursive walk: node (x, y, z) at depth d decided afresh, children in octant order.
@@ -76,7 +74,7 @@ struct Walk {
   const OctreeStaticNodes& sta;
   std::vector<uint8_t> out;
   void visit(uint32_t d, uint32_t x, uint32_t y, uint32_t z, uint32_t st) {
-    const OctreeLevelParams p = in.params(d, 0);
+    const OctreeLevelParams p = in.params(d, 0, 0);
     const uint32_t span = 1u << (p.maxDepth - d);
     const uint32_t state = octDecide(in.cameraTable().data(), in.pyramids().data(), sta.data(), p, x * span, y * span,
                                      z * span, span, st);
@@ -91,10 +89,11 @@ struct Walk {
 void preorder(std::span<const uint32_t> tree, uint32_t n, uint32_t depth, std::vector<uint8_t>& out) {
   out.push_back(uint8_t(octreeState(tree, n)));
   if (const uint32_t c = octreeChild(tree, n)) {
-    // Children come after their parent and lie inside the tree; anything else is a corrupt tree.
-    if (depth >= HG_OCT_MAX_DEPTH || c <= n || uint64_t(c) + 8 > octreeNodeCount(tree))
+    // Children are a block of the pool's live prefix; anything else is a corrupt tree.
+    const uint32_t extent = octreeExtent(tree);
+    if (depth >= HG_OCT_MAX_DEPTH || c % 8 != 1 || uint64_t(c) + 8 > extent)
       throw std::runtime_error("octree: node " + std::to_string(n) + " has children at " + std::to_string(c) +
-                               " in a tree of " + std::to_string(octreeNodeCount(tree)) + " nodes");
+                               " in a pool of " + std::to_string(extent) + " nodes");
     for (uint32_t k = 0; k < 8; ++k) preorder(tree, c + k, depth + 1, out);
   }
 }
@@ -106,9 +105,14 @@ uint32_t octreeNodeCount(std::span<const uint32_t> tree) {
   return tree[HG_OCT_H_NODES];
 }
 
+uint32_t octreeExtent(std::span<const uint32_t> tree) {
+  if (tree.size() < HG_OCT_HEADER_WORDS) throw std::invalid_argument("octree: truncated tree");
+  return tree[HG_OCT_H_EXTENT];
+}
+
 std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree) {
   std::vector<uint8_t> out;
-  const uint32_t n = octreeNodeCount(tree);
+  const uint32_t n = octreeExtent(tree);
   if (tree.size() < HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * n) throw std::runtime_error("octree: truncated tree");
   if (n > 0) preorder(tree, 0, 0, out);
   return out;
