@@ -24,7 +24,8 @@
 // silhouette and robot pyramids over the node's touched pixels; for a node that was free, only
 // those of the camera that freed it (its vote alone frees the node again); for a node across a
 // camera's plane, every pixel of that image if the node has children, none if it is a leaf (that
-// camera's vote on it does not look at the image). A camera (or its robot mask) that comes or
+// camera's vote on it does not look at the image); for a leaf out of a camera's view or hidden
+// there by a static obstacle, none of that camera's. A camera (or its robot mask) that comes or
 // goes makes the next frame check every node (OctreeUpdate does that).
 //
 // What spares work without changing the result:

@@ -63,6 +63,9 @@ namespace hg {
 #define HG_OCT_V_FREE 2u
 #define HG_OCT_V_OCCUPIED 3u
 #define HG_OCT_V_MIXED 4u
+// (5: a mixed vote over at most 2x2 pixels, see octVoteCode.)
+#define HG_OCT_V_OUT 6u        // abstains whatever its images show: out of view, or hidden by a
+                               // static obstacle; kept so only on leaves (see octCheckNode)
 
 // Query results: 0 the rectangle misses the image, else 1 + NodeState.
 #define HG_OCT_Q_NONE 0u
@@ -345,7 +348,7 @@ HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   if ((flags & HG_OCT_CAM_PRESENT) == 0u) return HG_OCT_V_ABSTAIN;
   if ((pr.flags & HG_OCT_P_BEHIND) != 0u) return HG_OCT_V_UNDECIDED;
   bool full = ((sta[3u * st + 2u] >> c) & 1u) != 0u;
-  if ((pr.flags & HG_OCT_P_VISIBLE) == 0u || full) return HG_OCT_V_ABSTAIN;
+  if ((pr.flags & HG_OCT_P_VISIBLE) == 0u || full) return HG_OCT_V_OUT;
   hg_uint s = octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_SIL], pr, 0u);
   if (s == HG_OCT_Q_FULL) return HG_OCT_V_OCCUPIED;
   if (s == HG_OCT_Q_MIXED) return HG_OCT_V_MIXED;
@@ -453,6 +456,15 @@ HG_OFN hg_uint octStoreVote(hg_uint votes, hg_uint c, hg_uint code) {
   return (votes & ~(7u << sh)) | (code << sh);
 }
 
+// The votes a node with children keeps: HG_OCT_V_OUT as a plain abstention, since it says
+// nothing of the children (a hair of a child may touch the image, a child's static node may
+// not hide it).
+HG_OFN hg_uint octSplitVotes(hg_uint votes) {
+  for (hg_uint c = 0u; c < HG_OCT_VOTE_CAMERAS; ++c)
+    if (octStoredVote(votes, c) == HG_OCT_V_OUT) votes = octStoreVote(votes, c, HG_OCT_V_ABSTAIN);
+  return votes;
+}
+
 // The node's new state from the votes (octree.h states the rules).
 HG_OFN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
   if (a.free != 0u) return HG_OCT_FREE;
@@ -538,6 +550,8 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   } else if (!fresh) {
     for (hg_uint c = 0u; c < p.cameras; ++c) {
       if (!octPresent(HG_OCT_BUFS_ARG c) || !octCandidate(cand, c)) continue;
+      // A leaf out of the camera's sight: nothing the camera shows changes its vote.
+      if (!hasChildren && octStoredVote(votes, c) == HG_OCT_V_OUT) continue;
       rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
       if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren)) {
@@ -571,8 +585,9 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   freeCam = a.freeCam;
   // Unless a camera freed it, every present camera voted (absent ones are none: a camera
   // that comes back makes the frame check everything).
-  votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE) : newVotes;
   bool split = state == HG_OCT_MIXED;
+  votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE)
+                               : (split ? octSplitVotes(newVotes) : newVotes);
   hg_uint act = split ? (hasChildren ? HG_OCT_A_CHECK : HG_OCT_A_FRESH) : (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE);
   hg_uint bits = HG_OCT_B_CHECKED | octLeafBits(state, split) | oldBits;
   if (isNew || state != oldState || hasChildren != split) bits |= HG_OCT_B_CHANGED;
