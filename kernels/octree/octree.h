@@ -75,7 +75,8 @@ struct OctreeGrid {
   uint32_t unknownDepth = 7;  // see above; maxDepth - 2 by default
 };
 
-// The kernels' inputs for one rig: camera table and the pyramids of every camera, packed.
+// The kernels' inputs for one rig: camera table and the pyramids of every camera, packed into
+// one buffer when a frame is uploaded.
 class OctreeInputs {
  public:
   // Throws InputError for a distorted camera, more than HG_OCT_MAX_CAMERAS cameras, a depth
@@ -83,13 +84,19 @@ class OctreeInputs {
   OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid& grid);
 
   // Camera c's pyramids this frame; silhouette null = no frame (the camera abstains), robot
-  // null = no robot pixel in view. Throws InputError for a pyramid of the wrong size.
+  // null = no robot pixel in view. Throws InputError for a pyramid of the wrong size. The
+  // pyramids are borrowed, not copied: they must live until the frame has run.
   void set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot);
 
   uint32_t cameraCount() const { return cameras_; }
   bool present(uint32_t c) const;
   const std::vector<uint32_t>& cameraTable() const { return table_; }
-  const std::vector<uint32_t>& pyramids() const { return pyramids_; }
+  // Words of the packed pyramids, and the packing (every present camera's silhouette and robot
+  // pyramids at their table offsets, the robot's change flags merged into the silhouette's
+  // change plane) written to dst in one pass.
+  size_t pyramidWords() const { return words_; }
+  void packPyramids(uint32_t* dst) const;
+  std::vector<uint32_t> packedPyramids() const;
   const OctreeGrid& grid() const { return grid_; }
   OctreeLevelParams params(uint32_t depth, uint32_t capacity, uint32_t items) const;
 
@@ -97,7 +104,9 @@ class OctreeInputs {
   uint32_t cameras_ = 0;
   OctreeGrid grid_;
   std::vector<QuadtreeLayout> layouts_;
-  std::vector<uint32_t> table_, pyramids_;
+  std::vector<uint32_t> table_;
+  std::vector<const QuadtreePyramid*> sil_, robot_;
+  size_t words_ = 0;
 };
 
 // The static occlusion octree as the kernels read it: {firstChild, partial, full} per node.

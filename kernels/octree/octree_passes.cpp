@@ -49,37 +49,53 @@ OctreeInputs::OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid&
       le[0] = q.width, le[1] = q.height, le[2] = q.pitch, le[3] = q.offset, le[4] = q.plane;
     }
   }
-  pyramids_.assign(offset, 0);
+  words_ = offset;
+  sil_.assign(cameras_, nullptr);
+  robot_.assign(cameras_, nullptr);
 }
 
 void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot) {
   if (c >= cameras_) throw InputError("octree: no camera " + std::to_string(c));
   uint32_t* e = &table_[size_t(c) * HG_OCT_CAM_WORDS];
-  auto put = [&](const QuadtreePyramid& p, uint32_t offset, const char* what) {
+  auto check = [&](const QuadtreePyramid& p, const char* what) {
     if (!(p.layout() == layouts_[c]))
       throw InputError("octree: camera " + std::to_string(c) + "'s " + what + " pyramid is " +
                        std::to_string(p.layout().width()) + "x" + std::to_string(p.layout().height()) +
                        ", not its image size " + std::to_string(layouts_[c].width()) + "x" +
                        std::to_string(layouts_[c].height()));
-    std::copy(p.words().begin(), p.words().end(), pyramids_.begin() + offset);
   };
   e[HG_OCT_CAM_FLAGS] = 0;
+  sil_[c] = robot_[c] = nullptr;
   if (!silhouette) return;
-  put(*silhouette, e[HG_OCT_CAM_SIL], "silhouette");
-  e[HG_OCT_CAM_FLAGS] = HG_OCT_CAM_PRESENT;
-  if (robot) {
-    put(*robot, e[HG_OCT_CAM_ROBOT_OFF], "robot");
-    e[HG_OCT_CAM_FLAGS] |= HG_OCT_CAM_ROBOT;
+  check(*silhouette, "silhouette");
+  if (robot) check(*robot, "robot");
+  sil_[c] = silhouette;
+  robot_[c] = robot;
+  e[HG_OCT_CAM_FLAGS] = HG_OCT_CAM_PRESENT | (robot ? HG_OCT_CAM_ROBOT : 0u);
+}
+
+void OctreeInputs::packPyramids(uint32_t* dst) const {
+  for (uint32_t c = 0; c < cameras_; ++c) {
+    if (!sil_[c]) continue;  // an absent camera's words are never read
+    const uint32_t* e = &table_[size_t(c) * HG_OCT_CAM_WORDS];
+    std::copy(sil_[c]->words().begin(), sil_[c]->words().end(), dst + e[HG_OCT_CAM_SIL]);
+    if (!robot_[c]) continue;
+    std::copy(robot_[c]->words().begin(), robot_[c]->words().end(), dst + e[HG_OCT_CAM_ROBOT_OFF]);
     // The kernels ask "did a silhouette or robot pixel change here" in one walk: the robot's
     // change flags are merged into the silhouette pyramid's change plane.
-    const uint32_t sil = e[HG_OCT_CAM_SIL], rob = e[HG_OCT_CAM_ROBOT_OFF];
     for (uint32_t l = 0; l < layouts_[c].levelCount(); ++l) {
       const QuadtreeLevel& q = layouts_[c].level(l);
-      uint32_t* dst = &pyramids_[sil + q.offset + 2 * q.plane];
-      const uint32_t* src = &pyramids_[rob + q.offset + 2 * q.plane];
-      for (uint32_t i = 0; i < q.plane; ++i) dst[i] |= src[i];
+      uint32_t* to = dst + e[HG_OCT_CAM_SIL] + q.offset + 2 * q.plane;
+      const uint32_t* from = robot_[c]->words().data() + q.offset + 2 * q.plane;
+      for (uint32_t i = 0; i < q.plane; ++i) to[i] |= from[i];
     }
   }
+}
+
+std::vector<uint32_t> OctreeInputs::packedPyramids() const {
+  std::vector<uint32_t> out(words_, 0);
+  packPyramids(out.data());
+  return out;
 }
 
 bool OctreeInputs::present(uint32_t c) const {
@@ -107,6 +123,7 @@ struct OctreeKernels::Graph {
   bool newTree = true;         // the pool holds nothing yet: the frame starts from a bare root
   std::vector<uint32_t> work0;  // the work list's header and the root's item
   std::vector<uint32_t> tree0;  // the tree's header and bare root, for a new tree
+  std::vector<uint32_t> staging;  // the packed pyramids, where the buffer is not host memory
 };
 
 OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
@@ -129,7 +146,9 @@ void OctreeKernels::build(const OctreeInputs& shape) {
       (size_t(HG_OCT_HEADER_WORDS) + size_t(HG_OCT_NODE_WORDS) * capacity_ + (capacity_ - 1) / 8) * 4;
   const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems()) * 4;
   g.cam = fg.createPersistent("octree.cameras", shape.cameraTable().size() * 4);
-  g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramids().size(), 1) * 4);
+  // On the CPU backend the pyramids are packed straight into the buffer (no staging copy).
+  g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramidWords(), 1) * 4,
+                              device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
   g.sta = fg.createPersistent("octree.statics", statics_.size() * 4);
   g.work = fg.createPersistent("octree.work", workBytes);
   // The CPU backend's buffers are host memory either way; a host-visible tree is read in place.
@@ -145,7 +164,17 @@ void OctreeKernels::build(const OctreeInputs& shape) {
       },
       [this, &g](PassContext& ctx) {
         ctx.upload(g.camV, g.inputs->cameraTable().data(), g.inputs->cameraTable().size() * 4);
-        if (!g.inputs->pyramids().empty()) ctx.upload(g.pyrV, g.inputs->pyramids().data(), g.inputs->pyramids().size() * 4);
+        if (g.inputs->pyramidWords() > 0) {
+          // Written while recording: execute() has waited for the previous frame, so no
+          // kernel reads the buffer now.
+          if (auto* mapped = static_cast<uint32_t*>(ctx.buffer(g.pyrV).mapped())) {
+            g.inputs->packPyramids(mapped);
+          } else {
+            g.staging.resize(g.inputs->pyramidWords());
+            g.inputs->packPyramids(g.staging.data());
+            ctx.upload(g.pyrV, g.staging.data(), g.staging.size() * 4);
+          }
+        }
         if (!g.staticsUploaded) {
           ctx.upload(g.staV, statics_.data(), statics_.size() * 4);
           g.staticsUploaded = true;

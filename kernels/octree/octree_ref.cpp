@@ -72,11 +72,12 @@ void scanRef(const CpuKernelArgs& a) {
 struct Walk {
   const OctreeInputs& in;
   const OctreeStaticNodes& sta;
+  std::vector<uint32_t> pyr;
   std::vector<uint8_t> out;
   void visit(uint32_t d, uint32_t x, uint32_t y, uint32_t z, uint32_t st) {
     const OctreeLevelParams p = in.params(d, 0, 0);
     const uint32_t span = 1u << (p.maxDepth - d);
-    const uint32_t state = octDecide(in.cameraTable().data(), in.pyramids().data(), sta.data(), p, x * span, y * span,
+    const uint32_t state = octDecide(in.cameraTable().data(), pyr.data(), sta.data(), p, x * span, y * span,
                                      z * span, span, st);
     out.push_back(uint8_t(state));
     if (state != HG_OCT_MIXED) return;
@@ -119,7 +120,7 @@ std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree) {
 }
 
 std::vector<uint8_t> octreeReferencePreorder(const OctreeInputs& inputs, const OctreeStaticNodes& statics) {
-  Walk w{inputs, statics, {}};
+  Walk w{inputs, statics, inputs.packedPyramids(), {}};
   w.visit(0, 0, 0, 0, 0);
   return std::move(w.out);
 }
