@@ -497,6 +497,42 @@ HG_OFN hg_uint octLeafBits(hg_uint state, bool hasChildren) {
   return HG_OCT_B_LEAF | (state == HG_OCT_OCCUPIED ? HG_OCT_B_OCC : 0u) | (state == HG_OCT_UNKNOWN ? HG_OCT_B_UNK : 0u);
 }
 
+// What a released block takes with it, as octree.scan reads it from the releasing item: its
+// leaves, occupied and unknown leaves (HG_OCT_GONE_* fields), and which of its nodes have
+// children of their own (bits 16..23): only those get items of their own, to release below.
+#define HG_OCT_GONE_OCC_SHIFT 4u
+#define HG_OCT_GONE_UNK_SHIFT 8u
+#define HG_OCT_GONE_MASK_SHIFT 16u
+HG_OFN hg_uint octGone(HG_OCT_TREE_PARAM hg_uint first) {
+  hg_uint leaves = 0u, occupied = 0u, unknown = 0u, mask = 0u;
+  for (hg_uint k = 0u; k < 8u; ++k) {
+    hg_uint nb = octNodeBase(first + k);
+    if (tree[nb + HG_OCT_N_CHILD] != 0u) {
+      mask |= 1u << k;
+      continue;
+    }
+    hg_uint state = tree[nb + HG_OCT_N_RESULT] & 3u;
+    leaves += 1u;
+    occupied += state == HG_OCT_OCCUPIED ? 1u : 0u;
+    unknown += state == HG_OCT_UNKNOWN ? 1u : 0u;
+  }
+  return leaves | (occupied << HG_OCT_GONE_OCC_SHIFT) | (unknown << HG_OCT_GONE_UNK_SHIFT) |
+         (mask << HG_OCT_GONE_MASK_SHIFT);
+}
+
+HG_OFN hg_uint octBitCount8(hg_uint m) {
+  hg_uint n = 0u;
+  for (hg_uint k = 0u; k < 8u; ++k) n += (m >> k) & 1u;
+  return n;
+}
+
+// Items an item's action puts on the next level (act and gone: its HG_OCT_I_ACT and
+// HG_OCT_I_NEXT words as octree.check left them).
+HG_OFN hg_uint octItemCount(hg_uint act, hg_uint gone) {
+  if (act == HG_OCT_A_NONE) return 0u;
+  return act == HG_OCT_A_RELEASE ? octBitCount8(gone >> HG_OCT_GONE_MASK_SHIFT) : 8u;
+}
+
 // octree.check for item `item` of level p.depth: the node's new state and votes, written in
 // place, and in the item the action on its children and its statistic bits for octree.scan.
 // A node with no changed pixel under it is not written at all: its subtree stays as it is.
@@ -518,8 +554,10 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   bool hasChildren = oldChild != 0u;
   hg_uint oldBits = isNew ? 0u : (octLeafBits(oldState, hasChildren) << HG_OCT_B_OLD_SHIFT);
   if ((zf & HG_OCT_F_RELEASE) != 0u) {
-    // Gone with its parent's subtree: counted out, and its own children released after it.
-    work[ib + HG_OCT_I_ACT] = (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE) | (oldBits << 2u);
+    // In a subtree that goes, and with children (leaves are counted out by their parent's item):
+    // its block goes too.
+    work[ib + HG_OCT_I_ACT] = HG_OCT_A_RELEASE;
+    work[ib + HG_OCT_I_NEXT] = octGone(HG_OCT_TREE_ARG oldChild);
     return;
   }
   hg_uint xy = work[ib + HG_OCT_I_XY];
@@ -563,6 +601,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   }
   if (!changed) {
     work[ib + HG_OCT_I_ACT] = HG_OCT_A_NONE | (HG_OCT_B_KEPT << 2u);
+    work[ib + HG_OCT_I_NEXT] = 0u;
     return;
   }
   OctVotes a = octNoVotes();
@@ -596,6 +635,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
   // Children checked against their previous selves test only the cameras changed near this one.
   if (act == HG_OCT_A_CHECK) work[ib + HG_OCT_I_CAND] = changedMask;
   work[ib + HG_OCT_I_ACT] = act | (bits << 2u);
+  work[ib + HG_OCT_I_NEXT] = act == HG_OCT_A_RELEASE ? octGone(HG_OCT_TREE_ARG oldChild) : 0u;
 }
 
 // The block a frame's allocation number `ord` takes: free blocks from the ring first (released
@@ -614,6 +654,8 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   hg_uint a = work[ib + HG_OCT_I_ACT];
   hg_uint act = a & 3u, ord = a >> 2u;
   if (act == HG_OCT_A_NONE) return;
+  hg_uint keep = ord >> 22u;  // a release: the mask of its block's nodes with children
+  if (act == HG_OCT_A_RELEASE) ord &= 0x3FFFFFu;
   hg_uint nb = octNodeBase(work[ib + HG_OCT_I_NODE]);
   hg_uint xy = work[ib + HG_OCT_I_XY], zf = work[ib + HG_OCT_I_ZF];
   hg_uint st = work[ib + HG_OCT_I_STATIC];
@@ -637,8 +679,12 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   }
   hg_uint next = work[ib + HG_OCT_I_NEXT];
   hg_uint x = xy & 0xFFFFu, y = xy >> 16u, z = zf & 0xFFFFu;
+  // A released block's nodes with children of their own (octree.scan numbered only those).
+  if (act != HG_OCT_A_RELEASE) keep = 255u;
   for (hg_uint k = 0u; k < 8u; ++k) {
-    hg_uint cb = octItemBase(next + k);
+    if (((keep >> k) & 1u) == 0u) continue;
+    hg_uint cb = octItemBase(next);
+    next += 1u;
     work[cb + HG_OCT_I_NODE] = first + k;
     work[cb + HG_OCT_I_XY] = (2u * x + (k & 1u)) | ((2u * y + ((k >> 1u) & 1u)) << 16u);
     work[cb + HG_OCT_I_ZF] = (2u * z + (k >> 2u)) | flags;
@@ -648,44 +694,51 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   }
 }
 
-// octree.scan's per-item step, in item order: `run` holds the actions, allocations and
-// releases numbered so far (the latter two from the frame's start). Rewrites the item for
-// octree.emit and returns its statistic bits.
-HG_OFN hg_uint octScanItem(HG_OCT_TREE_PARAM hg_uint i, hg_uint next, hg_uint acts, hg_uint allocs, hg_uint releases) {
+// octree.scan's per-item step, in item order: the item's children's items start at `next`, its
+// allocation or release is number `ord` of the frame. A release also keeps the mask of its
+// block's nodes with children (22 bits number the 4 M blocks of the largest pool, 2^25 nodes).
+HG_OFN void octScanItem(HG_OCT_TREE_PARAM hg_uint i, hg_uint next, hg_uint ord) {
   hg_uint ib = octItemBase(i);
-  hg_uint a = work[ib + HG_OCT_I_ACT];
-  hg_uint act = a & 3u;
-  work[ib + HG_OCT_I_NEXT] = next + 8u * acts;
-  hg_uint ord = act == HG_OCT_A_FRESH ? allocs : (act == HG_OCT_A_RELEASE ? releases : 0u);
+  hg_uint act = work[ib + HG_OCT_I_ACT] & 3u;
+  hg_uint gone = work[ib + HG_OCT_I_NEXT];
+  if (act == HG_OCT_A_RELEASE) ord |= ((gone >> HG_OCT_GONE_MASK_SHIFT) & 255u) << 22u;
+  else if (act != HG_OCT_A_FRESH) ord = 0u;
+  work[ib + HG_OCT_I_NEXT] = next;
   work[ib + HG_OCT_I_ACT] = act | (ord << 2u);
-  return a >> 2u;
 }
 
-// octree.scan's last step: the level's statistics (sums of its items' bits; leaf counts move by
-// what the items added and removed), level p.depth + 1 starting at item `next` with 8 items per
-// action, unless the work list or the pool would overflow (then the tree is marked incomplete
-// and the descent stops), and on the deepest level the pool's bookkeeping for the next frame.
-HG_OFN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg_uint acts, hg_uint allocs,
+// octree.scan's last step. The level's statistics: checked, kept and changed are its items'
+// bits; its leaf counts move by what its items added and removed (unsigned arithmetic), the
+// next level's by the leaves of the blocks it released (gone*). Level p.depth + 1: `items` items
+// from item `next`, unless the work list or the pool would overflow (then the tree is marked
+// incomplete and the descent stops). On the deepest level, the pool's bookkeeping for the next
+// frame: `allocs` and `releases` are the frame's totals.
+HG_OFN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg_uint items, hg_uint allocs,
                           hg_uint releases, hg_uint checked, hg_uint kept, hg_uint changed, hg_uint leaves,
-                          hg_uint occupied, hg_uint unknown) {
+                          hg_uint occupied, hg_uint unknown, hg_uint goneLeaves, hg_uint goneOccupied,
+                          hg_uint goneUnknown) {
   hg_uint sb = HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
   tree[sb + HG_OCT_S_CHECKED] = checked;
   tree[sb + HG_OCT_S_KEPT] = kept;
   tree[sb + HG_OCT_S_CHANGED] = changed;
-  // Unsigned arithmetic: the counts fall by what released and re-split nodes took away.
   tree[sb + HG_OCT_S_LEAVES] += leaves;
   tree[sb + HG_OCT_S_OCCUPIED] += occupied;
   tree[sb + HG_OCT_S_UNKNOWN] += unknown;
+  if (p.depth < p.maxDepth) {
+    tree[sb + HG_OCT_STAT_WORDS + HG_OCT_S_LEAVES] -= goneLeaves;
+    tree[sb + HG_OCT_STAT_WORDS + HG_OCT_S_OCCUPIED] -= goneOccupied;
+    tree[sb + HG_OCT_STAT_WORDS + HG_OCT_S_UNKNOWN] -= goneUnknown;
+  }
   hg_uint d = p.depth + 1u;
   hg_uint free0 = tree[HG_OCT_H_FREE];
   hg_uint grown = allocs > free0 ? allocs - free0 : 0u;  // blocks beyond the ring's
-  bool over = acts > (p.items - next) / 8u || grown > octRingBlocks(p.capacity) - tree[HG_OCT_H_BLOCKS];
+  bool over = items > p.items - next || grown > octRingBlocks(p.capacity) - tree[HG_OCT_H_BLOCKS];
   if (over) tree[HG_OCT_H_OVERFLOW] = 1u;
   work[HG_OCT_WH_ALLOCS] = allocs;
   work[HG_OCT_WH_RELEASES] = releases;
   work[HG_OCT_WH_START + d] = next;
-  work[HG_OCT_WH_COUNT + d] = over ? 0u : 8u * acts;
-  work[HG_OCT_WH_ARGS + 3u * d] = over ? 0u : (8u * acts + HG_OCT_LOCAL_X - 1u) / HG_OCT_LOCAL_X;
+  work[HG_OCT_WH_COUNT + d] = over ? 0u : items;
+  work[HG_OCT_WH_ARGS + 3u * d] = over ? 0u : (items + HG_OCT_LOCAL_X - 1u) / HG_OCT_LOCAL_X;
   work[HG_OCT_WH_ARGS + 3u * d + 1u] = 1u;
   work[HG_OCT_WH_ARGS + 3u * d + 2u] = 1u;
   if (p.depth != p.maxDepth || tree[HG_OCT_H_OVERFLOW] != 0u) return;

@@ -261,7 +261,7 @@ std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool fo
       return view_ = {tree_.data(), words};
     }
     // Too many nodes: a larger pool, and this frame checked anew (the old tree is gone).
-    if (capacity_ >= (1u << 28)) throw DeviceError("octree: more than 2^28 nodes");
+    if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
     capacity_ *= 2;
     build(inputs);
     force = true;
