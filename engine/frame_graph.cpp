@@ -69,6 +69,7 @@ struct FrameGraph::Resource {
   BufferUsage usage = BufferUsage::DeviceLocal;
   ResourceLifetime lifetime = ResourceLifetime::Transient;
   uint32_t partner = UINT32_MAX;  // History <-> HistoryPrevious
+  bool zeroed = true;             // persistent: filled with zeros when created
   std::vector<BufferPtr> owned;   // persistent/imported: 1; history: 2 (on the History side)
   std::map<uint32_t, uint32_t> producers;  // version -> pass index
   int physical = -1;                       // transients, after compile
@@ -168,8 +169,11 @@ ResourceHandle FrameGraph::createTransient(std::string name, size_t bytes, Buffe
   return addResource(std::move(name), bytes, usage, ResourceLifetime::Transient, nullptr);
 }
 
-ResourceHandle FrameGraph::createPersistent(std::string name, size_t bytes, BufferUsage usage) {
-  return addResource(std::move(name), bytes, usage, ResourceLifetime::Persistent, nullptr);
+ResourceHandle FrameGraph::createPersistent(std::string name, size_t bytes, BufferUsage usage,
+                                            BufferContents contents) {
+  ResourceHandle h = addResource(std::move(name), bytes, usage, ResourceLifetime::Persistent, nullptr);
+  resources_[h.id].zeroed = contents == BufferContents::Zeros;
+  return h;
 }
 
 ResourceHandle FrameGraph::createHistory(std::string name, size_t bytes, BufferUsage usage) {
@@ -461,7 +465,7 @@ void FrameGraph::allocate() {
                                                                     : 0;
     while (r.owned.size() < count) {
       r.owned.push_back(device_.createBuffer({roundUp4(r.bytes), r.usage, r.name}));
-      cl->fill(*r.owned.back(), 0, r.owned.back()->size(), 0);
+      if (r.zeroed) cl->fill(*r.owned.back(), 0, r.owned.back()->size(), 0);
     }
   }
   if (cl->commandCount()) device_.submitAndWait(*cl);

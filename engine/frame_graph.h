@@ -36,6 +36,7 @@ struct ResourceHandle {
 };
 
 enum class ResourceLifetime { Transient, Persistent, History, HistoryPrevious, Imported };
+enum class BufferContents { Zeros, Undefined };
 
 class FrameGraph;
 class PassContext;
@@ -90,8 +91,11 @@ class FrameGraph {
 
   ResourceHandle createTransient(std::string name, size_t bytes,
                                  BufferUsage usage = BufferUsage::DeviceLocal);
+  // Zeros: the first frame reads zeros. Undefined: the passes write every word before they read
+  // it, and a large buffer costs nothing until used (no pass over its memory when created).
   ResourceHandle createPersistent(std::string name, size_t bytes,
-                                  BufferUsage usage = BufferUsage::DeviceLocal);
+                                  BufferUsage usage = BufferUsage::DeviceLocal,
+                                  BufferContents contents = BufferContents::Zeros);
   ResourceHandle createHistory(std::string name, size_t bytes,
                                BufferUsage usage = BufferUsage::DeviceLocal);
   ResourceHandle previous(ResourceHandle history) const;

@@ -28,17 +28,21 @@ inline void cpuRelax() {
 
 class CpuBuffer final : public Buffer {
  public:
-  explicit CpuBuffer(const BufferDesc& desc)
-      : Buffer(desc),
-        data_(static_cast<unsigned char*>(::operator new(std::max<size_t>(desc.size, 1),
-                                                          std::align_val_t{64}))) {
-    std::memset(data_, 0, std::max<size_t>(desc.size, 1));
+  // Zeroed by calloc: a large buffer comes from fresh zero pages, so creating one costs no pass
+  // over its memory (a pool grown for an octree of millions of nodes is mostly untouched).
+  explicit CpuBuffer(const BufferDesc& desc) : Buffer(desc), raw_(std::calloc(std::max<size_t>(desc.size, 1) + 64, 1)) {
+    if (!raw_) throw std::bad_alloc();
+    const auto a = reinterpret_cast<uintptr_t>(raw_);
+    data_ = reinterpret_cast<unsigned char*>((a + 63) & ~uintptr_t(63));
   }
-  ~CpuBuffer() override { ::operator delete(data_, std::align_val_t{64}); }
+  ~CpuBuffer() override { std::free(raw_); }
+  CpuBuffer(const CpuBuffer&) = delete;
+  CpuBuffer& operator=(const CpuBuffer&) = delete;
   void* mapped() override { return usage() == BufferUsage::DeviceLocal ? nullptr : data_; }
   unsigned char* data() { return data_; }
 
  private:
+  void* raw_;
   unsigned char* data_;
 };
 

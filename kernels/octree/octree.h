@@ -115,8 +115,13 @@ using OctreeStaticNodes = std::vector<uint32_t>;
 // Runs the family on a device, frame after frame, and downloads the tree.
 class OctreeKernels {
  public:
-  // `capacity` nodes to start with; a frame that needs more is run again with twice as many.
-  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 1u << 20);
+  // `capacity` nodes to start with (0: 2^(2 maxDepth + 4), at most 2^24: four times what a
+  // person in a full-HD rig takes at depth 9, since a surface's nodes grow fourfold per level;
+  // pages the pool never uses cost no memory on the CPU backend). A pool that would not hold
+  // its nodes in use and twice the blocks the last frame took grows to twice as many before the
+  // next frame, keeping its tree (growing costs a frame a few hundred ms on a VM, mostly first
+  // touches of new pages); a frame that overflows it anyway is run again, from scratch.
+  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0);
   ~OctreeKernels();
 
   // One frame from `inputs` (the shape given at construction). force: check every node.
@@ -134,6 +139,7 @@ class OctreeKernels {
 
  private:
   void build(const OctreeInputs& shape);
+  void grow(const OctreeInputs& inputs);
   Device& device_;
   OctreeStaticNodes statics_;
   uint32_t capacity_;
@@ -141,6 +147,7 @@ class OctreeKernels {
   std::unique_ptr<Graph> g_;
   std::vector<uint32_t> tree_;  // the download, where the tree buffer is not in host memory
   std::span<const uint32_t> view_;
+  uint32_t inUse_ = 0, taken_ = 0;  // after the last frame: nodes in use, blocks it took
   double deviceMs_ = 0;
 };
 

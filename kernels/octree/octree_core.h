@@ -749,6 +749,7 @@ HG_OFN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, h
   tree[HG_OCT_H_FREE] = freeNow;
   tree[HG_OCT_H_BLOCKS] = blocks;
   tree[HG_OCT_H_EXTENT] = 1u + 8u * blocks;
+  tree[HG_OCT_H_TAKEN] = allocs;
   tree[HG_OCT_H_NODES] = 1u + 8u * (blocks - freeNow);
 }
 

@@ -85,6 +85,7 @@
 #define HG_OCT_H_HEAD 3      // ring position of the first free block
 #define HG_OCT_H_FREE 4      // free blocks in the ring
 #define HG_OCT_H_BLOCKS 5    // blocks ever allocated (the pool's bump pointer)
+#define HG_OCT_H_TAKEN 6     // blocks the last frame took
 #define HG_OCT_H_STATS 8     // per level HG_OCT_STAT_WORDS counts, kept by octree.scan
 #define HG_OCT_S_CHECKED 0   // this frame: items with HG_OCT_B_CHECKED
 #define HG_OCT_S_KEPT 1      // this frame: ... HG_OCT_B_KEPT

@@ -6,6 +6,7 @@
 
 #include "engine/error.h"
 #include "octree/octree.h"
+#include "octree/octree_core.h"
 
 namespace hg {
 
@@ -120,14 +121,18 @@ struct OctreeKernels::Graph {
   ResourceHandle camV, pyrV, staV;           // the versions the levels read
   const OctreeInputs* inputs = nullptr;
   bool staticsUploaded = false;
-  bool newTree = true;         // the pool holds nothing yet: the frame starts from a bare root
+  bool upload = true;          // the tree buffer is new: tree0 (and ring0) go in first
+  bool bare = true;            // ... and holds a bare root: the frame checks every node afresh
   std::vector<uint32_t> work0;  // the work list's header and the root's item
-  std::vector<uint32_t> tree0;  // the tree's header and bare root, for a new tree
+  std::vector<uint32_t> tree0;  // header and nodes of a new tree buffer
+  std::vector<uint32_t> ring0;  // its free blocks, from the ring's start
   std::vector<uint32_t> staging;  // the packed pyramids, where the buffer is not host memory
 };
 
 OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
-    : device_(device), statics_(std::move(statics)), capacity_(std::max(capacity, 64u)) {
+    : device_(device),
+      statics_(std::move(statics)),
+      capacity_(std::max(capacity ? capacity : 1u << std::min(2 * shape.grid().maxDepth + 4, 24u), 64u)) {
   if (statics_.empty()) statics_.assign(3, 0);
   if (statics_.size() % 3) throw InputError("octree: static occlusion nodes are 3 words each");
   build(shape);
@@ -150,10 +155,13 @@ void OctreeKernels::build(const OctreeInputs& shape) {
   g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramidWords(), 1) * 4,
                               device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
   g.sta = fg.createPersistent("octree.statics", statics_.size() * 4);
-  g.work = fg.createPersistent("octree.work", workBytes);
+  // Both written before they are read (the frame's first pass uploads the headers and root):
+  // untouched pages of a large pool cost nothing.
+  g.work = fg.createPersistent("octree.work", workBytes, BufferUsage::DeviceLocal, BufferContents::Undefined);
   // The CPU backend's buffers are host memory either way; a host-visible tree is read in place.
   g.tree = fg.createPersistent("octree.tree", treeBytes,
-                               device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
+                               device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal,
+                               BufferContents::Undefined);
   fg.addPass(
       "octree.upload",
       [&](PassBuilder& b) {
@@ -200,10 +208,11 @@ void OctreeKernels::build(const OctreeInputs& shape) {
         const AccessMask all = AccessShaderRead | AccessShaderWrite | AccessIndirectRead;
         ctx.upload(w, g.work0.data(), g.work0.size() * 4);
         ctx.barrier(w, AccessTransferWrite, all);
-        if (g.newTree) {
+        if (g.upload) {
           ctx.upload(t, g.tree0.data(), g.tree0.size() * 4);
+          if (!g.ring0.empty()) ctx.upload(t, g.ring0.data(), g.ring0.size() * 4, size_t(octRingBase(capacity_)) * 4);
           ctx.barrier(t, AccessTransferWrite, AccessShaderRead | AccessShaderWrite);
-          g.newTree = false;
+          g.upload = false;
         }
         for (uint32_t d = 0; d <= maxDepth; ++d) {
           const OctreeLevelParams p = g.inputs->params(d, capacity_, workItems());
@@ -223,24 +232,53 @@ void OctreeKernels::build(const OctreeInputs& shape) {
   fg.compile();
 }
 
+void OctreeKernels::grow(const OctreeInputs& inputs) {
+  // The whole tree buffer as it is, then its nodes and free blocks into a pool twice as large
+  // (the ring starts over at 0: its position depends on the capacity).
+  Buffer& buf = g_->graph.persistentBuffer(g_->tree);
+  const size_t words = octRingBase(capacity_) + octRingBlocks(capacity_);
+  std::vector<uint32_t> old(words);
+  if (const auto* mapped = static_cast<const uint32_t*>(buf.mapped()))
+    std::copy(mapped, mapped + words, old.begin());
+  else
+    device_.download(buf, 0, old.data(), words * 4);
+  const uint32_t head = old[HG_OCT_H_HEAD], free = old[HG_OCT_H_FREE], blocks = octRingBlocks(capacity_);
+  const uint32_t* ring = old.data() + octRingBase(capacity_);
+  capacity_ *= 2;
+  build(inputs);
+  g_->tree0.assign(old.begin(), old.begin() + HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * old[HG_OCT_H_EXTENT]);
+  g_->tree0[HG_OCT_H_HEAD] = 0;
+  g_->ring0.resize(free);
+  for (uint32_t i = 0; i < free; ++i) g_->ring0[i] = ring[(head + i) % blocks];
+  g_->bare = false;
+}
+
 std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool force) {
+  // A frame needs room for the blocks in use and those it takes (the blocks it releases are
+  // free only from the next frame on). A pool that would not hold twice what the last frame
+  // took grows first, keeping its tree.
+  if (!g_->upload && capacity_ < HG_OCT_MAX_NODES && uint64_t(inUse_) + 16ull * taken_ + capacity_ / 16 > capacity_) {
+    grow(inputs);
+  }
   for (int attempt = 0;; ++attempt) {
     Graph& g = *g_;
     g.inputs = &inputs;
-    // Level 0 is the root's item, one workgroup. A new tree starts from a bare root: no node
-    // to compare with, so every node of the frame votes afresh.
+    // Level 0 is the root's item, one workgroup. A bare root has no node to compare with, so
+    // every node of the frame votes afresh.
     g.work0.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
     g.work0[HG_OCT_WH_COUNT] = 1;
     g.work0[HG_OCT_WH_ARGS] = 1, g.work0[HG_OCT_WH_ARGS + 1] = 1, g.work0[HG_OCT_WH_ARGS + 2] = 1;
     uint32_t* root = &g.work0[HG_OCT_WH_WORDS];
-    root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (g.newTree ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
+    root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (g.bare ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
     root[HG_OCT_I_CAND] = 0xFFFFFFFFu;  // any camera may have changed
-    if (g.newTree) {
+    if (g.bare) {
       g.tree0.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
       g.tree0[HG_OCT_H_NODES] = 1;
       g.tree0[HG_OCT_H_EXTENT] = 1;
       g.tree0[HG_OCT_HEADER_WORDS + HG_OCT_N_RESULT] = HG_OCT_UNKNOWN;
       g.tree0[HG_OCT_HEADER_WORDS + HG_OCT_N_VOTES] = HG_OCT_VOTES_NONE;
+      g.ring0.clear();
+      g.bare = false;
     }
     g.graph.execute();
     deviceMs_ = 0;
@@ -253,6 +291,8 @@ std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool fo
     else
       device_.download(buf, 0, header, sizeof header);
     if (!header[HG_OCT_H_OVERFLOW]) {
+      inUse_ = header[HG_OCT_H_NODES];
+      taken_ = header[HG_OCT_H_TAKEN];
       const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * header[HG_OCT_H_EXTENT];
       if (mapped) return view_ = {mapped, words};
       // Grown without shrinking first, so that the download is the only pass over the memory.
@@ -260,7 +300,8 @@ std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool fo
       device_.download(buf, 0, tree_.data(), words * 4);
       return view_ = {tree_.data(), words};
     }
-    // Too many nodes: a larger pool, and this frame checked anew (the old tree is gone).
+    // Too many nodes after all: a larger pool, and this frame checked anew (the tree is
+    // half-updated, so it cannot be kept).
     if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
     capacity_ *= 2;
     build(inputs);
