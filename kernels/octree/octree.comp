@@ -26,13 +26,12 @@ void main() { octCheckNode(p, gl_GlobalInvocationID.x); }
 void main() { octEmitNode(p, gl_GlobalInvocationID.x); }
 
 #elif defined(KERNEL_SCAN)
-// One workgroup: each invocation counts, over a contiguous chunk of items, the next level's items
-// and the blocks taken and released; invocation 0 scans the counts; then each numbers its chunk's
-// actions. The statistics are summed in shared memory.
+// One workgroup: each invocation counts a contiguous chunk of items (octScanCount), invocation 0
+// scans the chunks' counts and finishes the level, then each numbers its chunk's actions.
 shared uint partItems[HG_OCT_SCAN_LOCAL_X];
 shared uint partAllocs[HG_OCT_SCAN_LOCAL_X];
 shared uint partReleases[HG_OCT_SCAN_LOCAL_X];
-shared uint statSum[12];
+shared uint sums[12];  // the statistic bits and released leaves, summed over the chunks
 void main() {
   uint t = gl_LocalInvocationID.x;
   uint n = work[HG_OCT_WH_COUNT + p.depth];
@@ -40,60 +39,40 @@ void main() {
   uint next = start + n;
   uint chunk = (n + HG_OCT_SCAN_LOCAL_X - 1u) / HG_OCT_SCAN_LOCAL_X;
   uint b = start + min(t * chunk, n), e = start + min(t * chunk + chunk, n);
-  if (t < 12u) statSum[t] = 0u;
-  uint items = 0u, allocs = 0u, releases = 0u, gone0 = 0u, gone1 = 0u, gone2 = 0u;
-  uint counts[9] = uint[9](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
-  for (uint i = b; i < e; ++i) {
-    uint a = work[octItemBase(i) + HG_OCT_I_ACT];
-    uint g = work[octItemBase(i) + HG_OCT_I_NEXT];
-    uint act = a & 3u;
-    items += octItemCount(act, g);
-    gone0 += g & 15u;
-    gone1 += (g >> 4u) & 15u;
-    gone2 += (g >> 8u) & 15u;
-    allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
-    releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
-    for (uint k = 0u; k < 9u; ++k) counts[k] += (a >> (2u + k)) & 1u;
-  }
-  partItems[t] = items;
-  partAllocs[t] = allocs;
-  partReleases[t] = releases;
+  if (t < 12u) sums[t] = 0u;
+  OctScanCounts c = octScanCount(b, e);
+  partItems[t] = c.items;
+  partAllocs[t] = c.allocs;
+  partReleases[t] = c.releases;
   memoryBarrierShared();
   barrier();
   for (uint k = 0u; k < 9u; ++k)
-    if (counts[k] != 0u) atomicAdd(statSum[k], counts[k]);
-  if (gone0 != 0u) atomicAdd(statSum[9], gone0);
-  if (gone1 != 0u) atomicAdd(statSum[10], gone1);
-  if (gone2 != 0u) atomicAdd(statSum[11], gone2);
+    if (c.bits[k] != 0u) atomicAdd(sums[k], c.bits[k]);
+  for (uint k = 0u; k < 3u; ++k)
+    if (c.gone[k] != 0u) atomicAdd(sums[9u + k], c.gone[k]);
   memoryBarrierShared();
   barrier();
   if (t == 0u) {
     // Allocations and releases are numbered from the frame's start.
-    uint ra = 0u, rf = work[HG_OCT_WH_ALLOCS], rr = work[HG_OCT_WH_RELEASES];
+    OctScanCounts total;
+    total.items = 0u;
+    total.allocs = work[HG_OCT_WH_ALLOCS];
+    total.releases = work[HG_OCT_WH_RELEASES];
     for (uint j = 0u; j < HG_OCT_SCAN_LOCAL_X; ++j) {
-      uint vi = partItems[j], vf = partAllocs[j], vr = partReleases[j];
-      partItems[j] = ra;
-      partAllocs[j] = rf;
-      partReleases[j] = rr;
-      ra += vi;
-      rf += vf;
-      rr += vr;
+      uint vi = partItems[j], va = partAllocs[j], vr = partReleases[j];
+      partItems[j] = total.items;
+      partAllocs[j] = total.allocs;
+      partReleases[j] = total.releases;
+      total.items += vi;
+      total.allocs += va;
+      total.releases += vr;
     }
-    octScanFinish(p, next, ra, rf, rr, statSum[0], statSum[1], statSum[2], statSum[3] - statSum[6],
-                  statSum[4] - statSum[7], statSum[5] - statSum[8], statSum[9], statSum[10], statSum[11]);
+    for (uint k = 0u; k < 9u; ++k) total.bits[k] = sums[k];
+    for (uint k = 0u; k < 3u; ++k) total.gone[k] = sums[9u + k];
+    octScanLevel(p, next, total);
   }
   memoryBarrierShared();
   barrier();
-  items = partItems[t];
-  allocs = partAllocs[t];
-  releases = partReleases[t];
-  for (uint i = b; i < e; ++i) {
-    uint act = work[octItemBase(i) + HG_OCT_I_ACT] & 3u;
-    uint g = work[octItemBase(i) + HG_OCT_I_NEXT];
-    octScanItem(i, next + items, act == HG_OCT_A_FRESH ? allocs : releases);
-    items += octItemCount(act, g);
-    allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
-    releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
-  }
+  octScanNumber(b, e, next + partItems[t], partAllocs[t], partReleases[t]);
 }
 #endif

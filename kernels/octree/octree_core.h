@@ -753,6 +753,56 @@ HG_OFN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, h
   tree[HG_OCT_H_NODES] = 1u + 8u * (blocks - freeNow);
 }
 
+// What octree.scan counts over a run of items [b, e): the next level's items, blocks taken and
+// released, the statistic bits (HG_OCT_B_*, 9) and the leaves of released blocks (3).
+HG_STRUCT(OctScanCounts) {
+  hg_uint items;
+  hg_uint allocs;
+  hg_uint releases;
+  hg_uint bits[9];
+  hg_uint gone[3];
+};
+
+HG_OFN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
+  OctScanCounts n;
+  n.items = 0u;
+  n.allocs = 0u;
+  n.releases = 0u;
+  for (hg_uint k = 0u; k < 9u; ++k) n.bits[k] = 0u;
+  for (hg_uint k = 0u; k < 3u; ++k) n.gone[k] = 0u;
+  for (hg_uint i = b; i < e; ++i) {
+    hg_uint a = work[octItemBase(i) + HG_OCT_I_ACT];
+    hg_uint g = work[octItemBase(i) + HG_OCT_I_NEXT];
+    hg_uint act = a & 3u;
+    n.items += octItemCount(act, g);
+    n.allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
+    n.releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
+    for (hg_uint k = 0u; k < 9u; ++k) n.bits[k] += (a >> (2u + k)) & 1u;
+    for (hg_uint k = 0u; k < 3u; ++k) n.gone[k] += (g >> (4u * k)) & 15u;
+  }
+  return n;
+}
+
+// Numbers the actions of items [b, e), whose children's items start at item `next` and whose
+// allocations and releases are numbered from `allocs` and `releases`.
+HG_OFN void octScanNumber(HG_OCT_TREE_PARAM hg_uint b, hg_uint e, hg_uint next, hg_uint allocs, hg_uint releases) {
+  for (hg_uint i = b; i < e; ++i) {
+    hg_uint act = work[octItemBase(i) + HG_OCT_I_ACT] & 3u;
+    hg_uint g = work[octItemBase(i) + HG_OCT_I_NEXT];
+    octScanItem(HG_OCT_TREE_ARG i, next, act == HG_OCT_A_FRESH ? allocs : releases);
+    next += octItemCount(act, g);
+    allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
+    releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
+  }
+}
+
+// octree.scan's last step for the level's totals n (allocs and releases counted from the frame's
+// start), its items ending at item `next`.
+HG_OFN void octScanLevel(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, OctScanCounts n) {
+  octScanFinish(HG_OCT_TREE_ARG p, next, n.items, n.allocs, n.releases, n.bits[0], n.bits[1], n.bits[2],
+                n.bits[3] - n.bits[6], n.bits[4] - n.bits[7], n.bits[5] - n.bits[8], n.gone[0], n.gone[1], n.gone[2]);
+}
+
 #if defined(__cplusplus)
 }  // namespace hg
 #endif

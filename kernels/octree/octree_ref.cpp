@@ -50,24 +50,13 @@ void emitRef(const CpuKernelArgs& a) {
 void scanRef(const CpuKernelArgs& a) {
   if (a.groupBegin != 0) return;  // one workgroup does it all
   const Bufs b = bufs(a);
-  uint32_t *work = b.work, *tree = b.tree;
   const auto& p = a.param<OctreeLevelParams>();
-  const uint32_t n = work[HG_OCT_WH_COUNT + p.depth], start = work[HG_OCT_WH_START + p.depth];
-  const uint32_t next = start + n;
-  uint32_t items = 0, allocs = work[HG_OCT_WH_ALLOCS], releases = work[HG_OCT_WH_RELEASES];
-  uint32_t count[9] = {}, gone[3] = {};
-  for (uint32_t i = start; i < next; ++i) {
-    const uint32_t w = work[octItemBase(i) + HG_OCT_I_ACT], act = w & 3u;
-    const uint32_t g = work[octItemBase(i) + HG_OCT_I_NEXT];
-    for (uint32_t k = 0; k < 9; ++k) count[k] += (w >> (2 + k)) & 1u;
-    for (uint32_t k = 0; k < 3; ++k) gone[k] += (g >> (4 * k)) & 15u;
-    octScanItem(work, tree, i, next + items, act == HG_OCT_A_FRESH ? allocs : releases);
-    items += octItemCount(act, g);
-    allocs += act == HG_OCT_A_FRESH;
-    releases += act == HG_OCT_A_RELEASE;
-  }
-  octScanFinish(work, tree, p, next, items, allocs, releases, count[0], count[1], count[2], count[3] - count[6],
-                count[4] - count[7], count[5] - count[8], gone[0], gone[1], gone[2]);
+  const uint32_t start = b.work[HG_OCT_WH_START + p.depth], next = start + b.work[HG_OCT_WH_COUNT + p.depth];
+  OctScanCounts n = octScanCount(b.work, b.tree, start, next);
+  n.allocs += b.work[HG_OCT_WH_ALLOCS];
+  n.releases += b.work[HG_OCT_WH_RELEASES];
+  octScanNumber(b.work, b.tree, start, next, next, b.work[HG_OCT_WH_ALLOCS], b.work[HG_OCT_WH_RELEASES]);
+  octScanLevel(b.work, b.tree, p, next, n);
 }
 
 // The recursive walk: node (x, y, z) at depth d decided afresh, children in octant order.
