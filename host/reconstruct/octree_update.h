@@ -1,8 +1,9 @@
 #pragma once
 // The server's octree of dynamic obstacles (paper 000 section 2.2.2), updated top-down and
 // incrementally from every camera's silhouette and robot-occlusion quadtrees on a device: the
-// octree kernel family (kernels/octree/octree.h states the rules) level by level, and the tree
-// downloaded after each frame for the host's queries and exports.
+// octree kernel family (kernels/octree/octree.h states the rules) level by level on a node pool
+// updated in place, and the pool read after each frame for the host's queries and exports (in
+// place on the CPU backend, downloaded elsewhere).
 //
 // Incremental: a node whose touched pixels hold no changed pixel in any camera's silhouette or
 // robot pyramid (and whose cameras kept their presence) keeps its state and subtree unchecked.

@@ -23,7 +23,6 @@
 #define HG_OCT_MAX_DEPTH 12
 #define HG_OCT_MAX_CAMERAS 32
 #define HG_OCT_MAX_LEVELS 17  // quadtree levels of a 65536-pixel image side
-#define HG_OCT_NONE 0xFFFFFFFFu
 #define HG_OCT_MAX_NODES (1u << 25)  // the largest pool (octree.scan numbers its blocks in 22 bits)
 
 // Camera table entry. Projection: the homogeneous image point of finest-grid point g (integer
