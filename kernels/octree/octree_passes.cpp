@@ -147,8 +147,7 @@ void OctreeKernels::build(const OctreeInputs& shape) {
   Graph& g = *g_;
   FrameGraph& fg = g.graph;
   // Pool, then the ring of free blocks; every node of a frame is at most one item.
-  const size_t treeBytes =
-      (size_t(HG_OCT_HEADER_WORDS) + size_t(HG_OCT_NODE_WORDS) * capacity_ + (capacity_ - 1) / 8) * 4;
+  const size_t treeBytes = (size_t(octRingBase(capacity_)) + octRingBlocks(capacity_)) * 4;
   const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems()) * 4;
   g.cam = fg.createPersistent("octree.cameras", shape.cameraTable().size() * 4);
   // On the CPU backend the pyramids are packed straight into the buffer (no staging copy).
@@ -214,19 +213,21 @@ void OctreeKernels::build(const OctreeInputs& shape) {
           ctx.barrier(t, AccessTransferWrite, AccessShaderRead | AccessShaderWrite);
           g.upload = false;
         }
+        // Every pass of a level reads what the one before wrote to both buffers.
+        auto settle = [&] {
+          ctx.barrier(w, AccessShaderWrite, all);
+          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
+        };
         for (uint32_t d = 0; d <= maxDepth; ++d) {
           const OctreeLevelParams p = g.inputs->params(d, capacity_, workItems());
           const size_t args = (HG_OCT_WH_ARGS + 3 * d) * 4;
           ctx.dispatchIndirect("octree.check", w, args, {cam, pyr, sta, w, t}, p);
-          ctx.barrier(w, AccessShaderWrite, all);
-          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
+          settle();
           ctx.dispatch("octree.scan", Groups{1, 1, 1}, {cam, pyr, sta, w, t}, p);
           if (d == maxDepth) break;  // the deepest level's scan only counts and settles the pool
-          ctx.barrier(w, AccessShaderWrite, all);
-          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
+          settle();
           ctx.dispatchIndirect("octree.emit", w, args, {cam, pyr, sta, w, t}, p);
-          ctx.barrier(w, AccessShaderWrite, all);
-          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
+          settle();
         }
       });
   fg.compile();
