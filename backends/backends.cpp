@@ -8,6 +8,7 @@
 
 #include <filesystem>
 
+#include "backends/backend_module.h"
 #include "backends/cpu/cpu_device.h"
 #include "engine/error.h"
 
@@ -35,6 +36,15 @@ std::filesystem::path moduleFolder() {
     throw BackendUnavailable(name + ": cannot load the backend module: " +
                              (err ? err : path.string()));
   }
+  using VersionFn = uint32_t (*)();
+  auto version = reinterpret_cast<VersionFn>(dlsym(handle, "hg_backend_abi_version"));
+  if (!version)
+    throw BackendUnavailable(name + ": " + path.string() +
+                             " is a stale module (no hg_backend_abi_version); rebuild hullgraph");
+  if (const uint32_t v = version(); v != HG_BACKEND_ABI_VERSION)
+    throw BackendUnavailable(name + ": " + path.string() + " was built for backend ABI " + std::to_string(v) +
+                             ", this program needs " + std::to_string(HG_BACKEND_ABI_VERSION) +
+                             "; rebuild hullgraph");
   using CreateFn = Device* (*)(const BackendOptions*);
   const std::string symbol = "hg_create_" + name + "_device";
   auto create = reinterpret_cast<CreateFn>(dlsym(handle, symbol.c_str()));

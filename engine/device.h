@@ -175,6 +175,12 @@ class Device {
   // to the host at that point of the list (correct, but a synchronisation point).
   virtual bool nativeIndirectDispatch() const = 0;
 
+  // True where every buffer, of any usage, is host memory that the host may read and write in
+  // place between submissions (the CPU backend; ggml's is_host): a HostVisible buffer then costs
+  // nothing, so a result the host reads is better kept in one than downloaded. False where a
+  // read must go through download() (a GPU; the fault-injecting device, which checks them all).
+  virtual bool hostMemory() const { return false; }
+
   // Messages the driver's debug layer produced so far (Vulkan validation); tests fail on any.
   virtual std::vector<std::string> debugMessages() const { return {}; }
 };

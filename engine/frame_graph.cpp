@@ -199,6 +199,18 @@ ResourceHandle FrameGraph::import(std::string name, BufferPtr buffer) {
   return addResource(std::move(name), bytes, usage, ResourceLifetime::Imported, std::move(buffer));
 }
 
+void FrameGraph::replaceImported(ResourceHandle h, BufferPtr buffer) {
+  Resource& r = resource(h, "replaceImported()");
+  if (r.lifetime != ResourceLifetime::Imported)
+    throw GraphError("replaceImported(): '" + r.name + "' is not an imported resource");
+  if (!buffer) throw GraphError("replaceImported(): '" + r.name + "' gets a null buffer");
+  if (buffer->usage() != r.usage)
+    throw GraphError("replaceImported(): '" + r.name + "' gets a buffer of another usage");
+  waitIdle();  // the frame in flight still reads the old buffer
+  r.bytes = buffer->size();
+  r.owned.at(0) = std::move(buffer);
+}
+
 FrameGraph::Resource& FrameGraph::resource(ResourceHandle h, const char* what) {
   return const_cast<Resource&>(std::as_const(*this).resource(h, what));
 }

@@ -100,6 +100,9 @@ class FrameGraph {
                                BufferUsage usage = BufferUsage::DeviceLocal);
   ResourceHandle previous(ResourceHandle history) const;
   ResourceHandle import(std::string name, BufferPtr buffer);
+  // Between frames: an imported resource is backed by `buffer` from the next frame on (a pool
+  // that had to grow). The compiled order and barriers stay valid; the usage must not change.
+  void replaceImported(ResourceHandle h, BufferPtr buffer);
 
   // `setup` declares the pass's accesses; `execute` records its commands each frame.
   void addPass(std::string name, const std::function<void(PassBuilder&)>& setup,

@@ -405,6 +405,7 @@ class CpuDevice final : public Device {
   }
 
   bool nativeIndirectDispatch() const override { return true; }
+  bool hostMemory() const override { return true; }
 
  private:
   void queueLoop() {

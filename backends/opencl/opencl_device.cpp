@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "backends/backend_module.h"
 #include "engine/disk_cache.h"
 #include "engine/error.h"
 
@@ -1145,8 +1146,5 @@ void openclCompileForTest(Device& device, const std::string& source) {
 
 }  // namespace hg
 
-// The module's entry point, found by createDevice() with dlsym.
-extern "C" __attribute__((visibility("default"))) hg::Device* hg_create_opencl_device(
-    const hg::BackendOptions* options) {
-  return hg::createOpenCLDevice(*options).release();
-}
+// The module's entry points, found by createDevice() with dlsym.
+HG_BACKEND_MODULE(opencl, hg::createOpenCLDevice)

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "backends/backend_module.h"
 #include "engine/disk_cache.h"
 #include "engine/error.h"
 
@@ -1423,8 +1424,5 @@ std::unique_ptr<Device> createVulkanDevice(const BackendOptions& options) {
 
 }  // namespace hg
 
-// The module's entry point, found by createDevice() with dlsym.
-extern "C" __attribute__((visibility("default"))) hg::Device* hg_create_vulkan_device(
-    const hg::BackendOptions* options) {
-  return hg::createVulkanDevice(*options).release();
-}
+// The module's entry points, found by createDevice() with dlsym.
+HG_BACKEND_MODULE(vulkan, hg::createVulkanDevice)

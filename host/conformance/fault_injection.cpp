@@ -6,6 +6,14 @@
 namespace hg {
 namespace {
 
+// One bit flipped in the middle, where an off-by-one in a kernel would also land, and one at the
+// start: a read-back sized for more than the result holds (the octree's tree, read back up to
+// an estimate of its extent) has its middle past the words that count.
+void corruptBytes(unsigned char* p, size_t n) {
+  p[n / 2] ^= 0x10;
+  if (n / 2 != 0) p[0] ^= 0x10;
+}
+
 class CorruptingList final : public CommandList {
  public:
   explicit CorruptingList(std::unique_ptr<CommandList> inner) : inner_(std::move(inner)) {}
@@ -40,8 +48,7 @@ class CorruptingList final : public CommandList {
   std::vector<CommandTiming> timings() const override { return inner_->timings(); }
 
   void corrupt() {
-    // Flip one bit in the middle, where an off-by-one in a kernel would also land.
-    for (auto [p, n] : downloads_) p[n / 2] ^= 0x10;
+    for (auto [p, n] : downloads_) corruptBytes(p, n);
   }
   CommandList& inner() { return *inner_; }
 
@@ -54,8 +61,9 @@ class CorruptingDevice final : public Device {
  public:
   explicit CorruptingDevice(Device& inner) : inner_(inner) {}
   const DeviceInfo& info() const override { return inner_.info(); }
-  // Results must reach the host through download() to be corrupted: a buffer the host reads in
-  // place (the CPU backend's octree tree) would bypass the fault, so none is host-visible here.
+  // Results must reach the host through download() to be corrupted: hostMemory() is false, so
+  // nothing is read in place, and a buffer asked for as host-visible is made device-local so
+  // that no read could bypass the fault.
   BufferPtr createBuffer(const BufferDesc& d) override {
     BufferDesc desc = d;
     if (desc.usage == BufferUsage::HostVisible) desc.usage = BufferUsage::DeviceLocal;
@@ -64,7 +72,7 @@ class CorruptingDevice final : public Device {
   void upload(Buffer& b, size_t o, const void* d, size_t n) override { inner_.upload(b, o, d, n); }
   void download(Buffer& b, size_t o, void* d, size_t n) override {
     inner_.download(b, o, d, n);
-    if (n) static_cast<unsigned char*>(d)[n / 2] ^= 0x10;
+    if (n) corruptBytes(static_cast<unsigned char*>(d), n);
   }
   const Kernel& kernel(std::string_view name) override { return inner_.kernel(name); }
   std::unique_ptr<CommandList> createCommandList() override {
