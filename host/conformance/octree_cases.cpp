@@ -194,9 +194,79 @@ std::string runOctree(Device& dev, const OctCase& oc) {
   });
 }
 
+// octree.robot against the host's packing: every camera's robot pyramid merged into the packed
+// pyramids on the device must give the words OctreeInputs::packPyramids gives on the host with
+// the same pyramids (camera 1 has no frame, so its words stay as they were).
+std::string runOctreeRobot(Device& dev, uint32_t cameras, uint32_t width, uint32_t height) {
+  OctCase oc;
+  oc.cameras = cameras, oc.width = width, oc.height = height;
+  const std::vector<Camera> cams = ringCameras(oc);
+  OctreeGrid grid;
+  grid.lo = {-1.5, -1.5, 0};
+  grid.hi = {1.5, 1.5, 2};
+  grid.maxDepth = 4;
+  OctreeInputs host(cams, grid), device(cams, grid);
+  std::vector<QuadtreePyramid> sil, robot;
+  for (uint32_t c = 0; c < cameras; ++c) {
+    const QuadtreeLayout layout(width, height);
+    std::mt19937 rng(17 * c + width);
+    std::vector<uint8_t> prev(size_t(width) * height), s(prev.size()), r(prev.size());
+    for (auto* m : {&prev, &s, &r})
+      for (auto& v : *m) v = rng() % 4 == 0 ? 255 : 0;
+    const auto before = quadtreeReference(layout, prev.data(), nullptr);
+    sil.emplace_back(layout, quadtreeReference(layout, s.data(), before.data()));
+    robot.emplace_back(layout, quadtreeReference(layout, r.data(), before.data()));
+  }
+  for (uint32_t c = 0; c < cameras; ++c) {
+    const bool present = !(c == 1 && cameras > 1);
+    host.set(c, present ? &sil[c] : nullptr, present ? &robot[c] : nullptr);
+    device.setWithDeviceRobot(c, present ? &sil[c] : nullptr);
+  }
+  std::vector<uint32_t> want(host.pyramidWords(), 0), got(device.pyramidWords(), 0);
+  host.packPyramids(want.data());
+  std::vector<uint32_t> silOnly(device.pyramidWords(), 0);
+  device.packPyramids(silOnly.data());
+  FrameGraph g(dev);
+  ResourceHandle cam = g.createPersistent("cameras", device.cameraTable().size() * 4);
+  ResourceHandle pyr = g.createPersistent("pyramids", got.size() * 4);
+  g.addPass(
+      "upload",
+      [&](PassBuilder& b) {
+        cam = b.write(cam, AccessTransferWrite);
+        pyr = b.write(pyr, AccessTransferWrite);
+      },
+      [&, c0 = cam, p0 = pyr](PassContext& ctx) {
+        ctx.upload(c0, device.cameraTable().data(), device.cameraTable().size() * 4);
+        ctx.upload(p0, silOnly.data(), silOnly.size() * 4);
+      });
+  for (uint32_t c = 0; c < cameras; ++c) {
+    ResourceHandle r = g.createTransient("robot" + std::to_string(c), robot[c].words().size() * 4);
+    g.addPass(
+        "upload robot " + std::to_string(c), [&](PassBuilder& b) { r = b.write(r, AccessTransferWrite); },
+        [&, c, r0 = r](PassContext& ctx) { ctx.upload(r0, robot[c].words().data(), robot[c].words().size() * 4); });
+    pyr = addOctreeRobotPass(g, "merge " + std::to_string(c), device, c, cam, r, pyr);
+  }
+  g.addPass(
+      "download",
+      [&](PassBuilder& b) {
+        b.read(pyr, AccessTransferRead);
+        b.sideEffect();
+      },
+      [&, p = pyr](PassContext& ctx) { ctx.download(p, got.data(), got.size() * 4); });
+  g.compile();
+  g.execute();
+  return firstMismatch(std::span<const uint32_t>(got), std::span<const uint32_t>(want),
+                       [](size_t w) { return "pyramid word " + std::to_string(w); });
+}
+
 }  // namespace
 
 void addOctreeCases(const AddCase& add) {
+  for (const auto& [cameras, width, height] : std::initializer_list<std::array<uint32_t, 3>>{
+           {1, 1, 1}, {3, 17, 9}, {2, 64, 48}, {8, 641, 479}, {8, 1920, 1080}})
+    add("octree",
+        "robot merge " + std::to_string(cameras) + "x" + std::to_string(width) + "x" + std::to_string(height),
+        [=](Device& d) { return runOctreeRobot(d, cameras, width, height); });
   struct Size {
     uint32_t cameras, width, height, depth;
   };

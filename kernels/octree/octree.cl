@@ -1,6 +1,7 @@
 // The octree family in OpenCL C: buffer access around octree_core.h, which holds the per-node
 // logic shared with the reference and the GLSL version, and the workgroup scan.
 #include "octree/octree_core.h"
+#include "octree/octree_robot.h"
 
 __attribute__((reqd_work_group_size(HG_OCT_LOCAL_X, 1, 1)))
 kernel void octree_check(global const uint* cam, global const uint* pyr, global const uint* sta,
@@ -61,4 +62,10 @@ kernel void octree_scan(global const uint* cam, global const uint* pyr, global c
   }
   barrier(CLK_LOCAL_MEM_FENCE | CLK_GLOBAL_MEM_FENCE);
   octScanNumber(work, tree, b, e, next + partItems[t], partAllocs[t], partReleases[t]);
+}
+
+__attribute__((reqd_work_group_size(HG_OCT_ROBOT_LOCAL_X, 1, 1)))
+kernel void octree_robot(global const uint* cam, global const uint* robot, global uint* pyr,
+                         const OctreeRobotParams p) {
+  octMergeRobotWord(cam, robot, pyr, p, (uint)get_global_id(0));
 }

@@ -4,6 +4,16 @@
 #extension GL_GOOGLE_include_directive : require
 #include "octree/octree_params.h"
 
+#if defined(KERNEL_ROBOT)
+layout(local_size_x = HG_OCT_ROBOT_LOCAL_X, local_size_y = 1, local_size_z = 1) in;
+layout(std430, binding = 0) readonly buffer Cam { uint cam[]; };
+layout(std430, binding = 1) readonly buffer Robot { uint robot[]; };
+layout(std430, binding = 2) buffer Pyr { uint pyr[]; };
+layout(push_constant) uniform P { OctreeRobotParams p; };
+#include "octree/octree_robot.h"
+void main() { octMergeRobotWord(p, gl_GlobalInvocationID.x); }
+#else
+
 #if defined(KERNEL_SCAN)
 layout(local_size_x = HG_OCT_SCAN_LOCAL_X, local_size_y = 1, local_size_z = 1) in;
 #else
@@ -76,3 +86,4 @@ void main() {
   octScanNumber(b, e, next + partItems[t], partAllocs[t], partReleases[t]);
 }
 #endif
+#endif  // KERNEL_ROBOT

@@ -58,6 +58,7 @@
 // the reconstruction is conservative.
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <span>
 #include <vector>
 
@@ -87,9 +88,14 @@ class OctreeInputs {
   // null = no robot pixel in view. Throws InputError for a pyramid of the wrong size. The
   // pyramids are borrowed, not copied: they must live until the frame has run.
   void set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot);
+  // Camera c's silhouette (null: no frame); its robot pyramid is built on the device and merged
+  // into the packed pyramids there (addOctreeRobotPass), so the host packs only the silhouette.
+  void setWithDeviceRobot(uint32_t c, const QuadtreePyramid* silhouette);
 
   uint32_t cameraCount() const { return cameras_; }
+  const QuadtreeLayout& layout(uint32_t c) const { return layouts_.at(c); }
   bool present(uint32_t c) const;
+  uint32_t flags(uint32_t c) const;  // HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT
   const std::vector<uint32_t>& cameraTable() const { return table_; }
   // Words of the packed pyramids, and the packing (every present camera's silhouette and robot
   // pyramids at their table offsets, the robot's change flags merged into the silhouette's
@@ -109,47 +115,128 @@ class OctreeInputs {
   size_t words_ = 0;
 };
 
+// Which cameras had a frame, and a robot mask, last cycle. A camera (or its robot mask) that
+// comes or goes changes what every node it sees may be, and its pixels' change flags say
+// nothing then: the next frame must check every node.
+class OctreePresence {
+ public:
+  // True when some camera's presence differs from the last call's (and on the first call).
+  bool changed(const OctreeInputs& inputs);
+
+ private:
+  std::vector<uint32_t> last_;
+};
+
 // The static occlusion octree as the kernels read it: {firstChild, partial, full} per node.
 using OctreeStaticNodes = std::vector<uint32_t>;
 
-// Runs the family on a device, frame after frame, and downloads the tree.
-class OctreeKernels {
+// The persistent state of the octree on one device: the node pool and the work list (imported
+// into the caller's frame graph by addOctreePasses) and the static occlusion nodes, with the
+// bookkeeping between frames: what the next frame starts from, when the pool must grow, and
+// the tree as the host reads it after a frame.
+//
+// `capacity` nodes to start with (0: 2^(2 maxDepth + 4), at most 2^24: four times what a person
+// in a full-HD rig takes at depth 9, since a surface's nodes grow fourfold per level; pages the
+// pool never uses cost no memory on a host-memory device). A pool that would not hold its nodes
+// in use and twice the blocks the last frame took grows to twice as many before the next frame,
+// keeping its tree (growing costs a frame a few hundred ms on a VM, mostly first touches of new
+// pages); a frame that overflows it anyway must be run again (endFrame() says so), from scratch.
+class OctreePool {
  public:
-  // `capacity` nodes to start with (0: 2^(2 maxDepth + 4), at most 2^24: four times what a
-  // person in a full-HD rig takes at depth 9, since a surface's nodes grow fourfold per level;
-  // pages the pool never uses cost no memory on the CPU backend). A pool that would not hold
-  // its nodes in use and twice the blocks the last frame took grows to twice as many before the
-  // next frame, keeping its tree (growing costs a frame a few hundred ms on a VM, mostly first
-  // touches of new pages); a frame that overflows it anyway is run again, from scratch.
-  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0);
-  ~OctreeKernels();
+  OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0);
+  ~OctreePool();
+  OctreePool(const OctreePool&) = delete;
+  OctreePool& operator=(const OctreePool&) = delete;
 
-  // One frame from `inputs` (the shape given at construction). force: check every node.
-  // Returns the new tree (header and nodes as laid out in octree_params.h), valid until the
-  // next run: on a device that keeps buffers in host memory (the CPU backend) it is the tree
-  // buffer itself, elsewhere a downloaded copy.
-  std::span<const uint32_t> run(const OctreeInputs& inputs, bool force);
+  // Before a frame: grows the pool if the last frame left too little room (the graph's imports
+  // are pointed at the new buffers) and sets the root's work item. force: check every node.
+  void beginFrame(bool force);
+  // After the frame ran: false when it overflowed the pool. The pool has then grown and holds a
+  // bare root: run the frame again (beginFrame, execute, endFrame), which checks every node.
+  bool endFrame();
+
+  // The tree after endFrame(): header and nodes as laid out in octree_params.h, valid until the
+  // next frame. On a host-memory device the tree buffer itself, elsewhere the frame's read-back.
   std::span<const uint32_t> tree() const { return view_; }
   uint32_t capacity() const { return capacity_; }
   // Items the work list holds: every node of the pool at most once a frame, and the root.
   uint32_t workItems() const { return capacity_ + 1; }
-  // Device time of the last frame's passes (ms).
-  double deviceMs() const { return deviceMs_; }
-  FrameGraph& graph();
+  uint32_t maxDepth() const { return maxDepth_; }
+  // Downloads after the frame's own submission (the part of the tree beyond the in-graph
+  // read-back's estimate, or a grown pool's old tree); 0 on most frames.
+  uint32_t extraTransfers() const { return extraTransfers_; }
 
  private:
-  void build(const OctreeInputs& shape);
-  void grow(const OctreeInputs& inputs);
+  friend void addOctreePasses(FrameGraph&, OctreePool&, ResourceHandle, ResourceHandle, const OctreeInputs&);
+  void allocate();
+  void grow();
+  size_t treeWords() const;
   Device& device_;
   OctreeStaticNodes statics_;
   uint32_t capacity_;
-  struct Graph;
-  std::unique_ptr<Graph> g_;
-  std::vector<uint32_t> tree_;  // the download, where the tree buffer is not in host memory
+  uint32_t maxDepth_;
+  bool hostMemory_;
+  BufferPtr staticsBuf_, work_, treeBuf_;
+  FrameGraph* graph_ = nullptr;
+  ResourceHandle workH_, treeH_;
+  bool upload_ = true;            // the tree buffer is new: tree0 (and ring0) go in first
+  bool bare_ = true;              // ... and holds a bare root: the frame checks every node afresh
+  std::vector<uint32_t> work0_;   // the work list's header and the root's item
+  std::vector<uint32_t> tree0_;   // header and nodes of a new tree buffer
+  std::vector<uint32_t> ring0_;   // its free blocks, from the ring's start
+  std::vector<uint32_t> readback_;  // where the tree is not in host memory
+  size_t readbackWords_ = 0;        // what the frame's own download covers
   std::span<const uint32_t> view_;
-  uint32_t inUse_ = 0, taken_ = 0;  // after the last frame: nodes in use, blocks it took
+  uint32_t inUse_ = 0, taken_ = 0, extent_ = 1;  // after the last frame
+  uint32_t extraTransfers_ = 0;
+};
+
+// Adds the octree's passes to the caller's graph: octree.begin (the root's work item, and a new
+// pool's first words), then per level octree.check, octree.scan and octree.emit as passes the
+// graph orders and synchronises (indirect dispatch where the backend has it), then, where the
+// tree is not in host memory, octree.readback. `cameras` and `pyramids` are the versions the
+// levels read (the camera table and the packed pyramids, written by the caller's passes).
+// `shape` supplies the levels' parameters and must outlive the graph.
+void addOctreePasses(FrameGraph& graph, OctreePool& pool, ResourceHandle cameras, ResourceHandle pyramids,
+                     const OctreeInputs& shape);
+
+// Adds "<prefix>" to a graph: octree.robot merges camera `camera`'s robot pyramid, built on the
+// device, into the packed pyramids (see octree_params.h). Returns the pyramids' new version.
+ResourceHandle addOctreeRobotPass(FrameGraph& graph, const std::string& prefix, const OctreeInputs& shape,
+                                  uint32_t camera, ResourceHandle cameras, ResourceHandle robotPyramid,
+                                  ResourceHandle pyramids);
+
+// The family on its own: a graph that uploads host-packed inputs (camera table, every present
+// camera's silhouette and robot pyramids) and runs the levels. The conformance suite and the
+// octree's own benchmarks drive it; a whole reconstruction frame is the server's graph.
+class OctreeKernels {
+ public:
+  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0);
+  ~OctreeKernels();
+
+  // One frame from `inputs` (the shape given at construction). force: check every node.
+  // Returns the new tree, valid until the next run (OctreePool::tree()).
+  std::span<const uint32_t> run(const OctreeInputs& inputs, bool force);
+  std::span<const uint32_t> tree() const { return pool_.tree(); }
+  uint32_t capacity() const { return pool_.capacity(); }
+  // Device time of the last frame's passes (ms).
+  double deviceMs() const { return deviceMs_; }
+  FrameGraph& graph() { return graph_; }
+
+ private:
+  Device& device_;
+  OctreePool pool_;
+  FrameGraph graph_;
+  ResourceHandle cam_, pyr_;
+  const OctreeInputs* inputs_ = nullptr;
+  std::vector<uint32_t> staging_;
   double deviceMs_ = 0;
 };
+
+// The upload pass's work: the camera table, and the packed pyramids straight into a host-visible
+// buffer or through `staging` into a device-local one.
+void uploadOctreeInputs(PassContext& ctx, const OctreeInputs& inputs, ResourceHandle cameras, ResourceHandle pyramids,
+                        std::vector<uint32_t>& staging);
 
 // Nodes in use in a downloaded tree, node slots its pool has used (nodes are [0, extent)),
 // node i's state and first child (0: leaf).

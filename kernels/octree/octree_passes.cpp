@@ -75,6 +75,11 @@ void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const Quad
   e[HG_OCT_CAM_FLAGS] = HG_OCT_CAM_PRESENT | (robot ? HG_OCT_CAM_ROBOT : 0u);
 }
 
+void OctreeInputs::setWithDeviceRobot(uint32_t c, const QuadtreePyramid* silhouette) {
+  set(c, silhouette, nullptr);
+  if (silhouette) table_[size_t(c) * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] |= HG_OCT_CAM_ROBOT;
+}
+
 void OctreeInputs::packPyramids(uint32_t* dst) const {
   for (uint32_t c = 0; c < cameras_; ++c) {
     if (!sil_[c]) continue;  // an absent camera's words are never read
@@ -103,6 +108,18 @@ bool OctreeInputs::present(uint32_t c) const {
   return (table_.at(size_t(c) * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS) & HG_OCT_CAM_PRESENT) != 0;
 }
 
+uint32_t OctreeInputs::flags(uint32_t c) const { return table_.at(size_t(c) * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS); }
+
+bool OctreePresence::changed(const OctreeInputs& inputs) {
+  bool changed = last_.size() != inputs.cameraCount();
+  last_.resize(inputs.cameraCount(), 0);
+  for (uint32_t c = 0; c < inputs.cameraCount(); ++c) {
+    changed |= last_[c] != inputs.flags(c);
+    last_[c] = inputs.flags(c);
+  }
+  return changed;
+}
+
 OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32_t items) const {
   OctreeLevelParams p{};
   p.depth = depth;
@@ -114,199 +131,256 @@ OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32
   return p;
 }
 
-struct OctreeKernels::Graph {
-  explicit Graph(Device& d) : graph(d) {}
-  FrameGraph graph;
-  ResourceHandle cam, pyr, sta, work, tree;  // as created
-  ResourceHandle camV, pyrV, staV;           // the versions the levels read
-  const OctreeInputs* inputs = nullptr;
-  bool staticsUploaded = false;
-  bool upload = true;          // the tree buffer is new: tree0 (and ring0) go in first
-  bool bare = true;            // ... and holds a bare root: the frame checks every node afresh
-  std::vector<uint32_t> work0;  // the work list's header and the root's item
-  std::vector<uint32_t> tree0;  // header and nodes of a new tree buffer
-  std::vector<uint32_t> ring0;  // its free blocks, from the ring's start
-  std::vector<uint32_t> staging;  // the packed pyramids, where the buffer is not host memory
-};
+// ---------------------------------------------------------------- OctreePool
 
-OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
+OctreePool::OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
     : device_(device),
       statics_(std::move(statics)),
-      capacity_(std::max(capacity ? capacity : 1u << std::min(2 * shape.grid().maxDepth + 4, 24u), 64u)) {
+      capacity_(std::max(capacity ? capacity : 1u << std::min(2 * shape.grid().maxDepth + 4, 24u), 64u)),
+      maxDepth_(shape.grid().maxDepth),
+      hostMemory_(device.hostMemory()) {
   if (statics_.empty()) statics_.assign(3, 0);
   if (statics_.size() % 3) throw InputError("octree: static occlusion nodes are 3 words each");
-  build(shape);
+  staticsBuf_ = device_.createBuffer({statics_.size() * 4, BufferUsage::DeviceLocal, "octree.statics"});
+  device_.upload(*staticsBuf_, 0, statics_.data(), statics_.size() * 4);
+  allocate();
+}
+
+OctreePool::~OctreePool() = default;
+
+size_t OctreePool::treeWords() const { return octRingBase(capacity_); }
+
+void OctreePool::allocate() {
+  // Pool, then the ring of free blocks; every node of a frame is at most one item. Both are
+  // written before they are read (octree.begin uploads the headers and the root), so a large
+  // pool's untouched pages cost nothing on a host-memory device.
+  const size_t treeBytes = (size_t(octRingBase(capacity_)) + octRingBlocks(capacity_)) * 4;
+  const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems()) * 4;
+  work_ = device_.createBuffer({workBytes, BufferUsage::DeviceLocal, "octree.work"});
+  // In host memory the tree is read in place; elsewhere it is downloaded.
+  treeBuf_ = device_.createBuffer(
+      {treeBytes, hostMemory_ ? BufferUsage::HostVisible : BufferUsage::DeviceLocal, "octree.tree"});
+  if (graph_) {
+    graph_->replaceImported(workH_, work_);
+    graph_->replaceImported(treeH_, treeBuf_);
+  }
+}
+
+void OctreePool::grow() {
+  // The whole tree buffer as it is, then its nodes and free blocks into a pool twice as large
+  // (the ring starts over at 0: its position depends on the capacity).
+  const size_t words = octRingBase(capacity_) + octRingBlocks(capacity_);
+  std::vector<uint32_t> old(words);
+  if (const auto* mapped = static_cast<const uint32_t*>(treeBuf_->mapped())) {
+    std::copy(mapped, mapped + words, old.begin());
+  } else {
+    device_.download(*treeBuf_, 0, old.data(), words * 4);
+    ++extraTransfers_;
+  }
+  const uint32_t head = old[HG_OCT_H_HEAD], free = old[HG_OCT_H_FREE], blocks = octRingBlocks(capacity_);
+  const uint32_t* ring = old.data() + octRingBase(capacity_);
+  capacity_ *= 2;
+  allocate();
+  tree0_.assign(old.begin(), old.begin() + HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * old[HG_OCT_H_EXTENT]);
+  tree0_[HG_OCT_H_HEAD] = 0;
+  ring0_.resize(free);
+  for (uint32_t i = 0; i < free; ++i) ring0_[i] = ring[(head + i) % blocks];
+  upload_ = true;
+  bare_ = false;
+}
+
+void OctreePool::beginFrame(bool force) {
+  extraTransfers_ = 0;
+  // A frame needs room for the blocks in use and those it takes (the blocks it releases are
+  // free only from the next frame on). A pool that would not hold twice what the last frame
+  // took grows first, keeping its tree.
+  if (!upload_ && capacity_ < HG_OCT_MAX_NODES && uint64_t(inUse_) + 16ull * taken_ + capacity_ / 16 > capacity_) grow();
+  // Level 0 is the root's item, one workgroup. A bare root has no node to compare with, so
+  // every node of the frame votes afresh.
+  work0_.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
+  work0_[HG_OCT_WH_COUNT] = 1;
+  work0_[HG_OCT_WH_ARGS] = 1, work0_[HG_OCT_WH_ARGS + 1] = 1, work0_[HG_OCT_WH_ARGS + 2] = 1;
+  uint32_t* root = &work0_[HG_OCT_WH_WORDS];
+  root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (bare_ ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
+  root[HG_OCT_I_CAND] = 0xFFFFFFFFu;  // any camera may have changed
+  if (bare_) {
+    tree0_.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
+    tree0_[HG_OCT_H_NODES] = 1;
+    tree0_[HG_OCT_H_EXTENT] = 1;
+    tree0_[HG_OCT_HEADER_WORDS + HG_OCT_N_RESULT] = HG_OCT_UNKNOWN;
+    tree0_[HG_OCT_HEADER_WORDS + HG_OCT_N_VOTES] = HG_OCT_VOTES_NONE;
+    ring0_.clear();
+    bare_ = false;
+    extent_ = 1, taken_ = 0;
+  }
+  if (!hostMemory_) {
+    // The frame's own download covers the nodes the tree can reach unless it grows much faster
+    // than the last frame did; endFrame() fetches the rest, if any.
+    const uint64_t nodes = uint64_t(extent_) + extent_ / 4 + 16ull * taken_ + 4096;
+    readbackWords_ = std::min<uint64_t>(treeWords(), HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * nodes);
+    if (readback_.size() < readbackWords_) readback_.resize(readbackWords_);
+  }
+}
+
+bool OctreePool::endFrame() {
+  const auto* mapped = static_cast<const uint32_t*>(treeBuf_->mapped());
+  const uint32_t* header = hostMemory_ ? mapped : readback_.data();
+  if (header[HG_OCT_H_OVERFLOW]) {
+    // Too many nodes after all: a larger pool, and the frame checked anew (the tree is
+    // half-updated, so it cannot be kept).
+    if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
+    capacity_ *= 2;
+    allocate();
+    upload_ = bare_ = true;
+    return false;
+  }
+  inUse_ = header[HG_OCT_H_NODES];
+  taken_ = header[HG_OCT_H_TAKEN];
+  extent_ = header[HG_OCT_H_EXTENT];
+  const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * extent_;
+  if (hostMemory_) {
+    view_ = {mapped, words};
+    return true;
+  }
+  if (words > readbackWords_) {
+    // Grown without shrinking first, so that the download is the only pass over the memory.
+    if (readback_.size() < words) readback_.resize(words);
+    device_.download(*treeBuf_, readbackWords_ * 4, readback_.data() + readbackWords_, (words - readbackWords_) * 4);
+    ++extraTransfers_;
+  }
+  view_ = {readback_.data(), words};
+  return true;
+}
+
+// ---------------------------------------------------------------- passes
+
+void addOctreePasses(FrameGraph& g, OctreePool& pool, ResourceHandle cam, ResourceHandle pyr, const OctreeInputs& shape) {
+  pool.graph_ = &g;
+  const ResourceHandle sta = g.import("octree.statics", pool.staticsBuf_);
+  pool.workH_ = g.import("octree.work", pool.work_);
+  pool.treeH_ = g.import("octree.tree", pool.treeBuf_);
+  ResourceHandle w = pool.workH_, t = pool.treeH_;
+  g.addPass(
+      "octree.begin",
+      [&](PassBuilder& b) {
+        w = b.write(w, AccessTransferWrite);
+        t = b.readWrite(t, AccessTransferWrite);
+      },
+      [&pool, w, t](PassContext& ctx) {
+        ctx.upload(w, pool.work0_.data(), pool.work0_.size() * 4);
+        if (!pool.upload_) return;
+        ctx.upload(t, pool.tree0_.data(), pool.tree0_.size() * 4);
+        if (!pool.ring0_.empty())
+          ctx.upload(t, pool.ring0_.data(), pool.ring0_.size() * 4, size_t(octRingBase(pool.capacity_)) * 4);
+        pool.upload_ = false;
+      });
+  const AccessMask rw = AccessShaderRead | AccessShaderWrite;
+  const uint32_t maxDepth = shape.grid().maxDepth;
+  for (uint32_t d = 0; d <= maxDepth; ++d) {
+    const std::string level = "octree.d" + std::to_string(d);
+    const size_t args = (HG_OCT_WH_ARGS + 3 * d) * 4;
+    // check and emit run one invocation per item of the level, as many as the scan before
+    // them counted (indirect dispatch); scan is one workgroup.
+    for (const char* step : {"check", "scan", "emit"}) {
+      const std::string kernel = std::string("octree.") + step;
+      if (d == maxDepth && kernel == "octree.emit") break;  // the deepest level's scan only counts and settles the pool
+      g.addPass(
+          level + "." + step,
+          [&](PassBuilder& b) {
+            b.read(cam);
+            b.read(pyr);
+            b.read(sta);
+            w = b.readWrite(w, rw | AccessIndirectRead);
+            t = b.readWrite(t, rw);
+            b.kernel(kernel);
+          },
+          [&pool, &shape, kernel, d, args, cam, pyr, sta, w, t](PassContext& ctx) {
+            const OctreeLevelParams p = shape.params(d, pool.capacity_, pool.workItems());
+            if (kernel == "octree.scan")
+              ctx.dispatch(kernel, Groups{1, 1, 1}, {cam, pyr, sta, w, t}, p);
+            else
+              ctx.dispatchIndirect(kernel, w, args, {cam, pyr, sta, w, t}, p);
+          });
+    }
+  }
+  if (pool.hostMemory_) return;  // read in place
+  g.addPass(
+      "octree.readback",
+      [&](PassBuilder& b) {
+        b.read(t, AccessTransferRead);
+        b.sideEffect();
+      },
+      [&pool, t](PassContext& ctx) { ctx.download(t, pool.readback_.data(), pool.readbackWords_ * 4); });
+}
+
+ResourceHandle addOctreeRobotPass(FrameGraph& g, const std::string& prefix, const OctreeInputs& shape, uint32_t camera,
+                                  ResourceHandle cam, ResourceHandle robot, ResourceHandle pyr) {
+  const uint32_t words = shape.layout(camera).words();
+  g.addPass(
+      prefix,
+      [&](PassBuilder& b) {
+        b.read(cam);
+        b.read(robot);
+        pyr = b.readWrite(pyr);
+        b.kernel("octree.robot");
+      },
+      [camera, words, cam, robot, pyr](PassContext& ctx) {
+        const OctreeRobotParams p{camera, words, 0, 0};
+        ctx.dispatch("octree.robot", Groups{(words + HG_OCT_ROBOT_LOCAL_X - 1) / HG_OCT_ROBOT_LOCAL_X, 1, 1},
+                     {cam, robot, pyr}, p);
+      });
+  return pyr;
+}
+
+// ---------------------------------------------------------------- OctreeKernels
+
+OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
+    : device_(device), pool_(device, shape, std::move(statics), capacity), graph_(device) {
+  // In host memory the pyramids are packed straight into the buffer (no staging copy).
+  const BufferUsage usage = device.hostMemory() ? BufferUsage::HostVisible : BufferUsage::DeviceLocal;
+  cam_ = graph_.createPersistent("octree.cameras", shape.cameraTable().size() * 4, usage);
+  pyr_ = graph_.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramidWords(), 1) * 4, usage,
+                                 BufferContents::Undefined);
+  ResourceHandle camV, pyrV;
+  graph_.addPass(
+      "octree.upload",
+      [&](PassBuilder& b) {
+        camV = b.write(cam_, AccessTransferWrite);
+        pyrV = b.write(pyr_, AccessTransferWrite);
+      },
+      // Lambdas are made before setup runs, so a pass's commands name what it writes over (the
+      // graph accepts the version a write starts from as well as the one it makes).
+      [this](PassContext& ctx) { uploadOctreeInputs(ctx, *inputs_, cam_, pyr_, staging_); });
+  addOctreePasses(graph_, pool_, camV, pyrV, shape);
+  graph_.compile();
 }
 
 OctreeKernels::~OctreeKernels() = default;
 
-FrameGraph& OctreeKernels::graph() { return g_->graph; }
-
-void OctreeKernels::build(const OctreeInputs& shape) {
-  g_ = std::make_unique<Graph>(device_);
-  Graph& g = *g_;
-  FrameGraph& fg = g.graph;
-  // Pool, then the ring of free blocks; every node of a frame is at most one item.
-  const size_t treeBytes = (size_t(octRingBase(capacity_)) + octRingBlocks(capacity_)) * 4;
-  const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems()) * 4;
-  g.cam = fg.createPersistent("octree.cameras", shape.cameraTable().size() * 4);
-  // On the CPU backend the pyramids are packed straight into the buffer (no staging copy).
-  g.pyr = fg.createPersistent("octree.pyramids", std::max<size_t>(shape.pyramidWords(), 1) * 4,
-                              device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal);
-  g.sta = fg.createPersistent("octree.statics", statics_.size() * 4);
-  // Both written before they are read (the frame's first pass uploads the headers and root):
-  // untouched pages of a large pool cost nothing.
-  g.work = fg.createPersistent("octree.work", workBytes, BufferUsage::DeviceLocal, BufferContents::Undefined);
-  // The CPU backend's buffers are host memory either way; a host-visible tree is read in place.
-  g.tree = fg.createPersistent("octree.tree", treeBytes,
-                               device_.kind() == BackendKind::Cpu ? BufferUsage::HostVisible : BufferUsage::DeviceLocal,
-                               BufferContents::Undefined);
-  fg.addPass(
-      "octree.upload",
-      [&](PassBuilder& b) {
-        g.camV = b.write(g.cam, AccessTransferWrite);
-        g.pyrV = b.write(g.pyr, AccessTransferWrite);
-        // Uploaded once; a persistent buffer keeps it.
-        g.staV = b.readWrite(g.sta, AccessTransferWrite | AccessShaderRead);
-      },
-      [this, &g](PassContext& ctx) {
-        ctx.upload(g.camV, g.inputs->cameraTable().data(), g.inputs->cameraTable().size() * 4);
-        if (g.inputs->pyramidWords() > 0) {
-          // Written while recording: execute() has waited for the previous frame, so no
-          // kernel reads the buffer now.
-          if (auto* mapped = static_cast<uint32_t*>(ctx.buffer(g.pyrV).mapped())) {
-            g.inputs->packPyramids(mapped);
-          } else {
-            g.staging.resize(g.inputs->pyramidWords());
-            g.inputs->packPyramids(g.staging.data());
-            ctx.upload(g.pyrV, g.staging.data(), g.staging.size() * 4);
-          }
-        }
-        if (!g.staticsUploaded) {
-          ctx.upload(g.staV, statics_.data(), statics_.size() * 4);
-          g.staticsUploaded = true;
-        }
-      });
-  const uint32_t maxDepth = shape.grid().maxDepth;
-  fg.addPass(
-      "octree.levels",
-      [&](PassBuilder& b) {
-        b.read(g.camV);
-        b.read(g.pyrV);
-        b.read(g.staV);
-        const AccessMask rw = AccessTransferWrite | AccessShaderRead | AccessShaderWrite;
-        g.work = b.readWrite(g.work, rw | AccessIndirectRead);
-        g.tree = b.readWrite(g.tree, rw);
-        b.kernel("octree.check");
-        b.kernel("octree.scan");
-        b.kernel("octree.emit");
-        b.sideEffect();
-      },
-      [this, &g, maxDepth](PassContext& ctx) {
-        const ResourceHandle w = g.work, t = g.tree, cam = g.camV, pyr = g.pyrV, sta = g.staV;
-        const AccessMask all = AccessShaderRead | AccessShaderWrite | AccessIndirectRead;
-        ctx.upload(w, g.work0.data(), g.work0.size() * 4);
-        ctx.barrier(w, AccessTransferWrite, all);
-        if (g.upload) {
-          ctx.upload(t, g.tree0.data(), g.tree0.size() * 4);
-          if (!g.ring0.empty()) ctx.upload(t, g.ring0.data(), g.ring0.size() * 4, size_t(octRingBase(capacity_)) * 4);
-          ctx.barrier(t, AccessTransferWrite, AccessShaderRead | AccessShaderWrite);
-          g.upload = false;
-        }
-        // Every pass of a level reads what the one before wrote to both buffers.
-        auto settle = [&] {
-          ctx.barrier(w, AccessShaderWrite, all);
-          ctx.barrier(t, AccessShaderWrite, AccessShaderRead | AccessShaderWrite);
-        };
-        for (uint32_t d = 0; d <= maxDepth; ++d) {
-          const OctreeLevelParams p = g.inputs->params(d, capacity_, workItems());
-          const size_t args = (HG_OCT_WH_ARGS + 3 * d) * 4;
-          ctx.dispatchIndirect("octree.check", w, args, {cam, pyr, sta, w, t}, p);
-          settle();
-          ctx.dispatch("octree.scan", Groups{1, 1, 1}, {cam, pyr, sta, w, t}, p);
-          if (d == maxDepth) break;  // the deepest level's scan only counts and settles the pool
-          settle();
-          ctx.dispatchIndirect("octree.emit", w, args, {cam, pyr, sta, w, t}, p);
-          settle();
-        }
-      });
-  fg.compile();
-}
-
-void OctreeKernels::grow(const OctreeInputs& inputs) {
-  // The whole tree buffer as it is, then its nodes and free blocks into a pool twice as large
-  // (the ring starts over at 0: its position depends on the capacity).
-  Buffer& buf = g_->graph.persistentBuffer(g_->tree);
-  const size_t words = octRingBase(capacity_) + octRingBlocks(capacity_);
-  std::vector<uint32_t> old(words);
-  if (const auto* mapped = static_cast<const uint32_t*>(buf.mapped()))
-    std::copy(mapped, mapped + words, old.begin());
-  else
-    device_.download(buf, 0, old.data(), words * 4);
-  const uint32_t head = old[HG_OCT_H_HEAD], free = old[HG_OCT_H_FREE], blocks = octRingBlocks(capacity_);
-  const uint32_t* ring = old.data() + octRingBase(capacity_);
-  capacity_ *= 2;
-  build(inputs);
-  g_->tree0.assign(old.begin(), old.begin() + HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * old[HG_OCT_H_EXTENT]);
-  g_->tree0[HG_OCT_H_HEAD] = 0;
-  g_->ring0.resize(free);
-  for (uint32_t i = 0; i < free; ++i) g_->ring0[i] = ring[(head + i) % blocks];
-  g_->bare = false;
-}
-
 std::span<const uint32_t> OctreeKernels::run(const OctreeInputs& inputs, bool force) {
-  // A frame needs room for the blocks in use and those it takes (the blocks it releases are
-  // free only from the next frame on). A pool that would not hold twice what the last frame
-  // took grows first, keeping its tree.
-  if (!g_->upload && capacity_ < HG_OCT_MAX_NODES && uint64_t(inUse_) + 16ull * taken_ + capacity_ / 16 > capacity_) {
-    grow(inputs);
-  }
-  for (int attempt = 0;; ++attempt) {
-    Graph& g = *g_;
-    g.inputs = &inputs;
-    // Level 0 is the root's item, one workgroup. A bare root has no node to compare with, so
-    // every node of the frame votes afresh.
-    g.work0.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
-    g.work0[HG_OCT_WH_COUNT] = 1;
-    g.work0[HG_OCT_WH_ARGS] = 1, g.work0[HG_OCT_WH_ARGS + 1] = 1, g.work0[HG_OCT_WH_ARGS + 2] = 1;
-    uint32_t* root = &g.work0[HG_OCT_WH_WORDS];
-    root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (g.bare ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
-    root[HG_OCT_I_CAND] = 0xFFFFFFFFu;  // any camera may have changed
-    if (g.bare) {
-      g.tree0.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
-      g.tree0[HG_OCT_H_NODES] = 1;
-      g.tree0[HG_OCT_H_EXTENT] = 1;
-      g.tree0[HG_OCT_HEADER_WORDS + HG_OCT_N_RESULT] = HG_OCT_UNKNOWN;
-      g.tree0[HG_OCT_HEADER_WORDS + HG_OCT_N_VOTES] = HG_OCT_VOTES_NONE;
-      g.ring0.clear();
-      g.bare = false;
-    }
-    g.graph.execute();
+  inputs_ = &inputs;
+  for (;;) {
+    pool_.beginFrame(force);
+    graph_.execute();
     deviceMs_ = 0;
-    for (const auto& t : g.graph.passTimings()) deviceMs_ += t.gpuNs * 1e-6;
-    Buffer& buf = g.graph.persistentBuffer(g.tree);
-    const auto* mapped = static_cast<const uint32_t*>(buf.mapped());
-    uint32_t header[HG_OCT_HEADER_WORDS];
-    if (mapped)
-      std::copy(mapped, mapped + HG_OCT_HEADER_WORDS, header);
-    else
-      device_.download(buf, 0, header, sizeof header);
-    if (!header[HG_OCT_H_OVERFLOW]) {
-      inUse_ = header[HG_OCT_H_NODES];
-      taken_ = header[HG_OCT_H_TAKEN];
-      const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * header[HG_OCT_H_EXTENT];
-      if (mapped) return view_ = {mapped, words};
-      // Grown without shrinking first, so that the download is the only pass over the memory.
-      if (tree_.size() < words) tree_.resize(words);
-      device_.download(buf, 0, tree_.data(), words * 4);
-      return view_ = {tree_.data(), words};
-    }
-    // Too many nodes after all: a larger pool, and this frame checked anew (the tree is
-    // half-updated, so it cannot be kept).
-    if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
-    capacity_ *= 2;
-    build(inputs);
+    for (const auto& t : graph_.passTimings()) deviceMs_ += t.gpuNs * 1e-6;
+    if (pool_.endFrame()) return pool_.tree();
     force = true;
+  }
+}
+
+void uploadOctreeInputs(PassContext& ctx, const OctreeInputs& inputs, ResourceHandle cameras, ResourceHandle pyramids,
+                        std::vector<uint32_t>& staging) {
+  ctx.upload(cameras, inputs.cameraTable().data(), inputs.cameraTable().size() * 4);
+  if (inputs.pyramidWords() == 0) return;
+  // Written while recording: execute() has waited for the previous frame, so no kernel reads
+  // the buffer now.
+  if (auto* mapped = static_cast<uint32_t*>(ctx.buffer(pyramids).mapped())) {
+    inputs.packPyramids(mapped);
+  } else {
+    staging.resize(inputs.pyramidWords());
+    inputs.packPyramids(staging.data());
+    ctx.upload(pyramids, staging.data(), staging.size() * 4);
   }
 }
 

@@ -7,9 +7,11 @@
 #include "octree/octree.h"
 #include "octree/octree_core.h"
 #include "octree/octree_fast.h"
+#include "octree/octree_robot.h"
 #if HG_HAVE_SPIRV
 #include "octree/octree_check.spv.h"
 #include "octree/octree_emit.spv.h"
+#include "octree/octree_robot.spv.h"
 #include "octree/octree_scan.spv.h"
 #endif
 
@@ -57,6 +59,14 @@ void scanRef(const CpuKernelArgs& a) {
   n.releases += b.work[HG_OCT_WH_RELEASES];
   octScanNumber(b.work, b.tree, start, next, next, b.work[HG_OCT_WH_ALLOCS], b.work[HG_OCT_WH_RELEASES]);
   octScanLevel(b.work, b.tree, p, next, n);
+}
+
+void robotRef(const CpuKernelArgs& a) {
+  const auto* cam = a.buffers[0].as<const uint32_t>();
+  const auto* robot = a.buffers[1].as<const uint32_t>();
+  auto* pyr = a.buffers[2].as<uint32_t>();
+  const auto& p = a.param<OctreeRobotParams>();
+  forEachInvocation(a, [&](uint32_t i) { octMergeRobotWord(cam, robot, pyr, p, i); });
 }
 
 // The recursive walk: node (x, y, z) at depth d decided afresh, children in octant order.
@@ -125,6 +135,9 @@ void registerOctreeKernels(KernelRegistry& r) {
   k("octree.check", HG_OCT_LOCAL_X, checkRef, HG_SPV(hg_spv_octree_check), "octree_check", octreeCheckFast());
   k("octree.scan", HG_OCT_SCAN_LOCAL_X, scanRef, HG_SPV(hg_spv_octree_scan), "octree_scan");
   k("octree.emit", HG_OCT_LOCAL_X, emitRef, HG_SPV(hg_spv_octree_emit), "octree_emit");
+  addKernel(r, {.name = "octree.robot", .buffers = 3, .paramBytes = sizeof(OctreeRobotParams),
+                .localX = HG_OCT_ROBOT_LOCAL_X, .reference = robotRef, .spirv = HG_SPV(hg_spv_octree_robot),
+                .openclSource = hg_cl_octree, .openclEntry = "octree_robot"});
 }
 
 }  // namespace hg
