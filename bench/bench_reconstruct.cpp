@@ -13,6 +13,7 @@
 #include "host/common/mask_ops.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octree_update.h"
+#include "host/server/server.h"
 #include "host/synth/renderer.h"
 #include "host/synth/scene.h"
 #include "kernels/quadtree/quadtree.h"
@@ -145,6 +146,52 @@ BENCHMARK(BM_OctreeIncremental)->Name("octree_update/1920x1080/depth_backend")->
 BENCHMARK(BM_OctreeFull)->Name("octree_rebuild/1920x1080/depth_backend")->ArgsProduct({{7, 8, 9}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OctreeUnchanged)->Name("octree_unchanged/1920x1080/depth_backend")->ArgsProduct({{9}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The whole server frame (Server::step): the robot's masks rasterized at the frame's pose in
+// every camera, their pyramids, the merge into the octree's inputs and the octree's levels, one
+// frame graph and one submission; the silhouettes are the ground truth's pyramids, as a camera
+// node would send them. Alternating between the two frames, like octree_update.
+void BM_ServerFrame(benchmark::State& state) {
+  const Rig& r = rig();
+  Device* dev = bench::deviceOrSkip(kKinds[state.range(1)], state);
+  if (!dev) return;
+  Workcell w;
+  w.cameras = r.scene.cameras;
+  w.cell = r.scene.cell;
+  w.robot = r.scene.robot;
+  w.statics = std::shared_ptr<const StaticOcclusion>(r.statics.get(), [](const StaticOcclusion*) {});
+  w.depth = uint32_t(state.range(0));
+  Server server(*dev, w);
+  auto inputs = [&](int f) {
+    FrameInputs in;
+    for (size_t c = 0; c < r.scene.cameras.size(); ++c)
+      in.cameras.push_back({&r.silPyr[f][c], 0.0, r.scene.jointsAt(79 + uint32_t(f))});
+    return in;
+  };
+  const FrameInputs frames[2] = {inputs(0), inputs(1)};
+  server.step(frames[1]);
+  int f = 0;
+  ServerTimings sum;
+  OctreeStats last;
+  for (auto _ : state) {
+    const auto rec = server.step(frames[f]);
+    const ServerTimings& t = rec->timings();
+    sum.setupMs += t.setupMs, sum.robotDeviceMs += t.robotDeviceMs, sum.octreeDeviceMs += t.octreeDeviceMs;
+    sum.snapshotMs += t.snapshotMs, sum.submits += t.submits, sum.extraTransfers += t.extraTransfers;
+    last = rec->stats();
+    f ^= 1;
+  }
+  const double n = double(state.iterations());
+  state.counters["setup_ms"] = sum.setupMs / n;
+  state.counters["robot_masks_ms"] = sum.robotDeviceMs / n;
+  state.counters["levels_ms"] = sum.octreeDeviceMs / n;
+  state.counters["snapshot_ms"] = sum.snapshotMs / n;
+  state.counters["submits"] = sum.submits / n;
+  state.counters["extra_transfers"] = sum.extraTransfers / n;
+  state.counters["nodes_checked"] = double(last.visited);
+  state.counters["leaves"] = double(last.leaves);
+}
+BENCHMARK(BM_ServerFrame)->Name("server_frame/1920x1080/depth_backend")->ArgsProduct({{7, 9}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Where the octree at depth 8 and carving at 256^3 resolve the same voxels (a depth-8 leaf is
 // one carving voxel; a coarser leaf covers several), do they agree? The octree judges a voxel by
 // every pixel its box touches, carving by the pixel of its centre, so the octree may keep what
@@ -166,7 +213,7 @@ void BM_OctreeVsCarving(benchmark::State& state) {
       for (uint32_t y = 0; y < n; ++y)
         for (uint32_t x = 0; x < n; ++x) {
           const Eigen::Vector3d p = r.scene.cell.lo + Eigen::Vector3d((x + 0.5) * size.x(), (y + 0.5) * size.y(), (z + 0.5) * size.z());
-          const bool octFree = o.stateAt(p) == OctState::Free, carvedFree = !carved[(size_t(z) * n + y) * n + x];
+          const bool octFree = o.view().stateAt(p) == OctState::Free, carvedFree = !carved[(size_t(z) * n + y) * n + x];
           octFreeCarvedOcc += octFree && !carvedFree;
           carvedFreeOctNot += carvedFree && !octFree;
           same += octFree == carvedFree;

@@ -101,11 +101,11 @@ void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads) 
   CameraNodeOutputs out;
   out.silhouette = false;
   CameraNode node(*dev, kW, kH, opt, true, out);
-  for (uint32_t i = 0; i < opt.trainingFrames + 4; ++i) node.run(f.rgb[i % 8].data(), f.robot[i % 8].data());
+  for (uint32_t i = 0; i < opt.trainingFrames + 4; ++i) node.step(f.rgb[i % 8].data(), f.robot[i % 8].data());
   size_t i = 0;
   double deviceMs = 0, bnnMs = 0, spatialMs = 0;
   for (auto _ : state) {
-    node.run(f.rgb[i % 8].data(), f.robot[i % 8].data());
+    node.step(f.rgb[i % 8].data(), f.robot[i % 8].data());
     ++i;
     for (const auto& t : node.graph().passTimings()) {
       deviceMs += t.gpuNs * 1e-6;

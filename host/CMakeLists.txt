@@ -6,40 +6,94 @@ add_custom_command(OUTPUT ${HG_DEFAULT_SCENE_CPP}
     -DSYMBOL=hg_default_scene_json -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${HG_DEFAULT_SCENE} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
-add_library(hg_host STATIC
-  conformance/conformance.cpp
-  conformance/fault_injection.cpp
-  conformance/raster_cases.cpp
-  conformance/raster_scenes.cpp
-  conformance/segment_cases.cpp
-  conformance/octree_cases.cpp
-  cli/progress.cpp
-  cli/quadtree_preview.cpp
-  cli/cli_common.cpp
-  common/embree_util.cpp
+# Libraries by concern, so that each links only what it needs (the README's layout section draws
+# the graph). The server links neither OpenCV nor Embree: it takes cameras already parsed and a
+# static occlusion octree built beforehand.
+
+# The workcell as data: meshes (OBJ/STL), the robot, the static occlusion octree (queries, files).
+add_library(hg_workcell STATIC
+  io/mesh_io.cpp
+  occlusion/static_occlusion.cpp
+  robot/robot.cpp)
+target_link_libraries(hg_workcell PUBLIC hg_engine)
+
+# The server: the octree stage, views of its tree, and Server::step (one frame graph a frame).
+add_library(hg_server STATIC
+  reconstruct/octree_update.cpp
+  reconstruct/octree_view.cpp
+  server/server.cpp)
+target_link_libraries(hg_server PUBLIC hg_workcell hg_kernels hg_engine)
+
+# The camera node: segmentation and the silhouette's pyramid, one frame graph a frame.
+add_library(hg_camera_node STATIC segment/camera_node.cpp)
+target_link_libraries(hg_camera_node PUBLIC hg_kernels hg_engine)
+
+# Exports of a reconstruction: OctoMap .bt, PLY, projections for previews.
+add_library(hg_export STATIC
+  reconstruct/octomap_export.cpp
+  reconstruct/octree_export.cpp)
+target_link_libraries(hg_export PUBLIC hg_server octomap)
+
+# Ground truth and scoring: the people's capsule geometry, the octree against it.
+add_library(hg_evaluation STATIC
+  reconstruct/octree_accuracy.cpp
+  synth/capsule.cpp)
+target_link_libraries(hg_evaluation PUBLIC hg_server)
+
+# Files people already have: PNG, OpenCV calibration YAML, video and image sequences, datasets.
+add_library(hg_io STATIC
   dataset/dataset.cpp
   io/camera_yaml.cpp
   io/contact_sheet.cpp
+  io/png.cpp)
+target_link_libraries(hg_io PUBLIC hg_workcell nlohmann_json::nlohmann_json PNG::PNG
+  OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
+
+# Offline and cross-check tools on the host: Embree ray casting of robot masks and of the static
+# obstacles (the static occlusion octree's builder), and the occlusion stage on its own.
+add_library(hg_occlusion_tools STATIC
+  common/embree_util.cpp
   occlusion/embree_occlusion.cpp
   occlusion/occlusion_pipeline.cpp
-  occlusion/static_occlusion.cpp
-  io/mesh_io.cpp
-  io/png.cpp
-  reconstruct/octomap_export.cpp
-  reconstruct/octree_export.cpp
-  reconstruct/octree_update.cpp
-  robot/robot.cpp
-  segment/camera_node.cpp
-  segment/segment_eval.cpp
-  synth/capsule.cpp
+  occlusion/static_occlusion_build.cpp)
+target_link_libraries(hg_occlusion_tools PUBLIC hg_workcell hg_kernels embree)
+
+# The synthetic workcell: scene description, people, Embree renderer, dataset writer.
+add_library(hg_synth STATIC
+  synth/dataset_scene.cpp
   synth/people.cpp
   synth/renderer.cpp
   synth/scene.cpp
   synth/synth_writer.cpp
   synth/textures.cpp
   ${HG_DEFAULT_SCENE_CPP})
-target_link_libraries(hg_host PUBLIC hg_backends hg_kernels hg_engine nlohmann_json::nlohmann_json
-  PNG::PNG embree OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio OpenCV::video OpenCV::bgsegm octomap)
+target_link_libraries(hg_synth PUBLIC hg_evaluation hg_io hg_occlusion_tools embree)
+
+# Segmentation scored against ground truth beside OpenCV's subtractors.
+add_library(hg_segment_eval STATIC segment/segment_eval.cpp)
+target_link_libraries(hg_segment_eval PUBLIC hg_camera_node OpenCV::core OpenCV::imgproc OpenCV::video OpenCV::bgsegm)
+
+# The backend conformance harness.
+add_library(hg_conformance STATIC
+  conformance/conformance.cpp
+  conformance/fault_injection.cpp
+  conformance/octree_cases.cpp
+  conformance/raster_cases.cpp
+  conformance/raster_scenes.cpp
+  conformance/segment_cases.cpp)
+target_link_libraries(hg_conformance PUBLIC hg_camera_node hg_backends hg_workcell hg_kernels)
+
+# What the CLI shares between commands: argument helpers, progress bars, previews.
+add_library(hg_cli_support STATIC
+  cli/cli_common.cpp
+  cli/progress.cpp
+  cli/quadtree_preview.cpp)
+target_link_libraries(hg_cli_support PUBLIC hg_backends hg_io nlohmann_json::nlohmann_json CLI11::CLI11)
+
+# Everything, for the CLI, the tests and the benchmarks.
+add_library(hg_host INTERFACE)
+target_link_libraries(hg_host INTERFACE hg_server hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
+  hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
 add_executable(hullgraph cli/main.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp cli/segment_command.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)

@@ -177,6 +177,12 @@ set_tests_properties(cli.segment_mixed_setup PROPERTIES FIXTURES_SETUP mixed_fra
 add_test(NAME cli.segment_mixed_sizes COMMAND ${HG_EXPECT} 2 "is 97x61, the first was 64x36" -- $<TARGET_FILE:hullgraph>
   segment --images ${CMAKE_CURRENT_BINARY_DIR}/mixed-frames --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.segment_mixed_sizes PROPERTIES FIXTURES_REQUIRED mixed_frames LABELS "unit;cli")
+# The server linked against its own library only; its link line must hold neither OpenCV nor
+# Embree (a deployed server takes parsed cameras and a static occlusion octree built offline).
+hg_test(test_server unit test_server.cpp)
+target_link_libraries(test_server PRIVATE hg_server)
+add_test(NAME server.link_line COMMAND sh -c "ldd $<TARGET_FILE:test_server> | grep -Ei 'opencv|embree' && exit 1 || exit 0")
+set_tests_properties(server.link_line PROPERTIES LABELS "unit")
 hg_test(test_reconstruct unit test_reconstruct.cpp)
 target_link_libraries(test_reconstruct PRIVATE hg_host)
 

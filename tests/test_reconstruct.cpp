@@ -1,7 +1,9 @@
-// The server's octree update against ground truth: with conservative silhouettes (the renderer's
-// person masks grown by one pixel) and robot masks, no voxel a capsule touches may come out free,
-// on every frame of the default sequence and on randomized poses; the incremental update
-// equals a full re-evaluation; a camera that drops out never frees space on its own.
+// The server (Server::step, the whole frame: robot masks rendered and built into pyramids on the
+// device, then the octree) against ground truth: with conservative silhouettes (the renderer's
+// person masks grown by one pixel), no voxel a capsule touches may come out free, on every frame
+// of the default sequence and on randomized poses; the incremental update equals a full
+// re-evaluation; a camera that drops out never frees space on its own; a snapshot stays as it
+// was while later frames are computed; a frame is one submission.
 #include <gtest/gtest.h>
 
 #include <octomap/OcTree.h>
@@ -14,7 +16,7 @@
 #include "host/common/mask_ops.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octomap_export.h"
-#include "host/reconstruct/octree_update.h"
+#include "host/server/server.h"
 #include "host/synth/renderer.h"
 #include "host/synth/scene.h"
 #include "kernels/quadtree/quadtree.h"
@@ -43,47 +45,49 @@ class Reconstruct : public ::testing::Test {
     for (auto& c : scene_->cameras) c = scaled(c, 0.25);  // 480 x 270
     std::vector<PolygonMesh> obstacles;
     for (const auto& o : scene_->statics) obstacles.push_back(o.mesh);
-    statics_ = new StaticOcclusion(StaticOcclusion::build(scene_->cameras, obstacles, scene_->cell, 7));
+    statics_ = std::make_shared<const StaticOcclusion>(StaticOcclusion::build(scene_->cameras, obstacles, scene_->cell, 7));
   }
   static void TearDownTestSuite() {
-    delete statics_;
+    statics_.reset();
     delete scene_;
     delete device_;
   }
 
-  // Pyramids of one frame (each against the previous call's): the renderer's person masks grown
-  // by a pixel, and the arm's conservative raster masks, as the server makes them.
+  // One frame as the camera nodes would send it (each pyramid against the previous call's): the
+  // renderer's person masks grown by a pixel, and the arm's pose at the frame.
   struct Frame {
-    std::vector<QuadtreePyramid> sil, robot;
+    std::vector<QuadtreePyramid> sil;
+    std::vector<double> q;
   };
-  void render(WorkcellRenderer& r, uint32_t frame, Frame& f, Frame* prev) {
+  static void render(const Scene& scene, WorkcellRenderer& r, uint32_t frame, Frame& f, const Frame* prev) {
     r.setFrame(frame);
     f.sil.clear();
-    f.robot.clear();
-    const TriangleMesh arm = scene_->robot.worldMesh(scene_->jointsAt(frame));
-    for (uint32_t c = 0; c < scene_->cameras.size(); ++c) {
-      const Camera& cam = scene_->cameras[c];
+    f.q = scene.jointsAt(frame);
+    for (uint32_t c = 0; c < scene.cameras.size(); ++c) {
+      const Camera& cam = scene.cameras[c];
       const CameraImage img = r.render(c);
       const QuadtreeLayout layout(cam.width, cam.height);
       const auto s = growMask(img.person, cam.width, cam.height);
-      const std::vector<uint8_t> rb = robotMask(cam, arm);
       f.sil.emplace_back(layout, quadtreeReference(layout, s.data(), prev ? prev->sil[c].words().data() : nullptr));
-      f.robot.emplace_back(layout, quadtreeReference(layout, rb.data(), prev ? prev->robot[c].words().data() : nullptr));
     }
   }
-  static std::vector<uint8_t> robotMask(const Camera& cam, const TriangleMesh& arm) {
-    std::vector<uint8_t> mask;
-    std::vector<uint32_t> depth;
-    rasterReference(setupRaster(cam, arm.vertices, arm.triangles, octreeRobotMaskOptions()), mask, depth);
-    return mask;
-  }
-  static std::vector<OctreeCameraInput> inputs(const Frame& f) {
-    std::vector<OctreeCameraInput> in;
-    for (size_t c = 0; c < f.sil.size(); ++c) in.push_back({&f.sil[c], &f.robot[c]});
+  static FrameInputs inputs(const Frame& f, bool full = false) {
+    FrameInputs in;
+    in.fullUpdate = full;
+    for (size_t c = 0; c < f.sil.size(); ++c) in.cameras.push_back({&f.sil[c], 0.0, f.q});
     return in;
   }
+  static Workcell workcell(const Scene& s) {
+    Workcell w;
+    w.cameras = s.cameras;
+    w.cell = s.cell;
+    w.robot = s.robot;
+    w.statics = statics_;
+    w.depth = kDepth;
+    return w;
+  }
   // Occupied ground-truth voxels that the octree calls free.
-  static uint64_t freedOccupied(const OctreeUpdate& o, const std::vector<Capsule>& caps, uint64_t* occupied) {
+  static uint64_t freedOccupied(const OctreeView& o, const std::vector<Capsule>& caps, uint64_t* occupied) {
     const OccupancyGrid gt = groundTruthOccupancy(caps, scene_->cell, 1u << kDepth);
     uint64_t bad = 0;
     *occupied = 0;
@@ -94,15 +98,15 @@ class Reconstruct : public ::testing::Test {
     });
     return bad;
   }
-  // The octree after one frame from scratch.
-  std::unique_ptr<OctreeUpdate> octreeAt(uint32_t frame, Frame& f) {
+  // A server after one frame from scratch, and that frame.
+  std::unique_ptr<Server> serverAt(uint32_t frame, Frame& f, std::shared_ptr<const Reconstruction>& rec) {
     WorkcellRenderer r(*scene_);
-    render(r, frame, f, nullptr);
-    auto o = std::make_unique<OctreeUpdate>(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
-    o->update(inputs(f));
-    return o;
+    render(*scene_, r, frame, f, nullptr);
+    auto s = std::make_unique<Server>(*device_, workcell(*scene_));
+    rec = s->step(inputs(f));
+    return s;
   }
-  static std::vector<Box3> occupiedLeaves(const OctreeUpdate& o) {
+  static std::vector<Box3> occupiedLeaves(const OctreeView& o) {
     std::vector<Box3> out;
     o.forEachOccupiedLeaf([&](const Box3& b, uint32_t) { out.push_back(b); });
     return out;
@@ -110,16 +114,16 @@ class Reconstruct : public ::testing::Test {
 
   static Device* device_;
   static Scene* scene_;
-  static StaticOcclusion* statics_;
+  static std::shared_ptr<const StaticOcclusion> statics_;
 };
 Device* Reconstruct::device_ = nullptr;
 Scene* Reconstruct::scene_ = nullptr;
-StaticOcclusion* Reconstruct::statics_ = nullptr;
+std::shared_ptr<const StaticOcclusion> Reconstruct::statics_;
 
 TEST_F(Reconstruct, NoOccupiedVoxelIsFreeAlongTheDefaultSequence) {
   WorkcellRenderer r(*scene_);
-  OctreeUpdate incremental(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
-  OctreeUpdate full(*device_, scene_->cameras, scene_->cell, kDepth, statics_);
+  Server incremental(*device_, workcell(*scene_));
+  Server full(*device_, workcell(*scene_));
   Frame a, b;
   Frame* prev = nullptr;
   uint64_t keptTotal = 0, withWorker = 0;
@@ -133,25 +137,29 @@ TEST_F(Reconstruct, NoOccupiedVoxelIsFreeAlongTheDefaultSequence) {
 #endif
   for (uint32_t frame = 0; frame < scene_->frames; frame += (kStep > 1 && frame == 44) ? 3 : kStep) {
     Frame& f = prev == &a ? b : a;
-    render(r, frame, f, prev);
-    const OctreeStats s = incremental.update(inputs(f));
+    render(*scene_, r, frame, f, prev);
+    const auto rec = incremental.step(inputs(f));
+    const OctreeStats& s = rec->stats();
     keptTotal += s.kept;
     uint64_t occupied = 0;
-    EXPECT_EQ(freedOccupied(incremental, scene_->capsulesAt(frame), &occupied), 0u) << "frame " << frame;
+    EXPECT_EQ(freedOccupied(rec->octree(), scene_->capsulesAt(frame), &occupied), 0u) << "frame " << frame;
     withWorker += occupied > 100;
     EXPECT_LT(s.occupiedVolume + s.unknownVolume, 12.5) << "most of the 40 m^3 cell is carved free";
     EXPECT_LT(s.occupiedVolume, 1.5) << "what cameras see as foreground: the worker and the arm";
     // Incremental and full re-evaluation build the same tree.
+    // Incremental and full re-evaluation build the same tree (a full frame checks every node,
+    // so the other server's change flags, against whatever frame it saw last, do not matter).
     if (frame % 8 == 7 || frame == 47) {
-      full.rebuild(inputs(f));
+      const auto fr = full.step(inputs(f, true));
       std::printf("frame %u: incremental checked %llu kept %llu, full checked %llu; %llu leaves, %.2f m^3 occupied, %.2f unknown, %.1f / %.1f ms\n",
                   frame, (unsigned long long)s.visited, (unsigned long long)s.kept,
-                  (unsigned long long)full.stats().visited, (unsigned long long)s.leaves, s.occupiedVolume, s.unknownVolume,
-                  s.ms, full.stats().ms);
-      const auto li = occupiedLeaves(incremental), lf = occupiedLeaves(full);
+                  (unsigned long long)fr->stats().visited, (unsigned long long)s.leaves, s.occupiedVolume, s.unknownVolume,
+                  s.ms, fr->stats().ms);
+      const auto li = occupiedLeaves(rec->octree()), lf = occupiedLeaves(fr->octree());
       ASSERT_EQ(li.size(), lf.size()) << "frame " << frame;
       for (size_t i = 0; i < li.size(); ++i) ASSERT_TRUE(li[i].lo == lf[i].lo && li[i].hi == lf[i].hi);
-      EXPECT_EQ(incremental.stats().leaves, full.stats().leaves);
+      EXPECT_EQ(s.leaves, fr->stats().leaves);
+      EXPECT_GE(fr->stats().visited, s.visited);
     }
     prev = &f;
   }
@@ -170,34 +178,27 @@ TEST_F(Reconstruct, NoOccupiedVoxelIsFreeOnRandomPoses) {
     k.reach = reach(rng);
     s.people[0].path = {k};
     WorkcellRenderer r(s);
-    OctreeUpdate o(*device_, s.cameras, s.cell, kDepth, statics_);
+    Server server(*device_, workcell(s));
     Frame f;
     const uint32_t frame = 20 + 7 * trial;
-    r.setFrame(frame);
-    f.sil.clear();
-    for (uint32_t c = 0; c < s.cameras.size(); ++c) {
-      const CameraImage img = r.render(c);
-      const QuadtreeLayout layout(s.cameras[c].width, s.cameras[c].height);
-      const auto m = growMask(img.person, layout.width(), layout.height());
-      const auto rb = robotMask(s.cameras[c], s.robot.worldMesh(s.jointsAt(frame)));
-      f.sil.emplace_back(layout, quadtreeReference(layout, m.data(), nullptr));
-      f.robot.emplace_back(layout, quadtreeReference(layout, rb.data(), nullptr));
-    }
-    o.update(inputs(f));
+    render(s, r, frame, f, nullptr);
+    const auto rec = server.step(inputs(f));
     uint64_t occupied = 0;
-    EXPECT_EQ(freedOccupied(o, s.capsulesAt(frame), &occupied), 0u)
+    EXPECT_EQ(freedOccupied(rec->octree(), s.capsulesAt(frame), &occupied), 0u)
         << "worker at (" << k.position.x() << ", " << k.position.y() << ")";
   }
 }
 
 TEST_F(Reconstruct, ACameraThatDropsOutNeverFreesSpaceOnItsOwn) {
   Frame f;
-  const auto octree = octreeAt(80, f);
-  OctreeUpdate& o = *octree;
+  std::shared_ptr<const Reconstruction> first;
+  const auto server = serverAt(80, f, first);
   // All cameras but camera 3 drop out: only what camera 3 itself shows free may be free.
-  std::vector<OctreeCameraInput> one(scene_->cameras.size());
-  one[3] = {&f.sil[3], &f.robot[3]};
-  o.update(one);
+  FrameInputs one = inputs(f);
+  for (size_t c = 0; c < one.cameras.size(); ++c)
+    if (c != 3) one.cameras[c].silhouette = nullptr;
+  const auto rec = server->step(one);
+  const OctreeView& o = rec->octree();
   uint64_t occupied = 0;
   EXPECT_EQ(freedOccupied(o, scene_->capsulesAt(80), &occupied), 0u);
   std::mt19937 rng(3);
@@ -213,15 +214,22 @@ TEST_F(Reconstruct, ACameraThatDropsOutNeverFreesSpaceOnItsOwn) {
   }
   EXPECT_GT(unseen, 1000u);
   // With no camera at all nothing is free.
-  o.update(std::vector<OctreeCameraInput>(scene_->cameras.size()));
-  EXPECT_EQ(o.stats().leaves, 1u);
-  EXPECT_EQ(o.node(0).state, OctState::Unknown);
+  FrameInputs none = inputs(f);
+  for (auto& c : none.cameras) c.silhouette = nullptr;
+  const auto empty = server->step(none);
+  EXPECT_EQ(empty->stats().leaves, 1u);
+  EXPECT_EQ(empty->octree().node(0).state, OctState::Unknown);
+  // The earlier snapshots are as they were.
+  EXPECT_GT(first->stats().leaves, 1000u);
+  EXPECT_EQ(first->octree().stats().leaves, first->stats().leaves);
+  EXPECT_EQ(rec->octree().stats().leaves, rec->stats().leaves);
 }
 
 TEST_F(Reconstruct, OctomapExportIsConservativeAndReadsBack) {
   Frame f;
-  const auto octree = octreeAt(80, f);
-  const OctreeUpdate& o = *octree;
+  std::shared_ptr<const Reconstruction> rec;
+  const auto server = serverAt(80, f, rec);
+  const OctreeView& o = rec->octree();
   const std::string path = (std::filesystem::temp_directory_path() / "hullgraph-test-octree.bt").string();
   const OctomapExport e = writeOctomapBt(o, path);
   EXPECT_NEAR(e.resolution, 4.0 / 128, 1e-12);
@@ -258,11 +266,34 @@ TEST_F(Reconstruct, OctomapExportIsConservativeAndReadsBack) {
 TEST(ReconstructInput, BadInputIsAnError) {
   Scene s = defaultScene();
   auto dev = createDevice(BackendKind::Cpu);
-  EXPECT_THROW(OctreeUpdate(*dev, s.cameras, s.cell, 0), InputError);
-  EXPECT_THROW(OctreeUpdate(*dev, s.cameras, s.cell, 13), InputError);
-  EXPECT_THROW(OctreeUpdate(*dev, {}, s.cell, 5), InputError);
-  OctreeUpdate o(*dev, s.cameras, s.cell, 5);
-  EXPECT_THROW(o.update(std::vector<OctreeCameraInput>(2)), InputError);
+  Workcell w;
+  w.cameras = s.cameras;
+  w.cell = s.cell;
+  w.robot = s.robot;
+  auto at = [&](uint32_t depth, std::vector<Camera> cams) {
+    Workcell v = w;
+    v.depth = depth;
+    v.cameras = std::move(cams);
+    return v;
+  };
+  EXPECT_THROW(Server(*dev, at(0, s.cameras)), InputError);
+  EXPECT_THROW(Server(*dev, at(13, s.cameras)), InputError);
+  EXPECT_THROW(Server(*dev, at(5, {})), InputError);
+  Server server(*dev, at(5, s.cameras));
+  FrameInputs in;
+  in.cameras.resize(2);
+  EXPECT_THROW(server.step(in), InputError);  // two inputs for eight cameras
+  in.cameras.resize(s.cameras.size());
+  EXPECT_THROW(server.step(in), InputError);  // no robot pose yet
+  for (auto& c : in.cameras) c.q = {0.0, 0.0};
+  EXPECT_THROW(server.step(in), InputError);  // two joints for a six-axis arm
+  const QuadtreeLayout wrong(17, 9);
+  const QuadtreePyramid small(wrong, std::vector<uint32_t>(wrong.words(), 0));
+  for (auto& c : in.cameras) c.q = s.jointsAt(0);
+  in.cameras[2].silhouette = &small;
+  EXPECT_THROW(server.step(in), InputError);  // a pyramid of another size
+  in.cameras[2].silhouette = nullptr;
+  EXPECT_EQ(server.step(in)->octree().node(0).state, OctState::Unknown);  // no frames: nothing is known
 }
 
 }  // namespace

@@ -223,7 +223,7 @@ TEST(CameraNodeTest, PyramidIsTheSilhouettesQuadtree) {
     Frame fr = background(f);
     for (uint32_t i = 0; i < N; ++i)
       if (f >= 50 && inBox(i, f - 45, 3, f - 35, 15)) fr.set(i, 250, 250, 20);
-    node.run(fr.rgb.data());
+    node.step(fr.rgb.data());
     const QuadtreeLayout layout(W, H);
     const auto want = quadtreeReference(layout, node.silhouette().data(), previous.empty() ? nullptr : previous.data());
     ASSERT_EQ(node.pyramid().words(), want) << "frame " << f;

@@ -1,5 +1,7 @@
 #include "host/cli/cli_common.h"
 
+#include <filesystem>
+
 #include <fstream>
 
 #include "engine/error.h"
@@ -25,6 +27,12 @@ void writeReport(const std::string& path, const nlohmann::json& report) {
   if (!out) throw InputError("cannot write report file '" + path + "'");
   out << report.dump(2) << "\n";
   if (!out) throw InputError("cannot write report file '" + path + "'");
+}
+
+void createOutputFolder(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec || !std::filesystem::is_directory(path)) throw InputError(path + ": cannot create the output folder");
 }
 
 }  // namespace hg

@@ -22,6 +22,9 @@ nlohmann::json deviceJson(const DeviceInfo& info);
 std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& options);
 
 // No-op for an empty path; throws InputError naming the file when it cannot be written.
+// Creates the folder (and its parents); InputError when it cannot.
+void createOutputFolder(const std::string& path);
+
 void writeReport(const std::string& path, const nlohmann::json& report);
 
 }  // namespace hg

@@ -9,15 +9,15 @@
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
 #include "host/common/mask_ops.h"
-#include "host/dataset/dataset.h"
 #include "host/io/contact_sheet.h"
 #include "host/occlusion/occlusion_pipeline.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octomap_export.h"
+#include "host/reconstruct/octree_accuracy.h"
 #include "host/reconstruct/octree_export.h"
-#include "host/reconstruct/octree_update.h"
 #include "host/segment/camera_node.h"
-#include "host/synth/scene.h"
+#include "host/server/server.h"
+#include "host/synth/dataset_scene.h"
 #include "host/synth/synth_writer.h"
 
 namespace hg {
@@ -78,70 +78,74 @@ std::string defaultDataset(int threads) {
 int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOptions, int threads) {
   const auto wall = Clock::now();
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
-  {
-    std::error_code ec;
-    fs::create_directories(a.out, ec);
-    if (ec || !fs::is_directory(a.out)) throw InputError(a.out + ": cannot create the output folder");
-  }
+  createOutputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
-  const Dataset ds = openDataset(dir);
-  const Scene scene = parseScene(ds.scene, ds.dir, (fs::path(ds.dir) / "scene.json").string());
-  for (const auto& row : ds.joints)
-    if (row.q.size() != scene.robot.dof())
-      throw InputError(dir + "/robot/joints.csv: " + std::to_string(row.q.size()) + " joints per row, the robot has " +
-                       std::to_string(scene.robot.dof()));
+  const DatasetScene d = openDatasetScene(dir);
+  const Dataset& ds = d.dataset;
+  const Scene& scene = d.scene;
+  const std::vector<Camera>& cams = d.cameras;
   const bool gtSil = a.silhouettes == "gt";
   if (gtSil && !ds.hasGroundTruth) throw InputError(dir + ": --silhouettes gt needs a dataset with ground truth (gt/)");
   const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
   const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames - 1;
   if (previewFrame >= frames) throw InputError("--preview-frame " + std::to_string(previewFrame) + " is past the last frame");
-  const size_t nc = ds.cameras.size();
-  std::vector<Camera> cams;
-  for (const auto& c : ds.cameras) cams.push_back(c.camera);
+  const size_t nc = cams.size();
 
-  // Once per rig: the static occlusion octree of the B-Reps.
+  // Once per rig: the static occlusion octree of the B-Reps, then the server.
   auto t = Clock::now();
-  std::vector<PolygonMesh> obstacles;
-  for (const auto& o : scene.statics) obstacles.push_back(o.mesh);
   const uint32_t staticDepth = a.staticDepth ? a.staticDepth : std::min(a.depth, 8u);
-  const StaticOcclusion statics = StaticOcclusion::build(cams, obstacles, scene.cell, staticDepth, threads);
+  Workcell wc;
+  wc.cameras = cams;
+  wc.cell = scene.cell;
+  wc.robot = scene.robot;
+  wc.statics = std::make_shared<const StaticOcclusion>(StaticOcclusion::build(cams, d.obstacles(), scene.cell, staticDepth, threads));
+  wc.depth = a.depth;
+  wc.unknownDepth = a.unknownDepth;
   const double staticMs = msSince(t);
+  Server server(*dev, wc);
 
-  OcclusionPipeline occlusion(*dev, cams, scene.robot, octreeRobotMaskOptions(), &statics, /*keepMasks=*/true);
+  // The camera nodes: each takes its frame and the arm's mask at the frame's pose (rendered on
+  // the camera side, as the server's own masks are) and makes the silhouette's pyramid.
   SegmentOptions segOpt;
   segOpt.setFrameRate(scene.fps);
   segOpt.trainingFrames = uint32_t(std::lround(scene.startup * scene.fps));
   segOpt.robotHue = true;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;
-  std::vector<QuadtreePyramid> gtPyramids(nc);
-  for (const auto& c : cams) {
+  std::unique_ptr<OcclusionPipeline> cameraMasks;
+  if (!gtSil) {
+    cameraMasks = std::make_unique<OcclusionPipeline>(*dev, cams, scene.robot, wc.robotMasks, nullptr, /*keepMasks=*/true,
+                                                      MaskSource::Raster, /*pyramids=*/false);
     CameraNodeOutputs out;
     out.silhouette = true;
-    if (!gtSil) nodes.push_back(std::make_unique<CameraNode>(*dev, c.width, c.height, segOpt, true, out));
+    for (const auto& c : cams) nodes.push_back(std::make_unique<CameraNode>(*dev, c.width, c.height, segOpt, true, out));
   }
-  OctreeUpdate octree(*dev, cams, scene.cell, a.depth, &statics, a.unknownDepth);
+  std::vector<QuadtreePyramid> gtPyramids(nc);
 
   json perFrame = json::array();
-  double segMs = 0, occMs = 0, octMs = 0, levelsMs = 0, maxFn = 0, maxFnAll = 0, iouSum = 0, excessSum = 0;
-  uint64_t visited = 0, kept = 0;
+  double segMs = 0, maskMs = 0, serverMs = 0, levelsMs = 0, robotMs = 0, maxFn = 0, maxFnAll = 0, iouSum = 0, excessSum = 0;
+  uint64_t visited = 0, kept = 0, submits = 0, extra = 0, indirect = 0;
   uint32_t scored = 0;
   std::vector<RgbImage> previewImages(nc);
   std::vector<std::vector<uint8_t>> previewSil(nc), previewOct(nc);
   size_t plyBoxes = 0;
   OctomapExport bt;
-  std::printf("%6s %9s %9s %9s %9s %8s %9s %9s %9s %7s\n", "frame", "seg ms", "occl ms", "octree ms", "visited", "kept",
+  std::printf("%6s %9s %9s %9s %9s %8s %9s %9s %9s %7s\n", "frame", "seg ms", "server ms", "levels ms", "visited", "kept",
               "occ m^3", "unkn m^3", "FN m^3", "IoU");
   ProgressBar bar("reconstruct " + a.backend, frames);
   for (uint32_t f = 0; f < frames; ++f) {
-    t = Clock::now();
-    occlusion.run(ds.joints[f].q);
-    const double occ = msSince(t);
-    std::vector<OctreeCameraInput> inputs(nc);
-    double seg = 0;
+    const std::vector<double>& q = ds.joints[f].q;
+    double masks = 0, seg = 0;
+    if (cameraMasks) {
+      t = Clock::now();
+      cameraMasks->run(q);
+      masks = msSince(t);
+    }
+    FrameInputs in;
+    in.fullUpdate = a.fullUpdate;
+    in.cameras.resize(nc);
     for (size_t c = 0; c < nc; ++c) {
       const RgbImage img = readDatasetFrame(ds, uint32_t(c), f);
-      const QuadtreePyramid* sil;
       const std::vector<uint8_t>* silMask;
       std::vector<uint8_t> grown;
       if (gtSil) {
@@ -150,29 +154,44 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         const QuadtreeLayout layout(cams[c].width, cams[c].height);
         gtPyramids[c] = QuadtreePyramid(layout, quadtreeReference(layout, grown.data(), f ? gtPyramids[c].words().data() : nullptr));
         seg += msSince(t);
-        sil = &gtPyramids[c];
+        in.cameras[c].silhouette = &gtPyramids[c];
         silMask = &grown;
       } else {
         t = Clock::now();
-        nodes[c]->run(img.rgb.data(), occlusion.mask(c).data());
+        nodes[c]->step(img.rgb.data(), cameraMasks->mask(c).data());
         seg += msSince(t);
-        sil = &nodes[c]->pyramid();
+        in.cameras[c].silhouette = &nodes[c]->pyramid();
         silMask = &nodes[c]->silhouette();
       }
-      inputs[c] = {sil, &occlusion.pyramid(c)};
+      in.cameras[c].captureTime = ds.joints[f].time;
+      in.cameras[c].q = q;
       if (f == previewFrame) {
         previewImages[c] = img;
         previewSil[c] = *silMask;
       }
     }
-    const OctreeStats st = a.fullUpdate ? octree.rebuild(inputs) : octree.update(inputs);
-    json row = {{"frame", f},           {"segmentation_ms", seg}, {"occlusion_ms", occ},
-                {"octree_ms", st.ms},   {"octree_levels_ms", st.deviceMs}, {"visited", st.visited},  {"kept", st.kept},
-                {"changed", st.changed}, {"leaves", st.leaves},    {"nodes", st.nodes},
-                {"occupied_m3", st.occupiedVolume}, {"unknown_m3", st.unknownVolume}};
+    const std::shared_ptr<const Reconstruction> rec = server.step(in);
+    const OctreeStats& st = rec->stats();
+    const ServerTimings& tm = rec->timings();
+    json row = {{"frame", f},
+                {"segmentation_ms", seg},
+                {"camera_masks_ms", masks},
+                {"server_ms", tm.stepMs},
+                {"robot_masks_device_ms", tm.robotDeviceMs},
+                {"octree_levels_ms", tm.octreeDeviceMs},
+                {"snapshot_ms", tm.snapshotMs},
+                {"submits", tm.submits},
+                {"extra_transfers", tm.extraTransfers},
+                {"visited", st.visited},
+                {"kept", st.kept},
+                {"changed", st.changed},
+                {"leaves", st.leaves},
+                {"nodes", st.nodes},
+                {"occupied_m3", st.occupiedVolume},
+                {"unknown_m3", st.unknownVolume}};
     double fn = -1, iou = -1;
     if (ds.hasGroundTruth) {
-      const OctreeAccuracy acc = octreeAccuracy(octree, groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth));
+      const OctreeAccuracy acc = octreeAccuracy(rec->octree(), groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth));
       fn = acc.falseNegativeVolume();
       iou = acc.iou();
       row["truth_m3"] = acc.truth * acc.voxelVolume;
@@ -189,18 +208,22 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     }
     perFrame.push_back(row);
     segMs += seg;
-    occMs += occ;
-    octMs += st.ms;
-    levelsMs += st.deviceMs;
+    maskMs += masks;
+    serverMs += tm.stepMs;
+    levelsMs += tm.octreeDeviceMs;
+    robotMs += tm.robotDeviceMs;
     visited += st.visited;
     kept += st.kept;
+    submits += tm.submits;
+    extra += tm.extraTransfers;
+    indirect += tm.indirectReadbacks;
     if (f % 8 == 0 || f + 1 == frames)
-      std::printf("%6u %9.1f %9.1f %9.1f %9llu %8llu %9.3f %9.3f %9.5f %7.3f\n", f, seg, occ, st.ms,
+      std::printf("%6u %9.1f %9.1f %9.1f %9llu %8llu %9.3f %9.3f %9.5f %7.3f\n", f, seg + masks, tm.stepMs, tm.octreeDeviceMs,
                   (unsigned long long)st.visited, (unsigned long long)st.kept, st.occupiedVolume, st.unknownVolume, fn, iou);
     if (f == previewFrame) {
-      for (size_t c = 0; c < nc; ++c) previewOct[c] = projectOccupied(octree, cams[c]);
-      plyBoxes = writeOccupiedPly(octree, (fs::path(a.out) / "octree.ply").string());
-      bt = writeOctomapBt(octree, (fs::path(a.out) / "octree.bt").string());
+      for (size_t c = 0; c < nc; ++c) previewOct[c] = projectOccupied(rec->octree(), cams[c]);
+      plyBoxes = writeOccupiedPly(rec->octree(), (fs::path(a.out) / "octree.ply").string());
+      bt = writeOctomapBt(rec->octree(), (fs::path(a.out) / "octree.bt").string());
     }
     bar.update(f + 1);
   }
@@ -216,9 +239,11 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const double n = frames;
   std::printf("reconstruct: %s, %zu cameras %ux%u, %u frames, octree depth %u, silhouettes %s, backend %s\n", dir.c_str(), nc,
               cams[0].width, cams[0].height, frames, a.depth, a.silhouettes.c_str(), a.backend.c_str());
-  std::printf("  per frame: segmentation %.1f ms (%.1f ms per camera), occlusion %.1f ms, octree update %.1f ms "
-              "(its levels %.1f ms on the device), %.0f nodes checked, %.0f subtrees kept\n",
-              segMs / n, segMs / n / nc, occMs / n, octMs / n, levelsMs / n, visited / n, kept / n);
+  std::printf("  per frame: camera nodes %.1f ms (%.1f ms per camera, their robot masks included), server %.1f ms "
+              "(robot masks %.1f ms and octree levels %.1f ms on the device), %.0f nodes checked, %.0f subtrees kept, "
+              "%.2f submissions\n",
+              (segMs + maskMs) / n, (segMs + maskMs) / n / nc, serverMs / n, robotMs / n, levelsMs / n, visited / n, kept / n,
+              submits / n);
   std::printf("  once: static occlusion octree depth %u in %.0f ms\n", staticDepth, staticMs);
   if (scored)
     std::printf("  accuracy after start-up (%u frames): false-negative volume max %.6f m^3, IoU mean %.3f, excess %.3f m^3\n",
@@ -229,12 +254,21 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                          {"backend", a.backend},
                          {"device", deviceJson(dev->info())},
                          {"depth", a.depth},
-                         {"unknown_depth", octree.unknownDepth()},
+                         {"unknown_depth", server.unknownDepth()},
                          {"static_depth", staticDepth},
                          {"silhouettes", a.silhouettes},
                          {"frames", frames},
                          {"static_occlusion_ms", staticMs},
-                         {"mean_ms", {{"segmentation", segMs / n}, {"occlusion", occMs / n}, {"octree", octMs / n}, {"octree_levels", levelsMs / n}}},
+                         {"mean_ms",
+                          {{"segmentation", segMs / n},
+                           {"camera_masks", maskMs / n},
+                           {"server", serverMs / n},
+                           {"robot_masks_device", robotMs / n},
+                           {"octree_levels", levelsMs / n}}},
+                         {"host_waits",
+                          {{"submits_per_frame", submits / n},
+                           {"extra_transfers", extra},
+                           {"indirect_readbacks_per_frame", indirect / n}}},
                          {"accuracy",
                           {{"scored_frames", scored},
                            {"max_false_negative_m3", maxFn},

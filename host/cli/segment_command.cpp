@@ -18,7 +18,7 @@
 #include "host/occlusion/occlusion_pipeline.h"
 #include "host/segment/camera_node.h"
 #include "host/segment/segment_eval.h"
-#include "host/synth/scene.h"
+#include "host/synth/dataset_scene.h"
 
 namespace hg {
 
@@ -91,7 +91,7 @@ void processFrame(Context& cx, CameraRun& r, uint32_t f, const uint8_t* rgb, con
   const uint32_t w = r.width, h = r.height;
   const size_t n = size_t(w) * h;
   auto t = Clock::now();
-  r.node->run(rgb, mask);
+  r.node->step(rgb, mask);
   r.nodeMs += msSince(t);
   for (const auto& pt : r.node->graph().passTimings()) r.deviceMs += pt.gpuNs * 1e-6;
   for (size_t p = 0; p < r.peers.size(); ++p) {
@@ -298,25 +298,18 @@ int runSegment(const SegmentArgs& a, const BackendOptions& backendOptions) {
     cx.training = opt.trainingFrames;
   };
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
-  {
-    std::error_code ec;
-    fs::create_directories(a.out, ec);
-    if (ec || !fs::is_directory(a.out)) throw InputError(a.out + ": cannot create the output folder");
-  }
+  createOutputFolder(a.out);
   std::vector<CameraRun> runs;
   bool hasGt = false;
   std::string inputLabel;
   const auto wall = Clock::now();
   if (!a.dataset.empty()) {
-    const Dataset ds = openDataset(a.dataset);
-    const Scene scene = parseScene(ds.scene, ds.dir, (fs::path(ds.dir) / "scene.json").string());
+    const DatasetScene d = openDatasetScene(a.dataset);
+    const Dataset& ds = d.dataset;
+    const Scene& scene = d.scene;
     if (a.camera >= int(ds.cameras.size()))
       throw InputError("--camera " + std::to_string(a.camera) + ": the dataset has " + std::to_string(ds.cameras.size()) +
                        " cameras");
-    for (const auto& row : ds.joints)
-      if (row.q.size() != scene.robot.dof())
-        throw InputError(a.dataset + "/robot/joints.csv: " + std::to_string(row.q.size()) + " joints per row, the robot has " +
-                         std::to_string(scene.robot.dof()));
     opt.robotHue = !a.noRobotHue;
     for (int k = 0; k < 3; ++k)
       opt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
@@ -326,7 +319,8 @@ int runSegment(const SegmentArgs& a, const BackendOptions& backendOptions) {
     std::vector<Camera> cams;
     for (uint32_t c : camIds) cams.push_back(ds.cameras[c].camera);
     // The robot's occlusion masks, rendered on the same device (conservative: never under-covers).
-    OcclusionPipeline masks(*dev, cams, scene.robot, RasterOptions{}, nullptr, /*keepMasks=*/true);
+    OcclusionPipeline masks(*dev, cams, scene.robot, RasterOptions{}, nullptr, /*keepMasks=*/true, MaskSource::Raster,
+                            /*pyramids=*/false);
     const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
     // A synthetic dataset states its obstacle-free start-up; recorded ones get 1.5 s.
     configure(scene.fps, scene.startup);

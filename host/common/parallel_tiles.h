@@ -49,4 +49,12 @@ inline int defaultThreads(int requested) {
   return requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+// Calls fn(i) for i in [0, count) on up to `threads` threads (0: one per hardware thread), the
+// caller's among them: independent items such as one camera's triangle setup each.
+template <class Fn>
+void parallelFor(size_t count, int threads, Fn&& fn) {
+  parallelTiles(0, 0, uint32_t(count), 1, 1, 1, defaultThreads(threads), nullptr,
+                [&](uint32_t x0, uint32_t, uint32_t, uint32_t, uint64_t&) { fn(size_t(x0)); });
+}
+
 }  // namespace hg

@@ -90,7 +90,7 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
   const size_t pixels = size_t(w) * h;
   for (uint32_t f = 0; f < frames; ++f) {
     makeFrame(pattern, w, h, f, rgb, mask);
-    node.run(rgb.data(), withMask ? mask.data() : nullptr);
+    node.step(rgb.data(), withMask ? mask.data() : nullptr);
     ref.run(rgb.data(), withMask ? mask.data() : nullptr);
     const std::string at = "frame " + std::to_string(f) + ": ";
     for (size_t i = 0; i < pixels; ++i) {

@@ -1,9 +1,6 @@
 #include "host/occlusion/occlusion_pipeline.h"
 
-#include <atomic>
 #include <chrono>
-#include <mutex>
-#include <thread>
 
 #include "engine/error.h"
 #include "host/common/parallel_tiles.h"
@@ -13,9 +10,10 @@ namespace hg {
 
 OcclusionPipeline::OcclusionPipeline(Device& device, std::vector<Camera> cameras, const RobotModel& robot,
                                      RasterOptions options, const StaticOcclusion* statics, bool keepMasks,
-                                     MaskSource source)
+                                     MaskSource source, bool pyramids)
     : device_(device), cameras_(std::move(cameras)), robot_(robot), options_(options), keepMasks_(keepMasks),
-      source_(source) {
+      source_(source), buildPyramids_(pyramids) {
+  if (!pyramids && !keepMasks) throw InputError("occlusion pipeline: neither pyramids nor masks wanted");
   if (source_ == MaskSource::Embree) embree_ = std::make_unique<EmbreeOcclusion>(robot_);
   if (cameras_.empty()) throw InputError("occlusion pipeline: no cameras");
   if (statics) {
@@ -58,17 +56,20 @@ void OcclusionPipeline::rebuild() {
       r = addRasterPasses(g, name + ".robot", w, h, capacity_[c].recordWords, capacity_[c].tileWords, false,
                           [this, c]() -> const RasterSetup& { return setups_[c]; });
     }
-    const ResourceHandle history = g.createHistory(name + " occlusion pyramid", layouts_[c].bytes());
-    const ResourceHandle built = addQuadtreePasses(g, name + ".quadtree", layouts_[c], r.mask, history);
+    ResourceHandle built;
+    if (buildPyramids_) {
+      const ResourceHandle history = g.createHistory(name + " occlusion pyramid", layouts_[c].bytes());
+      built = addQuadtreePasses(g, name + ".quadtree", layouts_[c], r.mask, history);
+    }
     g.addPass(
         name + ".download",
         [&](PassBuilder& b) {
-          b.read(built, AccessTransferRead);
+          if (built.valid()) b.read(built, AccessTransferRead);
           if (keepMasks_ && !embree_) b.read(r.mask, AccessTransferRead);
           b.sideEffect();
         },
         [this, c, built, mask = r.mask](PassContext& ctx) {
-          ctx.download(built, pyramids_[c].words().data(), layouts_[c].bytes());
+          if (built.valid()) ctx.download(built, pyramids_[c].words().data(), layouts_[c].bytes());
           if (keepMasks_ && !embree_) ctx.download(mask, masks_[c].data(), masks_[c].size());
         });
   }
@@ -88,23 +89,8 @@ void OcclusionPipeline::run(const std::vector<double>& q) {
   }
   const TriangleMesh arm = robot_.worldMesh(q);
   // Triangle setup is host work per camera; the cameras are independent.
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex errorMutex;
-  auto work = [&] {
-    try {
-      for (size_t c; (c = next.fetch_add(1)) < cameras_.size();)
-        setups_[c] = setupRaster(cameras_[c], arm.vertices, arm.triangles, options_);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(errorMutex);
-      if (!error) error = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < std::min<int>(defaultThreads(0), int(cameras_.size())); ++i) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  parallelFor(cameras_.size(), std::min<int>(defaultThreads(0), int(cameras_.size())),
+              [&](size_t c) { setups_[c] = setupRaster(cameras_[c], arm.vertices, arm.triangles, options_); });
   bool fits = true;
   for (size_t c = 0; c < cameras_.size(); ++c) fits &= capacity_[c].fits(setups_[c]);
   setupMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

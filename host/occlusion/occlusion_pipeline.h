@@ -1,8 +1,9 @@
 #pragma once
-// The server's occlusion stage as one frame graph (paper 000 §2.2.1-2.2.2, Figure 8): per frame,
+// The occlusion stage on its own as one frame graph (paper 000 §2.2.1-2.2.2, Figure 8): per frame,
 // the robot's pose -> its occlusion mask in every camera (raster family) -> each mask's quadtree
-// pyramid with change flags against the previous frame (quadtree family) -> downloaded for the
-// octree update. The static occlusion octree is uploaded once and held by the graph as a
+// pyramid with change flags against the previous frame (quadtree family) -> downloaded. The
+// `occlusion` command evaluates it against Embree; the camera nodes take its masks. The server
+// adds the same passes to its own frame graph, feeding the octree without a download. The static occlusion octree is uploaded once and held by the graph as a
 // persistent resource for the octree kernels.
 #include <memory>
 #include <vector>
@@ -23,10 +24,12 @@ enum class MaskSource { Raster, Embree };
 
 class OcclusionPipeline {
  public:
-  // keepMasks: also download the masks themselves (evaluation, previews).
+  // keepMasks: also download the masks themselves (evaluation, previews, the camera nodes'
+  // input). pyramids false: only the masks (the camera side, whose nodes take masks, not
+  // pyramids; the server builds its own in its frame graph).
   OcclusionPipeline(Device& device, std::vector<Camera> cameras, const RobotModel& robot, RasterOptions options,
                     const StaticOcclusion* statics = nullptr, bool keepMasks = false,
-                    MaskSource source = MaskSource::Raster);
+                    MaskSource source = MaskSource::Raster, bool pyramids = true);
   ~OcclusionPipeline();
 
   // One frame at joint angles q. The first frame, and the first after the buffers had to grow
@@ -51,6 +54,7 @@ class OcclusionPipeline {
   RasterOptions options_;
   bool keepMasks_;
   MaskSource source_;
+  bool buildPyramids_;
   std::unique_ptr<EmbreeOcclusion> embree_;
   BufferPtr staticBuffer_;
   std::vector<RasterSetup> setups_;

@@ -23,7 +23,7 @@
 
 #include "engine/camera.h"
 #include "host/io/mesh_io.h"
-#include "host/synth/capsule.h"
+#include "engine/geometry.h"
 
 namespace hg {
 

@@ -92,7 +92,7 @@ class Writer {
 
 }  // namespace
 
-OctomapExport writeOctomapBt(const OctreeUpdate& octree, const std::string& path) {
+OctomapExport writeOctomapBt(const OctreeView& octree, const std::string& path) {
   const uint32_t D = octree.maxDepth();
   const double res = (octree.root().hi.x() - octree.root().lo.x()) / double(1u << D);
   Writer w(res);

@@ -2,7 +2,7 @@
 // The octree as an OctoMap binary tree (.bt), for octovis, MoveIt and OctoMap's tools.
 #include <string>
 
-#include "host/reconstruct/octree_update.h"
+#include "host/reconstruct/octree_view.h"
 
 namespace hg {
 
@@ -16,6 +16,6 @@ struct OctomapExport {
 // where it touches an occupied or unknown leaf (unknown space must not look free to a planner:
 // MoveIt treats unknown as free), free only where a free leaf contains it whole, absent
 // elsewhere. Throws InputError naming the file when it cannot be written.
-OctomapExport writeOctomapBt(const OctreeUpdate& octree, const std::string& path);
+OctomapExport writeOctomapBt(const OctreeView& octree, const std::string& path);
 
 }  // namespace hg

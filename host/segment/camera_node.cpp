@@ -62,7 +62,7 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
   g.compile();
 }
 
-void CameraNode::run(const uint8_t* rgb, const uint8_t* mask) {
+void CameraNode::step(const uint8_t* rgb, const uint8_t* mask) {
   if (robotMask_ && !mask) throw std::logic_error("camera node built for a robot mask ran without one");
   rgb_ = rgb;
   mask_ = mask;

@@ -1,8 +1,10 @@
 #pragma once
-// The camera node of paper 000 section 2.2.1 as one frame graph per camera: upload the frame (and the
-// robot's occlusion mask), segment (BNN, spatial network, binarization), build the silhouette's
-// quadtree pyramid with change flags, and download what the server needs. Runs on any backend;
-// the model and the previous silhouette stay on the device between frames.
+// The camera node of paper 000 section 2.2.1 as a library object, one frame graph per frame: upload
+// the frame (and the robot's occlusion mask), segment (BNN, spatial network, binarization), build
+// the silhouette's quadtree pyramid with change flags, and download what the server needs (the
+// pyramid a Server::step takes as CameraFrame::silhouette). Runs on any backend; the model and
+// the previous silhouette stay on the device between frames. The CLI, the benchmarks and the
+// tests drive it through step(), as a camera process will.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -27,7 +29,7 @@ class CameraNode {
 
   // One frame: packed 8-bit RGB (width * height * 3 bytes) and, when built with robotMask, the
   // mask (width * height bytes, non-zero = robot).
-  void run(const uint8_t* rgb, const uint8_t* mask = nullptr);
+  void step(const uint8_t* rgb, const uint8_t* mask = nullptr);
   // Forget the model: the next frame initialises it and starts the start-up learning again.
   void restart() { frame_ = 0; }
 

@@ -6,15 +6,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/geometry.h"
+
 namespace hg {
 
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double radius = 0;
-};
-
-struct Box3 {
-  Eigen::Vector3d lo, hi;
 };
 
 // Distance from p to the segment ab.
