@@ -74,13 +74,17 @@ add_library(hg_segment_eval STATIC segment/segment_eval.cpp)
 target_link_libraries(hg_segment_eval PUBLIC hg_camera_node OpenCV::core OpenCV::imgproc OpenCV::video OpenCV::bgsegm)
 
 # The backend conformance harness.
-add_library(hg_conformance STATIC
+# Shared, so that every family's self-registering cases are linked (a static archive would drop
+# the object files nothing refers to).
+add_library(hg_conformance SHARED
   conformance/conformance.cpp
   conformance/fault_injection.cpp
   conformance/octree_cases.cpp
+  conformance/quadtree_cases.cpp
   conformance/raster_cases.cpp
   conformance/raster_scenes.cpp
-  conformance/segment_cases.cpp)
+  conformance/segment_cases.cpp
+  conformance/util_cases.cpp)
 target_link_libraries(hg_conformance PUBLIC hg_camera_node hg_backends hg_workcell hg_kernels)
 
 # What the CLI shares between commands: argument helpers, progress bars, previews.

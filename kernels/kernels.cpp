@@ -2,6 +2,10 @@
 // the kernel families, while every program that links the kernels sees all of them.
 #include "kernels/kernels.h"
 
+#include <map>
+#include <stdexcept>
+#include <string>
+
 namespace hg {
 
 void addKernel(KernelRegistry& registry, const KernelSpec& spec) {
@@ -18,14 +22,26 @@ void addKernel(KernelRegistry& registry, const KernelSpec& spec) {
   registry.add(std::move(d));
 }
 
+namespace {
+
+// Function-local, so that families registering from other files' static initialisers find it
+// constructed whatever the order.
+std::map<std::string, KernelFamilyFn>& familyList() {
+  static std::map<std::string, KernelFamilyFn> list;
+  return list;
+}
+
+}  // namespace
+
+bool addKernelFamily(const char* family, KernelFamilyFn fn) {
+  if (!familyList().emplace(family, fn).second) throw std::logic_error(std::string("kernel family ") + family + " registered twice");
+  return true;
+}
+
 const KernelRegistry& KernelRegistry::global() {
   static const KernelRegistry registry = [] {
     KernelRegistry r;
-    registerUtilKernels(r);
-    registerQuadtreeKernels(r);
-    registerRasterKernels(r);
-    registerSegmentKernels(r);
-    registerOctreeKernels(r);
+    for (const auto& [family, fn] : familyList()) fn(r);
     return r;
   }();
   return registry;

@@ -26,9 +26,12 @@ struct KernelSpec {
 };
 void addKernel(KernelRegistry& registry, const KernelSpec& spec);
 
-void registerUtilKernels(KernelRegistry& registry);
-void registerQuadtreeKernels(KernelRegistry& registry);
-void registerRasterKernels(KernelRegistry& registry);
-void registerSegmentKernels(KernelRegistry& registry);
-void registerOctreeKernels(KernelRegistry& registry);
+// A family registers itself: HG_KERNEL_FAMILY(octree, registerOctreeKernels) in its _ref.cpp
+// puts the function on a list at static initialisation, and KernelRegistry::global() runs every
+// function on it (in the families' name order). Adding a family edits no list elsewhere.
+using KernelFamilyFn = void (*)(KernelRegistry&);
+bool addKernelFamily(const char* family, KernelFamilyFn fn);
+#define HG_KERNEL_FAMILY(family, fn) \
+  [[maybe_unused]] static const bool hg_kernel_family_registered_##family = ::hg::addKernelFamily(#family, fn)
+
 }  // namespace hg

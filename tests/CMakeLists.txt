@@ -19,6 +19,16 @@ function(hg_test name label)
 endfunction()
 
 hg_test(test_device unit test_device.cpp)
+# Backend modules of another build, which createDevice() must refuse with a clear error.
+add_library(hg_fixture_stale_module MODULE fixtures/stale_backend.cpp)
+add_library(hg_fixture_wrong_abi_module MODULE fixtures/stale_backend.cpp)
+target_compile_definitions(hg_fixture_wrong_abi_module PRIVATE HG_FIXTURE_ABI=1)
+foreach(kind stale wrong_abi)
+  set_target_properties(hg_fixture_${kind}_module PROPERTIES OUTPUT_NAME hg_backend_vulkan
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixture-modules/${kind})
+endforeach()
+add_dependencies(test_device hg_fixture_stale_module hg_fixture_wrong_abi_module)
+target_compile_definitions(test_device PRIVATE HG_FIXTURE_MODULES="${CMAKE_CURRENT_BINARY_DIR}/fixture-modules")
 if(HG_HAVE_VULKAN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_vulkan_backend.cpp)
   hg_test(test_vulkan_backend unit test_vulkan_backend.cpp)
   target_link_libraries(test_vulkan_backend PRIVATE hg_backend_vulkan Vulkan::Vulkan)

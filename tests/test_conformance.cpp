@@ -2,6 +2,8 @@
 // (`ctest -L conformance`), and the proof that the harness fails when a backend is wrong.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "host/conformance/conformance.h"
 #include "host/conformance/fault_injection.h"
 #include "tests/test_support.h"
@@ -42,11 +44,37 @@ INSTANTIATE_TEST_SUITE_P(AllBackends, Conformance, testing::ValuesIn(allParams()
                            return std::string(backendName(i.param.backend)) + "_" + i.param.family;
                          });
 
-TEST(ConformanceHarness, CatchesAWrongResult) {
+// Forwards to a device and records every kernel a case asks it to prepare.
+class KernelRecorder final : public Device {
+ public:
+  explicit KernelRecorder(Device& inner) : inner_(inner) {}
+  const DeviceInfo& info() const override { return inner_.info(); }
+  BufferPtr createBuffer(const BufferDesc& d) override { return inner_.createBuffer(d); }
+  void upload(Buffer& b, size_t o, const void* d, size_t n) override { inner_.upload(b, o, d, n); }
+  void download(Buffer& b, size_t o, void* d, size_t n) override { inner_.download(b, o, d, n); }
+  const Kernel& kernel(std::string_view name) override {
+    used.insert(std::string(name));
+    return inner_.kernel(name);
+  }
+  std::unique_ptr<CommandList> createCommandList() override { return inner_.createCommandList(); }
+  SubmitTicket submit(CommandList& list) override { return inner_.submit(list); }
+  void wait(SubmitTicket t) override { inner_.wait(t); }
+  bool nativeIndirectDispatch() const override { return inner_.nativeIndirectDispatch(); }
+  std::set<std::string> used;
+
+ private:
+  Device& inner_;
+};
+
+TEST(ConformanceHarness, CatchesAWrongResultAndCoversEveryKernel) {
   Device* cpu = test::sharedDevice(BackendKind::Cpu);
   ASSERT_NE(cpu, nullptr);
-  auto faulty = makeCorruptingDevice(*cpu);
+  KernelRecorder recorder(*cpu);
+  auto faulty = makeCorruptingDevice(recorder);
   const auto results = runConformance(*faulty);
+  // Every registered kernel is run by some case: a kernel added without one fails here.
+  for (const std::string& name : KernelRegistry::global().names())
+    EXPECT_TRUE(recorder.used.count(name)) << name << " is registered but no conformance case runs it";
   size_t failed = 0;
   for (const auto& r : results) {
     if (r.passed) continue;

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <vector>
 
+#include "engine/error.h"
 #include "kernels/util/util_params.h"
 #include "tests/test_support.h"
 
@@ -172,6 +173,31 @@ TEST_P(DeviceTest, AListIsSubmittedOnce) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, DeviceTest, HG_ALL_BACKENDS);
+
+}  // namespace
+}  // namespace hg
+
+namespace hg {
+namespace {
+
+#if HG_HAVE_VULKAN
+// A module from another build is refused by its ABI version, before anything in it runs.
+TEST(BackendModules, AStaleOrForeignModuleIsRefusedWithAClearError) {
+  auto reason = [](const std::string& folder) {
+    test::ScopedEnv env("HULLGRAPH_BACKEND_DIR", std::string(HG_FIXTURE_MODULES) + "/" + folder);
+    try {
+      createDevice(BackendKind::Vulkan);
+    } catch (const BackendUnavailable& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(reason("stale").find("stale module (no hg_backend_abi_version); rebuild hullgraph"), std::string::npos)
+      << reason("stale");
+  EXPECT_NE(reason("wrong_abi").find("built for backend ABI 1, this program needs"), std::string::npos)
+      << reason("wrong_abi");
+}
+#endif
 
 }  // namespace
 }  // namespace hg

@@ -261,6 +261,8 @@ std::string runOctreeRobot(Device& dev, uint32_t cameras, uint32_t width, uint32
 
 }  // namespace
 
+namespace {
+
 void addOctreeCases(const AddCase& add) {
   for (const auto& [cameras, width, height] : std::initializer_list<std::array<uint32_t, 3>>{
            {1, 1, 1}, {3, 17, 9}, {2, 64, 48}, {8, 641, 479}, {8, 1920, 1080}})
@@ -302,5 +304,9 @@ void addOctreeCases(const AddCase& add) {
   tight.capacity = 64;
   add("octree", "4x64x48 depth 5 spheres statics capacity 64", [tight](Device& d) { return runOctree(d, tight); });
 }
+
+}  // namespace
+
+HG_CONFORMANCE_FAMILY(octree, addOctreeCases);
 
 }  // namespace hg

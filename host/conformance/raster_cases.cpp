@@ -40,6 +40,8 @@ std::string runRaster(Device& dev, RasterScenePattern pattern, uint32_t w, uint3
 
 }  // namespace
 
+namespace {
+
 void addRasterCases(const AddCase& add) {
   const std::pair<uint32_t, uint32_t> sizes[] = {{1, 1},   {2, 1},     {1, 77},    {97, 2},
                                                  {64, 64}, {641, 479}, {1920, 1080}};
@@ -59,5 +61,9 @@ void addRasterCases(const AddCase& add) {
         add("raster", std::to_string(w) + "x" + std::to_string(h) + " " + rasterScenePatternName(p) + " " + m.name,
             [w, h, p, opt = m.opt](Device& d) { return runRaster(d, p, w, h, opt); });
 }
+
+}  // namespace
+
+HG_CONFORMANCE_FAMILY(raster, addRasterCases);
 
 }  // namespace hg

@@ -109,6 +109,8 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
 
 }  // namespace
 
+namespace {
+
 void addSegmentCases(const AddCase& add) {
   const std::pair<uint32_t, uint32_t> sizes[] = {{1, 1}, {3, 1}, {1, 5}, {7, 3}, {64, 48}, {641, 479}, {1920, 1080}};
   struct Mode {
@@ -138,5 +140,9 @@ void addSegmentCases(const AddCase& add) {
             [w, h, p, opt = m.opt, frames](Device& d) { return runSegment(d, p, w, h, opt, frames); });
       }
 }
+
+}  // namespace
+
+HG_CONFORMANCE_FAMILY(segment, addSegmentCases);
 
 }  // namespace hg

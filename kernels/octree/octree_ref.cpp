@@ -126,6 +126,8 @@ std::vector<uint8_t> octreeReferencePreorder(const OctreeInputs& inputs, const O
   return std::move(w.out);
 }
 
+namespace {
+
 void registerOctreeKernels(KernelRegistry& r) {
   auto k = [&](const char* name, uint32_t local, CpuKernelFn fn, std::span<const uint32_t> spirv, const char* entry,
                CpuKernelFn fast = nullptr) {
@@ -139,5 +141,9 @@ void registerOctreeKernels(KernelRegistry& r) {
                 .localX = HG_OCT_ROBOT_LOCAL_X, .reference = robotRef, .spirv = HG_SPV(hg_spv_octree_robot),
                 .openclSource = hg_cl_octree, .openclEntry = "octree_robot"});
 }
+
+}  // namespace
+
+HG_KERNEL_FAMILY(octree, registerOctreeKernels);
 
 }  // namespace hg

@@ -326,6 +326,8 @@ std::vector<uint32_t> quadtreeReference(const QuadtreeLayout& layout, const uint
   return out;
 }
 
+namespace {
+
 void registerQuadtreeKernels(KernelRegistry& r) {
   KernelDesc base;
   base.name = "quadtree.base";
@@ -350,5 +352,9 @@ void registerQuadtreeKernels(KernelRegistry& r) {
   r.add(std::move(base));
   r.add(std::move(reduce));
 }
+
+}  // namespace
+
+HG_KERNEL_FAMILY(quadtree, registerQuadtreeKernels);
 
 }  // namespace hg

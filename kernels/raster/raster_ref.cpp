@@ -129,6 +129,8 @@ void trianglesFast(const CpuKernelArgs& a) {
 
 }  // namespace
 
+namespace {
+
 void registerRasterKernels(KernelRegistry& r) {
   KernelDesc d;
   d.name = "raster.triangles";
@@ -144,5 +146,9 @@ void registerRasterKernels(KernelRegistry& r) {
 #endif
   r.add(std::move(d));
 }
+
+}  // namespace
+
+HG_KERNEL_FAMILY(raster, registerRasterKernels);
 
 }  // namespace hg

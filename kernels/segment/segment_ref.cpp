@@ -148,6 +148,8 @@ void SegmentReference::run(const uint8_t* rgb, const uint8_t* mask) {
   ++frame_;
 }
 
+namespace {
+
 void registerSegmentKernels(KernelRegistry& r) {
   KernelDesc bnn;
   bnn.name = "segment.bnn";
@@ -172,5 +174,9 @@ void registerSegmentKernels(KernelRegistry& r) {
   r.add(std::move(bnn));
   r.add(std::move(spatial));
 }
+
+}  // namespace
+
+HG_KERNEL_FAMILY(segment, registerSegmentKernels);
 
 }  // namespace hg

@@ -55,6 +55,8 @@ void groupsForRef(const CpuKernelArgs& a) {
 
 }  // namespace
 
+namespace {
+
 void registerUtilKernels(KernelRegistry& r) {
   auto k = [&](const char* name, uint32_t buffers, uint32_t paramBytes, CpuKernelFn fn,
                std::span<const uint32_t> spirv, const char* entry) {
@@ -67,5 +69,9 @@ void registerUtilKernels(KernelRegistry& r) {
   k("util.groups_for", 2, sizeof(UtilCountParams), groupsForRef,
     HG_SPV(hg_spv_util_groups_for), "util_groups_for");
 }
+
+}  // namespace
+
+HG_KERNEL_FAMILY(util, registerUtilKernels);
 
 }  // namespace hg
