@@ -10,47 +10,13 @@
 #define HG_OCTREE_CORE_H
 #include "octree/octree_params.h"
 
-#if defined(__cplusplus)
-#include <bit>
-#include <cmath>
-#define HG_OFN inline
-#define HG_OU(x) static_cast<hg_uint>(x)
-#define HG_OI(x) static_cast<hg_int>(x)
-#define HG_OF(x) static_cast<float>(x)
-#define HG_AS_FLOAT(u) std::bit_cast<float>(static_cast<hg_uint>(u))
-#define HG_FLOORF(x) std::floor(x)
-#define HG_PRECISE
-#define HG_OCT_BUFS_PARAM [[maybe_unused]] const hg_uint *cam, [[maybe_unused]] const hg_uint *pyr, [[maybe_unused]] const hg_uint *sta,
-#define HG_OCT_BUFS_ARG cam, pyr, sta,
-#define HG_OCT_TREE_PARAM [[maybe_unused]] hg_uint *work, [[maybe_unused]] hg_uint *tree,
-#define HG_OCT_TREE_ARG work, tree,
-namespace hg {
-#elif defined(__OPENCL_VERSION__)
-#pragma OPENCL FP_CONTRACT OFF
-#define HG_OFN inline
-#define HG_OU(x) ((hg_uint)(x))
-#define HG_OI(x) ((hg_int)(x))
-#define HG_OF(x) ((float)(x))
-#define HG_AS_FLOAT(u) as_float((uint)(u))
-#define HG_FLOORF(x) floor(x)
-#define HG_PRECISE
-#define HG_OCT_BUFS_PARAM global const uint *cam, global const uint *pyr, global const uint *sta,
-#define HG_OCT_BUFS_ARG cam, pyr, sta,
-#define HG_OCT_TREE_PARAM global uint *work, global uint *tree,
-#define HG_OCT_TREE_ARG work, tree,
-#else  // GLSL: the buffers cam[], pyr[], sta[], work[], tree[] are declared before the include
-#define HG_OFN
-#define HG_OU(x) uint(x)
-#define HG_OI(x) int(x)
-#define HG_OF(x) float(x)
-#define HG_AS_FLOAT(u) uintBitsToFloat(uint(u))
-#define HG_FLOORF(x) floor(x)
-#define HG_PRECISE precise
-#define HG_OCT_BUFS_PARAM
-#define HG_OCT_BUFS_ARG
-#define HG_OCT_TREE_PARAM
-#define HG_OCT_TREE_ARG
-#endif
+#include "common/hg_port.h"
+
+#define HG_OCT_BUFS_PARAM HG_PARAM(const hg_uint* cam) HG_PARAM(const hg_uint* pyr) HG_PARAM(const hg_uint* sta)
+#define HG_OCT_BUFS_ARG HG_ARG(cam) HG_ARG(pyr) HG_ARG(sta)
+#define HG_OCT_TREE_PARAM HG_PARAM(hg_uint* work) HG_PARAM(hg_uint* tree)
+#define HG_OCT_TREE_ARG HG_ARG(work) HG_ARG(tree)
+HG_CORE_BEGIN
 
 // Projection result flags.
 #define HG_OCT_P_BEHIND 1u   // some corner is not in front of the camera (w <= 1 mm)
@@ -84,9 +50,9 @@ HG_STRUCT(OctRect) {
   hg_uint flags;
 };
 
-HG_OFN hg_int octMinI(hg_int a, hg_int b) { return a < b ? a : b; }
-HG_OFN hg_int octMaxI(hg_int a, hg_int b) { return a > b ? a : b; }
-HG_OFN hg_uint octMinU(hg_uint a, hg_uint b) { return a < b ? a : b; }
+HG_FN hg_int octMinI(hg_int a, hg_int b) { return a < b ? a : b; }
+HG_FN hg_int octMaxI(hg_int a, hg_int b) { return a > b ? a : b; }
+HG_FN hg_uint octMinU(hg_uint a, hg_uint b) { return a < b ? a : b; }
 
 // Pixels within 1/64 pixel of the projection count as touched: the float projection is within
 // about 1e-3 pixel of the exact one for a cell of a few metres.
@@ -99,38 +65,38 @@ HG_OFN hg_uint octMinU(hg_uint a, hg_uint b) { return a < b ? a : b; }
 // "after the image"). `guess` approximates x/w; exact multiply-and-compare steps settle the
 // result, so it does not depend on how precisely a backend divides. hi is lo or lo + 1, since
 // the two offsets differ by less than a pixel.
-HG_OFN hg_int octPixelLo(float x, float w, float guess, hg_int W) {
+HG_FN hg_int octPixelLo(float x, float w, float guess, hg_int W) {
   HG_PRECISE float g = guess + HG_OCT_C_LO;
   g = g < -2.0f ? -2.0f : g;
-  g = g > HG_OF(W + 1) ? HG_OF(W + 1) : g;
-  hg_int i = octMaxI(-1, octMinI(W, HG_OI(HG_FLOORF(g))));
+  g = g > HG_F(W + 1) ? HG_F(W + 1) : g;
+  hg_int i = octMaxI(-1, octMinI(W, HG_I(HG_FLOORF(g))));
   for (;;) {
-    HG_PRECISE float t = (HG_OF(i) - HG_OCT_C_LO) * w;
+    HG_PRECISE float t = (HG_F(i) - HG_OCT_C_LO) * w;
     if (i <= -1 || t <= x) break;
     i -= 1;
   }
   for (;;) {
-    HG_PRECISE float t = (HG_OF(i + 1) - HG_OCT_C_LO) * w;
+    HG_PRECISE float t = (HG_F(i + 1) - HG_OCT_C_LO) * w;
     if (i >= W || t > x) break;
     i += 1;
   }
   return i;
 }
-HG_OFN hg_int octPixelHi(float x, float w, hg_int lo, hg_int W) {
-  HG_PRECISE float t = (HG_OF(lo + 1) - HG_OCT_C_HI) * w;
+HG_FN hg_int octPixelHi(float x, float w, hg_int lo, hg_int W) {
+  HG_PRECISE float t = (HG_F(lo + 1) - HG_OCT_C_HI) * w;
   return (lo < W && t <= x) ? lo + 1 : lo;
 }
 
 // The touched pixels of the box [g, g + span]^3 (finest-grid units) in camera table entry cb.
-HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span) {
+HG_FN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span) {
   OctRect r;
   r.x0 = 0;
   r.y0 = 0;
   r.x1 = 0;
   r.y1 = 0;
   r.flags = 0u;
-  hg_int W = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]);
-  hg_int H = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
+  hg_int W = HG_I(cam[cb + HG_OCT_CAM_WIDTH]);
+  hg_int H = HG_I(cam[cb + HG_OCT_CAM_HEIGHT]);
   float p0 = HG_AS_FLOAT(cam[cb + 0u]), p1 = HG_AS_FLOAT(cam[cb + 1u]), p2 = HG_AS_FLOAT(cam[cb + 2u]),
               p3 = HG_AS_FLOAT(cam[cb + 3u]);
   float p4 = HG_AS_FLOAT(cam[cb + 4u]), p5 = HG_AS_FLOAT(cam[cb + 5u]), p6 = HG_AS_FLOAT(cam[cb + 6u]),
@@ -139,8 +105,8 @@ HG_OFN OctRect octProject(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy, 
               p11 = HG_AS_FLOAT(cam[cb + 11u]);
   // Each product and partial sum once: corner k's u is ((p0 x + p1 y) + p2 z) + p3 with the same
   // operations in the same order whichever corner shares them.
-  float fx0 = HG_OF(gx), fx1 = HG_OF(gx + span), fy0 = HG_OF(gy), fy1 = HG_OF(gy + span);
-  float fz0 = HG_OF(gz), fz1 = HG_OF(gz + span);
+  float fx0 = HG_F(gx), fx1 = HG_F(gx + span), fy0 = HG_F(gy), fy1 = HG_F(gy + span);
+  float fz0 = HG_F(gz), fz1 = HG_F(gz + span);
   HG_PRECISE float ux[2] = {p0 * fx0, p0 * fx1};
   HG_PRECISE float uy[2] = {p1 * fy0, p1 * fy1};
   HG_PRECISE float uz[2] = {p2 * fz0, p2 * fz1};
@@ -198,7 +164,7 @@ OctRect HG_OCT_FAST_PROJECT(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint gx, hg_uint gy
 #endif
 
 // One bit of a pyramid node: plane 0 any, 1 all, 2 changed (see quadtree_params.h).
-HG_OFN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint plane, hg_uint x, hg_uint y) {
+HG_FN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint plane, hg_uint x, hg_uint y) {
   hg_uint lb = cb + HG_OCT_CAM_LEVEL + 5u * l;
   hg_uint word = pyr[pbase + cam[lb + 3u] + plane * cam[lb + 4u] + y * cam[lb + 2u] + (x >> 5u)];
   return (word >> (x & 31u)) & 1u;
@@ -207,7 +173,7 @@ HG_OFN hg_uint octBit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg
 // One pyramid node of a walk (see octWalk), given what the walk has seen so far (bit 0: an empty
 // pixel, bit 1: a full one): returns the new `seen` | action << 2, action 0: the node is
 // settled, 1: the walk's answer is known (a change, or both kinds of pixel), 2: look inside it.
-HG_OFN hg_uint octVisit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint x, hg_uint y, bool inside,
+HG_FN hg_uint octVisit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, hg_uint x, hg_uint y, bool inside,
                         hg_uint changes, hg_uint seen) {
   if (changes != 0u) {
     if (octBit(HG_OCT_BUFS_ARG cb, pbase, l, 2u, x, y) == 0u) return seen;
@@ -225,14 +191,14 @@ HG_OFN hg_uint octVisit(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, hg_uint l, 
 
 // Level 0 read row by row over r: the same answers as octWalk's descent (one bit per pixel,
 // 32 pixels per word), cheaper for rectangles of a few rows.
-HG_OFN hg_uint octScanRows(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
+HG_FN hg_uint octScanRows(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
   hg_uint lb = cb + HG_OCT_CAM_LEVEL;
   hg_uint pitch = cam[lb + 2u];
   hg_uint base = pbase + cam[lb + 3u] + (changes != 0u ? 2u * cam[lb + 4u] : 0u);
-  hg_uint x0 = HG_OU(r.x0), x1 = HG_OU(r.x1);
+  hg_uint x0 = HG_U(r.x0), x1 = HG_U(r.x1);
   hg_uint w0 = x0 >> 5u, w1 = (x1 - 1u) >> 5u;
   hg_uint seen = 0u;
-  for (hg_uint y = HG_OU(r.y0); y < HG_OU(r.y1); ++y)
+  for (hg_uint y = HG_U(r.y0); y < HG_U(r.y1); ++y)
     for (hg_uint wi = w0; wi <= w1; ++wi) {
       hg_uint lo = wi == w0 ? (x0 & 31u) : 0u, hi = wi == w1 ? ((x1 - 1u) & 31u) : 31u;
       hg_uint mask = (0xFFFFFFFFu >> (31u - hi)) & (0xFFFFFFFFu << lo);
@@ -255,10 +221,10 @@ HG_OFN hg_uint octScanRows(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect 
 // 2x2 nodes of the finest level whose nodes are at least as large as r, which settle most
 // rectangles; what they leave open is read row by row at level 0 when r has few rows, else by
 // descending from them, stopping at coherent nodes and as soon as the answer is known.
-HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
+HG_FN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, hg_uint changes) {
   hg_uint W = cam[cb + HG_OCT_CAM_WIDTH], H = cam[cb + HG_OCT_CAM_HEIGHT];
   hg_uint levels = cam[cb + HG_OCT_CAM_LEVELS];
-  hg_uint x0 = HG_OU(r.x0), y0 = HG_OU(r.y0), x1 = HG_OU(r.x1), y1 = HG_OU(r.y1);
+  hg_uint x0 = HG_U(r.x0), y0 = HG_U(r.y0), x1 = HG_U(r.x1), y1 = HG_U(r.y1);
   hg_uint ext = (x1 - x0) > (y1 - y0) ? (x1 - x0) : (y1 - y0);
   hg_uint L = 0u;
   while (L + 1u < levels && (1u << L) < ext) L += 1u;
@@ -320,9 +286,9 @@ HG_OFN hg_uint octWalk(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r, h
 #ifndef HG_OCT_CHANGE_LEVELS
 #define HG_OCT_CHANGE_LEVELS 2u
 #endif
-HG_OFN bool octChanged(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r) {
+HG_FN bool octChanged(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r) {
   hg_uint levels = cam[cb + HG_OCT_CAM_LEVELS];
-  hg_uint x0 = HG_OU(r.x0), y0 = HG_OU(r.y0), x1 = HG_OU(r.x1), y1 = HG_OU(r.y1);
+  hg_uint x0 = HG_U(r.x0), y0 = HG_U(r.y0), x1 = HG_U(r.x1), y1 = HG_U(r.y1);
   hg_uint ext = (x1 - x0) > (y1 - y0) ? (x1 - x0) : (y1 - y0);
   hg_uint L = 0u;
   while (L + 1u < levels && (1u << L) < ext) L += 1u;
@@ -342,7 +308,7 @@ HG_OFN bool octChanged(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r) {
 }
 
 // Camera c's vote on a node with touched pixels pr and static occlusion node st.
-HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
+HG_FN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   hg_uint cb = c * HG_OCT_CAM_WORDS;
   hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
   if ((flags & HG_OCT_CAM_PRESENT) == 0u) return HG_OCT_V_ABSTAIN;
@@ -366,7 +332,7 @@ HG_OFN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
 // grown by 1 + 1/32 of its extent (or from its extent when out of view), so that it holds every
 // descendant's touched pixels, which rounding may put a hair outside the node's own. Children
 // then test only the cameras that had a change there (octCheckNode).
-HG_OFN OctRect octChangeRect(OctRect r, hg_int W, hg_int H) {
+HG_FN OctRect octChangeRect(OctRect r, hg_int W, hg_int H) {
   hg_int ext = octMaxI(r.x1 - r.x0, r.y1 - r.y0);
   hg_int g = 1 + ext / 32;
   OctRect o;
@@ -383,11 +349,11 @@ HG_OFN OctRect octChangeRect(OctRect r, hg_int W, hg_int H) {
 // camera's plane has no rectangle and the camera's vote on it ignores the image, but its
 // children's votes do not: a node with children must see any change in that image, a leaf none.
 // A node with children looks at octChangeRect, so that its answer holds for its descendants.
-HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChildren) {
+HG_FN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChildren) {
   hg_uint cb = c * HG_OCT_CAM_WORDS;
   hg_uint flags = cam[cb + HG_OCT_CAM_FLAGS];
   if ((flags & HG_OCT_CAM_PRESENT) == 0u) return false;
-  hg_int W = HG_OI(cam[cb + HG_OCT_CAM_WIDTH]), H = HG_OI(cam[cb + HG_OCT_CAM_HEIGHT]);
+  hg_int W = HG_I(cam[cb + HG_OCT_CAM_WIDTH]), H = HG_I(cam[cb + HG_OCT_CAM_HEIGHT]);
   if ((r.flags & HG_OCT_P_BEHIND) != 0u) {
     if (!hasChildren) return false;
     r.x0 = 0;
@@ -406,8 +372,8 @@ HG_OFN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChi
 
 // Cameras a node must test for changes: those its parent found changed (see octCheckNode);
 // cameras from HG_OCT_MASK_CAMERAS on have no bit and are always tested.
-HG_OFN bool octCandidate(hg_uint cand, hg_uint c) { return c >= HG_OCT_MASK_CAMERAS || ((cand >> c) & 1u) != 0u; }
-HG_OFN hg_uint octMaskBit(hg_uint c) { return c < HG_OCT_MASK_CAMERAS ? (1u << c) : 0u; }
+HG_FN bool octCandidate(hg_uint cand, hg_uint c) { return c >= HG_OCT_MASK_CAMERAS || ((cand >> c) & 1u) != 0u; }
+HG_FN hg_uint octMaskBit(hg_uint c) { return c < HG_OCT_MASK_CAMERAS ? (1u << c) : 0u; }
 
 // The votes so far on one node.
 HG_STRUCT(OctVotes) {
@@ -418,7 +384,7 @@ HG_STRUCT(OctVotes) {
   hg_uint freeCam;     // the camera that voted free, + 1 (0: none)
 };
 
-HG_OFN OctVotes octNoVotes() {
+HG_FN OctVotes octNoVotes() {
   OctVotes a;
   a.free = 0u;
   a.evidence = 0u;
@@ -431,12 +397,12 @@ HG_OFN OctVotes octNoVotes() {
 // A camera's vote as kept in a node's vote word: the HG_OCT_V_* value, with a MIXED vote over at
 // most 2x2 pixels as HG_OCT_V_MIXED + 1 (children of such a node cannot be told apart any
 // better in that camera, so it is no evidence for a split).
-HG_OFN hg_uint octVoteCode(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, hg_uint st) {
+HG_FN hg_uint octVoteCode(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, hg_uint st) {
   hg_uint v = octVote(HG_OCT_BUFS_ARG c, r, st);
   return (v == HG_OCT_V_MIXED && r.x1 - r.x0 <= 2 && r.y1 - r.y0 <= 2) ? v + 1u : v;
 }
 
-HG_OFN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
+HG_FN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
   if (code == HG_OCT_V_FREE) {
     a.free = 1u;
     a.freeCam = c + 1u;
@@ -447,10 +413,10 @@ HG_OFN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
   return a;
 }
 
-HG_OFN hg_uint octStoredVote(hg_uint votes, hg_uint c) {
+HG_FN hg_uint octStoredVote(hg_uint votes, hg_uint c) {
   return c < HG_OCT_VOTE_CAMERAS ? (votes >> (HG_OCT_VOTE_BITS * c)) & 7u : HG_OCT_VOTE_NONE;
 }
-HG_OFN hg_uint octStoreVote(hg_uint votes, hg_uint c, hg_uint code) {
+HG_FN hg_uint octStoreVote(hg_uint votes, hg_uint c, hg_uint code) {
   if (c >= HG_OCT_VOTE_CAMERAS) return votes;
   hg_uint sh = HG_OCT_VOTE_BITS * c;
   return (votes & ~(7u << sh)) | (code << sh);
@@ -459,21 +425,21 @@ HG_OFN hg_uint octStoreVote(hg_uint votes, hg_uint c, hg_uint code) {
 // The votes a node with children keeps: HG_OCT_V_OUT as a plain abstention, since it says
 // nothing of the children (a hair of a child may touch the image, a child's static node may
 // not hide it).
-HG_OFN hg_uint octSplitVotes(hg_uint votes) {
+HG_FN hg_uint octSplitVotes(hg_uint votes) {
   for (hg_uint c = 0u; c < HG_OCT_VOTE_CAMERAS; ++c)
     if (octStoredVote(votes, c) == HG_OCT_V_OUT) votes = octStoreVote(votes, c, HG_OCT_V_ABSTAIN);
   return votes;
 }
 
 // The node's new state from the votes (octree.h states the rules).
-HG_OFN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
+HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
   if (a.free != 0u) return HG_OCT_FREE;
   bool split = p.depth < p.maxDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
   return split ? HG_OCT_MIXED : (a.seen != 0u ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
 }
 
 // The node decided afresh (the recursive reference walk's step).
-HG_OFN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
+HG_FN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
                          hg_uint st) {
   OctVotes a = octNoVotes();
   for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c)
@@ -481,18 +447,18 @@ HG_OFN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_u
   return octVerdict(p, a);
 }
 
-HG_OFN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
-HG_OFN hg_uint octItemBase(hg_uint i) { return HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS * i; }
+HG_FN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
+HG_FN hg_uint octItemBase(hg_uint i) { return HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS * i; }
 // The ring of free blocks: after the pool of `capacity` nodes, one word per block it can hold.
-HG_OFN hg_uint octRingBlocks(hg_uint capacity) { return (capacity - 1u) / 8u; }
-HG_OFN hg_uint octRingBase(hg_uint capacity) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * capacity; }
+HG_FN hg_uint octRingBlocks(hg_uint capacity) { return (capacity - 1u) / 8u; }
+HG_FN hg_uint octRingBase(hg_uint capacity) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * capacity; }
 
-HG_OFN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
+HG_FN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
   return (cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) != 0u;
 }
 
 // A node's share of its level's leaf counts (HG_OCT_B_LEAF, _OCC, _UNK).
-HG_OFN hg_uint octLeafBits(hg_uint state, bool hasChildren) {
+HG_FN hg_uint octLeafBits(hg_uint state, bool hasChildren) {
   if (hasChildren) return 0u;
   return HG_OCT_B_LEAF | (state == HG_OCT_OCCUPIED ? HG_OCT_B_OCC : 0u) | (state == HG_OCT_UNKNOWN ? HG_OCT_B_UNK : 0u);
 }
@@ -503,7 +469,7 @@ HG_OFN hg_uint octLeafBits(hg_uint state, bool hasChildren) {
 #define HG_OCT_GONE_OCC_SHIFT 4u
 #define HG_OCT_GONE_UNK_SHIFT 8u
 #define HG_OCT_GONE_MASK_SHIFT 16u
-HG_OFN hg_uint octGone(HG_OCT_TREE_PARAM hg_uint first) {
+HG_FN hg_uint octGone(HG_OCT_TREE_PARAM hg_uint first) {
   hg_uint leaves = 0u, occupied = 0u, unknown = 0u, mask = 0u;
   for (hg_uint k = 0u; k < 8u; ++k) {
     hg_uint nb = octNodeBase(first + k);
@@ -520,7 +486,7 @@ HG_OFN hg_uint octGone(HG_OCT_TREE_PARAM hg_uint first) {
          (mask << HG_OCT_GONE_MASK_SHIFT);
 }
 
-HG_OFN hg_uint octBitCount8(hg_uint m) {
+HG_FN hg_uint octBitCount8(hg_uint m) {
   hg_uint n = 0u;
   for (hg_uint k = 0u; k < 8u; ++k) n += (m >> k) & 1u;
   return n;
@@ -528,7 +494,7 @@ HG_OFN hg_uint octBitCount8(hg_uint m) {
 
 // Items an item's action puts on the next level (act and gone: its HG_OCT_I_ACT and
 // HG_OCT_I_NEXT words as octree.check left them).
-HG_OFN hg_uint octItemCount(hg_uint act, hg_uint gone) {
+HG_FN hg_uint octItemCount(hg_uint act, hg_uint gone) {
   if (act == HG_OCT_A_NONE) return 0u;
   return act == HG_OCT_A_RELEASE ? octBitCount8(gone >> HG_OCT_GONE_MASK_SHIFT) : 8u;
 }
@@ -542,7 +508,7 @@ HG_OFN hg_uint octItemCount(hg_uint act, hg_uint gone) {
 // everything). Only cameras in the item's candidates (its parent's changed cameras) can have a
 // change under it. A free node keeps only its freeing camera's vote: it is the only one tested
 // while it stays free.
-HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
+HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
   if (item >= work[HG_OCT_WH_COUNT + p.depth]) return;
   hg_uint ib = octItemBase(work[HG_OCT_WH_START + p.depth] + item);
   hg_uint nb = octNodeBase(work[ib + HG_OCT_I_NODE]);
@@ -640,7 +606,7 @@ HG_OFN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p
 
 // The block a frame's allocation number `ord` takes: free blocks from the ring first (released
 // in earlier frames only, so nothing this frame still reads them), then new ones.
-HG_OFN hg_uint octAllocBlock(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint ord) {
+HG_FN hg_uint octAllocBlock(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint ord) {
   hg_uint free0 = tree[HG_OCT_H_FREE];
   if (ord < free0) return tree[octRingBase(p.capacity) + (tree[HG_OCT_H_HEAD] + ord) % octRingBlocks(p.capacity)];
   return tree[HG_OCT_H_BLOCKS] + (ord - free0);
@@ -648,7 +614,7 @@ HG_OFN hg_uint octAllocBlock(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint ord)
 
 // octree.emit for item `item` of level p.depth (after octree.scan): the items of its children
 // for the next level, and the block they live in allocated or released.
-HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
+HG_FN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
   if (item >= work[HG_OCT_WH_COUNT + p.depth] || tree[HG_OCT_H_OVERFLOW] != 0u) return;
   hg_uint ib = octItemBase(work[HG_OCT_WH_START + p.depth] + item);
   hg_uint a = work[ib + HG_OCT_I_ACT];
@@ -697,7 +663,7 @@ HG_OFN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
 // octree.scan's per-item step, in item order: the item's children's items start at `next`, its
 // allocation or release is number `ord` of the frame. A release also keeps the mask of its
 // block's nodes with children (22 bits number the 4 M blocks of the largest pool, 2^25 nodes).
-HG_OFN void octScanItem(HG_OCT_TREE_PARAM hg_uint i, hg_uint next, hg_uint ord) {
+HG_FN void octScanItem(HG_OCT_TREE_PARAM hg_uint i, hg_uint next, hg_uint ord) {
   hg_uint ib = octItemBase(i);
   hg_uint act = work[ib + HG_OCT_I_ACT] & 3u;
   hg_uint gone = work[ib + HG_OCT_I_NEXT];
@@ -713,7 +679,7 @@ HG_OFN void octScanItem(HG_OCT_TREE_PARAM hg_uint i, hg_uint next, hg_uint ord) 
 // from item `next`, unless the work list or the pool would overflow (then the tree is marked
 // incomplete and the descent stops). On the deepest level, the pool's bookkeeping for the next
 // frame: `allocs` and `releases` are the frame's totals.
-HG_OFN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg_uint items, hg_uint allocs,
+HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg_uint items, hg_uint allocs,
                           hg_uint releases, hg_uint checked, hg_uint kept, hg_uint changed, hg_uint leaves,
                           hg_uint occupied, hg_uint unknown, hg_uint goneLeaves, hg_uint goneOccupied,
                           hg_uint goneUnknown) {
@@ -763,7 +729,7 @@ HG_STRUCT(OctScanCounts) {
   hg_uint gone[3];
 };
 
-HG_OFN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
+HG_FN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
   OctScanCounts n;
   n.items = 0u;
   n.allocs = 0u;
@@ -785,7 +751,7 @@ HG_OFN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
 
 // Numbers the actions of items [b, e), whose children's items start at item `next` and whose
 // allocations and releases are numbered from `allocs` and `releases`.
-HG_OFN void octScanNumber(HG_OCT_TREE_PARAM hg_uint b, hg_uint e, hg_uint next, hg_uint allocs, hg_uint releases) {
+HG_FN void octScanNumber(HG_OCT_TREE_PARAM hg_uint b, hg_uint e, hg_uint next, hg_uint allocs, hg_uint releases) {
   for (hg_uint i = b; i < e; ++i) {
     hg_uint act = work[octItemBase(i) + HG_OCT_I_ACT] & 3u;
     hg_uint g = work[octItemBase(i) + HG_OCT_I_NEXT];
@@ -798,13 +764,11 @@ HG_OFN void octScanNumber(HG_OCT_TREE_PARAM hg_uint b, hg_uint e, hg_uint next, 
 
 // octree.scan's last step for the level's totals n (allocs and releases counted from the frame's
 // start), its items ending at item `next`.
-HG_OFN void octScanLevel(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, OctScanCounts n) {
+HG_FN void octScanLevel(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, OctScanCounts n) {
   octScanFinish(HG_OCT_TREE_ARG p, next, n.items, n.allocs, n.releases, n.bits[0], n.bits[1], n.bits[2],
                 n.bits[3] - n.bits[6], n.bits[4] - n.bits[7], n.bits[5] - n.bits[8], n.gone[0], n.gone[1], n.gone[2]);
 }
 
-#if defined(__cplusplus)
-}  // namespace hg
-#endif
+HG_CORE_END
 
 #endif

@@ -3,21 +3,12 @@
 // GLSL declares those three before the include.
 #ifndef HG_OCTREE_ROBOT_H
 #define HG_OCTREE_ROBOT_H
+#include "common/hg_port.h"
 #include "octree/octree_params.h"
 
-#if defined(__cplusplus)
-#define HG_ORB_FN inline
-#define HG_ORB_BUFS const hg_uint *cam, const hg_uint *robot, hg_uint *pyr,
-namespace hg {
-#elif defined(__OPENCL_VERSION__)
-#define HG_ORB_FN inline
-#define HG_ORB_BUFS global const uint *cam, global const uint *robot, global uint *pyr,
-#else
-#define HG_ORB_FN
-#define HG_ORB_BUFS
-#endif
+HG_CORE_BEGIN
 
-HG_ORB_FN void octMergeRobotWord(HG_ORB_BUFS OctreeRobotParams p, hg_uint i) {
+HG_FN void octMergeRobotWord(HG_PARAM(const hg_uint* cam) HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* pyr) OctreeRobotParams p, hg_uint i) {
   if (i >= p.words) return;
   const hg_uint e = p.camera * HG_OCT_CAM_WORDS;
   const hg_uint both = HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT;
@@ -35,9 +26,6 @@ HG_ORB_FN void octMergeRobotWord(HG_ORB_BUFS OctreeRobotParams p, hg_uint i) {
   }
 }
 
-#if defined(__cplusplus)
-}  // namespace hg
-#endif
-#undef HG_ORB_FN
-#undef HG_ORB_BUFS
+HG_CORE_END
+
 #endif

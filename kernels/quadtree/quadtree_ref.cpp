@@ -6,6 +6,7 @@
 #include "kernels/kernels.h"
 #include "quadtree/quadtree.cl.h"
 #include "quadtree/quadtree.h"
+#include "quadtree/quadtree_core.h"
 #if HG_HAVE_SPIRV
 #include "quadtree/quadtree_base.spv.h"
 #include "quadtree/quadtree_reduce.spv.h"
@@ -24,15 +25,13 @@ namespace {
 
 uint32_t validBits(uint32_t n) { return n >= 32 ? 0xffffffffu : ((1u << n) - 1u); }
 
-struct Word3 {
-  uint32_t any, all, chg;  // the three planes of one word
-};
-constexpr Word3 kNeutral{0u, 0xffffffffu, 0u};
+using Word3 = QtWord3;
 
-// Level-0 word (wx, y): 32 pixels; the neutral value outside the level.
+// Level-0 word (wx, y): 32 pixels, one at a time (the specification qtLevel0Word's byte tricks
+// are checked against); the neutral value outside the level.
 Word3 level0Word(const QuadtreeBaseParams& p, const uint8_t* mask, const uint32_t* prev,
                  uint32_t wx, uint32_t y) {
-  if (wx >= p.pitch || y >= p.height) return kNeutral;
+  if (wx >= p.pitch || y >= p.height) return qtNeutral();
   const uint32_t x0 = wx * 32;
   const uint32_t n = std::min(32u, p.width - x0);
   uint32_t set = 0;
@@ -42,37 +41,6 @@ Word3 level0Word(const QuadtreeBaseParams& p, const uint8_t* mask, const uint32_
   return {set,                                                   // any
           set | ~valid,                                          // all: padding is neutral (1)
           p.hasPrevious ? (set ^ prev[y * p.pitch + wx]) : valid};  // chg
-}
-
-// Gathers the even bits of x into the low 16 bits.
-uint32_t evenBits(uint32_t x) {
-  x &= 0x55555555u;
-  x = (x | (x >> 1)) & 0x33333333u;
-  x = (x | (x >> 2)) & 0x0f0f0f0fu;
-  x = (x | (x >> 4)) & 0x00ff00ffu;
-  x = (x | (x >> 8)) & 0x0000ffffu;
-  return x;
-}
-
-// One parent word from its 2x2 child words (rows r0, r1; lo covers parent nodes 0..15, hi
-// 16..31): `all` combines with AND, `any` and `chg` with OR, vertically then in pairs.
-uint32_t parentWord(uint32_t r0lo, uint32_t r0hi, uint32_t r1lo, uint32_t r1hi, bool isAll) {
-  uint32_t lo = isAll ? (r0lo & r1lo) : (r0lo | r1lo);
-  uint32_t hi = isAll ? (r0hi & r1hi) : (r0hi | r1hi);
-  lo = isAll ? (lo & (lo >> 1)) : (lo | (lo >> 1));  // horizontal pairs land on even bits
-  hi = isAll ? (hi & (hi >> 1)) : (hi | (hi >> 1));
-  return evenBits(lo) | (evenBits(hi) << 16);
-}
-
-Word3 parentWord3(const Word3& a, const Word3& b, const Word3& c, const Word3& d) {
-  return {parentWord(a.any, b.any, c.any, d.any, false), parentWord(a.all, b.all, c.all, d.all, true),
-          parentWord(a.chg, b.chg, c.chg, d.chg, false)};
-}
-
-void store(uint32_t* pyr, uint32_t word, uint32_t plane, const Word3& w) {
-  pyr[word] = w.any;
-  pyr[word + plane] = w.all;
-  pyr[word + 2 * plane] = w.chg;
 }
 
 // Invocation (wx, y) of quadtree.base: level-0 words (2wx..2wx+1, 2y..2y+1) and level-1 word
@@ -85,24 +53,11 @@ void baseInvocation(const QuadtreeBaseParams& p, const uint8_t* mask, const uint
     for (uint32_t h = 0; h < 2; ++h) {
       const uint32_t cx = 2 * wx + h, cy = 2 * y + r;
       w[r][h] = level0Word(p, mask, prev, cx, cy);
-      if (cx < p.pitch && cy < p.height) store(out, cy * p.pitch + cx, p.plane, w[r][h]);
+      if (cx < p.pitch && cy < p.height) HG_QT_STORE(out, cy * p.pitch + cx, p.plane, w[r][h]);
     }
   if (p.level1Pitch == 0) return;
-  store(out, p.level1Offset + y * p.level1Pitch + wx, p.level1Pitch * p.level1Height,
-        parentWord3(w[0][0], w[0][1], w[1][0], w[1][1]));
-}
-
-// Invocation (wx, y) of quadtree.reduce: destination word (wx, y) from the level below.
-void reduceInvocation(const QuadtreeReduceParams& p, uint32_t* pyr, uint32_t wx, uint32_t y) {
-  if (wx >= p.dstPitch || y >= p.dstHeight) return;
-  auto src = [&](uint32_t sx, uint32_t sy) {
-    if (sx >= p.srcPitch || sy >= p.srcHeight) return kNeutral;
-    const uint32_t i = p.srcOffset + sy * p.srcPitch + sx;
-    return Word3{pyr[i], pyr[i + p.srcPlane], pyr[i + 2 * p.srcPlane]};
-  };
-  store(pyr, p.dstOffset + y * p.dstPitch + wx, p.dstPlane,
-        parentWord3(src(2 * wx, 2 * y), src(2 * wx + 1, 2 * y), src(2 * wx, 2 * y + 1),
-                    src(2 * wx + 1, 2 * y + 1)));
+  HG_QT_STORE(out, p.level1Offset + y * p.level1Pitch + wx, p.level1Pitch * p.level1Height,
+              qtParentWord3(w[0][0], w[0][1], w[1][0], w[1][1]));
 }
 
 template <class F>
@@ -126,7 +81,7 @@ void baseRef(const CpuKernelArgs& a) {
 void reduceRef(const CpuKernelArgs& a) {
   const auto& p = a.param<QuadtreeReduceParams>();
   forEachInvocation2D(a, [&](uint32_t wx, uint32_t y) {
-    reduceInvocation(p, a.buffers[0].as<uint32_t>(), wx, y);
+    qtReduce(a.buffers[0].as<uint32_t>(), p, wx, y);
   });
 }
 
@@ -302,7 +257,7 @@ void baseFast(const CpuKernelArgs& a) {
         baseRows(mask + size_t(y) * p.width, p.hasPrevious ? prev + w0 : nullptr, out + w0,
                  out + p.plane + w0, out + 2 * p.plane + w0, cx0, whole);
         for (uint32_t cx = whole; cx < cx1; ++cx)
-          store(out, uint32_t(w0) + cx, p.plane, level0Word(rowParams, mask, prev, cx, y));
+          HG_QT_STORE(out, uint32_t(w0) + cx, p.plane, level0Word(rowParams, mask, prev, cx, y));
       }
       if (p.level1Pitch) reduceRows(level1, out, y1, wx0, wx1);
     }
@@ -321,7 +276,7 @@ std::vector<uint32_t> quadtreeReference(const QuadtreeLayout& layout, const uint
   for (uint32_t l = 2; l < layout.levelCount(); ++l) {
     const QuadtreeReduceParams rp = layout.reduceParams(l);
     for (uint32_t y = 0; y < rp.dstHeight; ++y)
-      for (uint32_t wx = 0; wx < rp.dstPitch; ++wx) reduceInvocation(rp, out.data(), wx, y);
+      for (uint32_t wx = 0; wx < rp.dstPitch; ++wx) qtReduce(out.data(), rp, wx, y);
   }
   return out;
 }

@@ -6,6 +6,7 @@
 #include "engine/kernel_registry.h"
 #include "kernels/kernels.h"
 #include "raster/raster.cl.h"
+#include "raster/raster_core.h"
 #include "raster/raster_params.h"
 #if HG_HAVE_SPIRV
 #include "raster/raster_triangles.spv.h"
@@ -13,34 +14,6 @@
 
 namespace hg {
 namespace {
-
-struct Coverage {
-  bool covered;
-  uint32_t depth;
-};
-
-// Whether the record's triangle covers pixel (x, y), exactly as the GPU kernels evaluate it.
-bool covers(const int32_t* r, int32_t x, int32_t y) {
-  if (x < r[9] || y < r[10] || x > r[11] || y > r[12]) return false;
-  const int32_t dx = x - r[9], dy = y - r[10];
-  for (int e = 0; e < 3; ++e)
-    if (r[3 * e + 2] + r[3 * e] * dx + r[3 * e + 1] * dy < 0) return false;
-  return true;
-}
-
-Coverage pixel(const RasterParams& p, const int32_t* records, const uint32_t* ranges,
-               const uint32_t* tris, uint32_t x, uint32_t y) {
-  const uint32_t tile = (y / HG_RASTER_TILE_H) * p.tilesX + x / HG_RASTER_TILE_W;
-  Coverage c{false, 0xffffffffu};
-  for (uint32_t j = 0; j < ranges[2 * tile + 1]; ++j) {
-    const int32_t* r = records + size_t(tris[ranges[2 * tile] + j]) * HG_RASTER_RECORD_WORDS;
-    if (!covers(r, int32_t(x), int32_t(y))) continue;
-    c.covered = true;
-    c.depth = std::min(c.depth, uint32_t(r[HG_RASTER_DEPTH_WORD]));
-  }
-  if (!c.covered) c.depth = 0;
-  return c;
-}
 
 // One invocation per mask word: four pixels in memory order, which may span two rows.
 void trianglesRef(const CpuKernelArgs& a) {
@@ -59,7 +32,7 @@ void trianglesRef(const CpuKernelArgs& a) {
       for (uint32_t k = 0; k < 4; ++k) {
         const uint32_t b = 4 * w + k;
         if (b >= pixels) break;
-        const Coverage c = pixel(p, records, ranges, tris, b % p.width, b / p.width);
+        const RsPixel c = rsPixel(records, ranges, tris, p, b % p.width, b / p.width);
         if (c.covered) word |= 0xffu << (8 * k);
         if (p.writeDepth) depth[b] = c.depth;
       }

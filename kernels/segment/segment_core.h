@@ -5,22 +5,10 @@
 // The algorithm and its sources are described in segment.h.
 #ifndef HG_SEGMENT_CORE_H
 #define HG_SEGMENT_CORE_H
+#include "common/hg_port.h"
 #include "segment/segment_params.h"
 
-#if defined(__cplusplus)
-#define HG_FN inline
-#define HG_U(x) static_cast<hg_uint>(x)
-#define HG_I(x) static_cast<hg_int>(x)
-namespace hg {
-#elif defined(__OPENCL_VERSION__)
-#define HG_FN inline
-#define HG_U(x) ((hg_uint)(x))
-#define HG_I(x) ((hg_int)(x))
-#else
-#define HG_FN
-#define HG_U(x) uint(x)
-#define HG_I(x) int(x)
-#endif
+HG_CORE_BEGIN
 
 // One pixel's background model: K stored colour patterns and their weights (the connections of
 // the pattern neurons to the background summation neuron).
@@ -156,10 +144,6 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
   return res;
 }
 
-#if defined(__cplusplus)
-}  // namespace hg
-#endif
-#undef HG_FN
-#undef HG_U
-#undef HG_I
+HG_CORE_END
+
 #endif
