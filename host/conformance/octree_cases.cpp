@@ -133,25 +133,28 @@ std::string statsMismatch(std::span<const uint32_t> t, uint32_t maxDepth) {
   uint32_t nodes = 0;
   auto walk = [&](auto&& self, uint32_t n, uint32_t d) -> void {
     ++nodes;
-    if (const uint32_t c = octreeChild(t, n)) {
+    const OctreeNodeRecord node = octreeNode(t, n);
+    if (const uint32_t c = node.firstChild) {
       for (uint32_t k = 0; k < 8; ++k) self(self, c + k, d + 1);
       return;
     }
-    const uint32_t s = octreeState(t, n);
+    const uint32_t s = node.state();
     ++want[d][0];
     want[d][1] += s == HG_OCT_OCCUPIED;
     want[d][2] += s == HG_OCT_UNKNOWN;
   };
   walk(walk, 0, 0);  // after octreePreorder, which rejects child links outside the pool
-  if (nodes != octreeNodeCount(t))
-    return std::to_string(octreeNodeCount(t)) + " nodes in use in the header, " + std::to_string(nodes) + " in the tree";
-  const uint32_t words[3] = {HG_OCT_S_LEAVES, HG_OCT_S_OCCUPIED, HG_OCT_S_UNKNOWN};
-  for (uint32_t d = 0; d <= maxDepth; ++d)
+  const OctreeTreeHeader h = octreeHeader(t);
+  if (nodes != h.nodes)
+    return std::to_string(h.nodes) + " nodes in use in the header, " + std::to_string(nodes) + " in the tree";
+  const char* names[3] = {"leaves", "occupied leaves", "unknown leaves"};
+  for (uint32_t d = 0; d <= maxDepth; ++d) {
+    const uint32_t have[3] = {h.levels[d].leaves, h.levels[d].occupied, h.levels[d].unknown};
     for (uint32_t k = 0; k < 3; ++k)
-      if (t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + words[k]] != want[d][k])
-        return "level " + std::to_string(d) + " statistic " + std::to_string(words[k]) + ": " +
-               std::to_string(t[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d + words[k]]) + " in the header, " +
+      if (have[k] != want[d][k])
+        return "level " + std::to_string(d) + " " + names[k] + ": " + std::to_string(have[k]) + " in the header, " +
                std::to_string(want[d][k]) + " in the tree";
+  }
   return {};
 }
 

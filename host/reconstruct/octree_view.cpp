@@ -26,19 +26,20 @@ OctState OctreeView::stateAt(const Eigen::Vector3d& p) const {
 OctreeStats OctreeView::stats() const {
   OctreeStats s;
   if (tree_.empty()) return s;
-  s.nodes = octreeNodeCount(tree_);
+  const OctreeTreeHeader h = octreeHeader(tree_);
+  s.nodes = h.nodes;
   const Eigen::Vector3d cell = root_.hi - root_.lo;
   for (uint32_t d = 0; d <= maxDepth_; ++d) {
-    const uint32_t* c = &tree_[HG_OCT_H_STATS + HG_OCT_STAT_WORDS * d];
+    const OctreeLevelStats& c = h.levels[d];
     const double volume = cell.prod() / double(uint64_t(1) << (3 * d));
-    s.visited += c[HG_OCT_S_CHECKED];
-    s.kept += c[HG_OCT_S_KEPT];
-    s.changed += c[HG_OCT_S_CHANGED];
-    s.leaves += c[HG_OCT_S_LEAVES];
-    s.occupiedLeaves += c[HG_OCT_S_OCCUPIED];
-    s.unknownLeaves += c[HG_OCT_S_UNKNOWN];
-    s.occupiedVolume += volume * c[HG_OCT_S_OCCUPIED];
-    s.unknownVolume += volume * c[HG_OCT_S_UNKNOWN];
+    s.visited += c.checked;
+    s.kept += c.kept;
+    s.changed += c.changed;
+    s.leaves += c.leaves;
+    s.occupiedLeaves += c.occupied;
+    s.unknownLeaves += c.unknown;
+    s.occupiedVolume += volume * c.occupied;
+    s.unknownVolume += volume * c.unknown;
   }
   return s;
 }

@@ -41,7 +41,8 @@ class OctreeView {
   // Node n (0 is the root; before the first frame the root is unknown).
   OctNode node(uint32_t n) const {
     if (tree_.empty()) return {};
-    return {octreeChild(tree_, n), OctState(octreeState(tree_, n))};
+    const OctreeNodeRecord r = octreeNode(tree_, n);
+    return {r.firstChild, OctState(r.state())};
   }
   uint32_t maxDepth() const { return maxDepth_; }
   uint32_t unknownDepth() const { return unknownDepth_; }

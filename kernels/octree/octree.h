@@ -238,19 +238,15 @@ class OctreeKernels {
 void uploadOctreeInputs(PassContext& ctx, const OctreeInputs& inputs, ResourceHandle cameras, ResourceHandle pyramids,
                         std::vector<uint32_t>& staging);
 
-// Nodes in use in a downloaded tree, node slots its pool has used (nodes are [0, extent)),
-// node i's state and first child (0: leaf).
-uint32_t octreeNodeCount(std::span<const uint32_t> tree);
-uint32_t octreeExtent(std::span<const uint32_t> tree);
-inline uint32_t octreeState(std::span<const uint32_t> tree, uint32_t i) {
-  return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT] & 3u;
+// Typed reads of a tree (header and nodes as laid out in octree_params.h). octreeHeader throws
+// std::invalid_argument for a span shorter than the header; octreeNode does not check i.
+OctreeTreeHeader octreeHeader(std::span<const uint32_t> tree);
+inline OctreeNodeRecord octreeNode(std::span<const uint32_t> tree, uint32_t i) {
+  const uint32_t* w = &tree[HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * i];
+  return {w[HG_OCT_N_CHILD], w[HG_OCT_N_RESULT], w[HG_OCT_N_VOTES]};
 }
-inline uint32_t octreeChild(std::span<const uint32_t> tree, uint32_t i) {
-  return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_CHILD];
-}
-inline uint32_t octreeResult(std::span<const uint32_t> tree, uint32_t i) {
-  return tree[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i + HG_OCT_N_RESULT];
-}
+// The words of a tree whose header says `extent` node slots are used.
+inline size_t octreeWords(uint32_t extent) { return HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * extent; }
 
 // The tree's node states in pre-order (children in octant order): a canonical form that does
 // not depend on how nodes are laid out.

@@ -101,6 +101,37 @@
 #define HG_OCT_N_VOTES 2   // cameras 0..9's votes on it, HG_OCT_VOTE_BITS each (see octCheckNode)
 #define HG_OCT_NODE_WORDS 3
 
+// The tree buffer's records as the host reads them (octree.h: octreeHeader, octreeNode): the
+// same words as the offsets above, one meaning per field; octree_passes.cpp checks that the two
+// agree. The kernels address words, since GLSL cannot alias a uint[] buffer as structs.
+#if defined(__cplusplus)
+struct OctreeLevelStats {
+  hg_uint checked;   // this frame: items whose projections were checked
+  hg_uint kept;      // this frame: subtrees kept untouched (no changed pixel under them)
+  hg_uint changed;   // this frame: nodes whose state or subdivision changed
+  hg_uint leaves;    // the tree's leaves at the level
+  hg_uint occupied;  // ... occupied leaves
+  hg_uint unknown;   // ... unknown leaves
+};
+struct OctreeTreeHeader {
+  hg_uint nodes;     // nodes in use
+  hg_uint overflow;  // 1: the frame ran out of nodes; the tree is incomplete
+  hg_uint extent;    // node slots ever used: nodes are [0, extent)
+  hg_uint ringHead;  // ring position of the first free block
+  hg_uint ringFree;  // free blocks in the ring
+  hg_uint blocks;    // blocks ever allocated
+  hg_uint taken;     // blocks the last frame took
+  hg_uint reserved;
+  OctreeLevelStats levels[HG_OCT_MAX_DEPTH + 1];
+};
+struct OctreeNodeRecord {
+  hg_uint firstChild;  // the first of 8 children, 0 for a leaf
+  hg_uint result;      // state (bits 0..1) | the camera that freed it + 1 (HG_OCT_R_FREE_CAM_SHIFT)
+  hg_uint votes;       // cameras 0..9's vote codes, HG_OCT_VOTE_BITS each
+  hg_uint state() const { return result & 3u; }
+};
+#endif
+
 // Vote codes kept per node and camera, so that a node re-checked for a change in some cameras
 // takes the others' votes from its previous self.
 #define HG_OCT_VOTE_BITS 3u

@@ -3,6 +3,8 @@
 #include <bit>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 
 #include "engine/error.h"
 #include "octree/octree.h"
@@ -131,6 +133,28 @@ OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32
   return p;
 }
 
+// The host's records and the kernels' word offsets describe one layout.
+static_assert(sizeof(OctreeTreeHeader) == HG_OCT_HEADER_WORDS * 4);
+static_assert(offsetof(OctreeTreeHeader, nodes) == HG_OCT_H_NODES * 4);
+static_assert(offsetof(OctreeTreeHeader, overflow) == HG_OCT_H_OVERFLOW * 4);
+static_assert(offsetof(OctreeTreeHeader, extent) == HG_OCT_H_EXTENT * 4);
+static_assert(offsetof(OctreeTreeHeader, ringHead) == HG_OCT_H_HEAD * 4);
+static_assert(offsetof(OctreeTreeHeader, ringFree) == HG_OCT_H_FREE * 4);
+static_assert(offsetof(OctreeTreeHeader, blocks) == HG_OCT_H_BLOCKS * 4);
+static_assert(offsetof(OctreeTreeHeader, taken) == HG_OCT_H_TAKEN * 4);
+static_assert(offsetof(OctreeTreeHeader, levels) == HG_OCT_H_STATS * 4);
+static_assert(sizeof(OctreeLevelStats) == HG_OCT_STAT_WORDS * 4);
+static_assert(offsetof(OctreeLevelStats, checked) == HG_OCT_S_CHECKED * 4);
+static_assert(offsetof(OctreeLevelStats, kept) == HG_OCT_S_KEPT * 4);
+static_assert(offsetof(OctreeLevelStats, changed) == HG_OCT_S_CHANGED * 4);
+static_assert(offsetof(OctreeLevelStats, leaves) == HG_OCT_S_LEAVES * 4);
+static_assert(offsetof(OctreeLevelStats, occupied) == HG_OCT_S_OCCUPIED * 4);
+static_assert(offsetof(OctreeLevelStats, unknown) == HG_OCT_S_UNKNOWN * 4);
+static_assert(sizeof(OctreeNodeRecord) == HG_OCT_NODE_WORDS * 4);
+static_assert(offsetof(OctreeNodeRecord, firstChild) == HG_OCT_N_CHILD * 4);
+static_assert(offsetof(OctreeNodeRecord, result) == HG_OCT_N_RESULT * 4);
+static_assert(offsetof(OctreeNodeRecord, votes) == HG_OCT_N_VOTES * 4);
+
 // ---------------------------------------------------------------- OctreePool
 
 OctreePool::OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
@@ -177,12 +201,14 @@ void OctreePool::grow() {
     device_.download(*treeBuf_, 0, old.data(), words * 4);
     ++extraTransfers_;
   }
-  const uint32_t head = old[HG_OCT_H_HEAD], free = old[HG_OCT_H_FREE], blocks = octRingBlocks(capacity_);
+  OctreeTreeHeader h = octreeHeader(old);
+  const uint32_t head = h.ringHead, free = h.ringFree, blocks = octRingBlocks(capacity_);
   const uint32_t* ring = old.data() + octRingBase(capacity_);
   capacity_ *= 2;
   allocate();
-  tree0_.assign(old.begin(), old.begin() + HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * old[HG_OCT_H_EXTENT]);
-  tree0_[HG_OCT_H_HEAD] = 0;
+  tree0_.assign(old.begin(), old.begin() + octreeWords(h.extent));
+  h.ringHead = 0;
+  std::memcpy(tree0_.data(), &h, sizeof h);
   ring0_.resize(free);
   for (uint32_t i = 0; i < free; ++i) ring0_[i] = ring[(head + i) % blocks];
   upload_ = true;
@@ -204,11 +230,14 @@ void OctreePool::beginFrame(bool force) {
   root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (bare_ ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
   root[HG_OCT_I_CAND] = 0xFFFFFFFFu;  // any camera may have changed
   if (bare_) {
-    tree0_.assign(HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS, 0);
-    tree0_[HG_OCT_H_NODES] = 1;
-    tree0_[HG_OCT_H_EXTENT] = 1;
-    tree0_[HG_OCT_HEADER_WORDS + HG_OCT_N_RESULT] = HG_OCT_UNKNOWN;
-    tree0_[HG_OCT_HEADER_WORDS + HG_OCT_N_VOTES] = HG_OCT_VOTES_NONE;
+    // A bare root: one node in use, unknown, with no camera's vote.
+    OctreeTreeHeader h{};
+    h.nodes = 1;
+    h.extent = 1;
+    const OctreeNodeRecord root{0, HG_OCT_UNKNOWN, HG_OCT_VOTES_NONE};
+    tree0_.assign(octreeWords(1), 0);
+    std::memcpy(tree0_.data(), &h, sizeof h);
+    std::memcpy(tree0_.data() + HG_OCT_HEADER_WORDS, &root, sizeof root);
     ring0_.clear();
     bare_ = false;
     extent_ = 1, taken_ = 0;
@@ -217,15 +246,15 @@ void OctreePool::beginFrame(bool force) {
     // The frame's own download covers the nodes the tree can reach unless it grows much faster
     // than the last frame did; endFrame() fetches the rest, if any.
     const uint64_t nodes = uint64_t(extent_) + extent_ / 4 + 16ull * taken_ + 4096;
-    readbackWords_ = std::min<uint64_t>(treeWords(), HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * nodes);
+    readbackWords_ = std::min<uint64_t>(treeWords(), octreeWords(uint32_t(std::min<uint64_t>(nodes, capacity_))));
     if (readback_.size() < readbackWords_) readback_.resize(readbackWords_);
   }
 }
 
 bool OctreePool::endFrame() {
   const auto* mapped = static_cast<const uint32_t*>(treeBuf_->mapped());
-  const uint32_t* header = hostMemory_ ? mapped : readback_.data();
-  if (header[HG_OCT_H_OVERFLOW]) {
+  const OctreeTreeHeader header = octreeHeader({hostMemory_ ? mapped : readback_.data(), HG_OCT_HEADER_WORDS});
+  if (header.overflow) {
     // Too many nodes after all: a larger pool, and the frame checked anew (the tree is
     // half-updated, so it cannot be kept).
     if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
@@ -234,10 +263,10 @@ bool OctreePool::endFrame() {
     upload_ = bare_ = true;
     return false;
   }
-  inUse_ = header[HG_OCT_H_NODES];
-  taken_ = header[HG_OCT_H_TAKEN];
-  extent_ = header[HG_OCT_H_EXTENT];
-  const size_t words = HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * extent_;
+  inUse_ = header.nodes;
+  taken_ = header.taken;
+  extent_ = header.extent;
+  const size_t words = octreeWords(extent_);
   if (hostMemory_) {
     view_ = {mapped, words};
     return true;

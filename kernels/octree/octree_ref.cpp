@@ -1,4 +1,5 @@
 // CPU reference of the octree family, the recursive reference walk, and the registration.
+#include <cstring>
 #include <stdexcept>
 
 #include "engine/kernel_registry.h"
@@ -89,10 +90,11 @@ struct Walk {
 };
 
 void preorder(std::span<const uint32_t> tree, uint32_t n, uint32_t depth, std::vector<uint8_t>& out) {
-  out.push_back(uint8_t(octreeState(tree, n)));
-  if (const uint32_t c = octreeChild(tree, n)) {
+  const OctreeNodeRecord node = octreeNode(tree, n);
+  out.push_back(uint8_t(node.state()));
+  if (const uint32_t c = node.firstChild) {
     // Children are a block of the pool's live prefix; anything else is a corrupt tree.
-    const uint32_t extent = octreeExtent(tree);
+    const uint32_t extent = octreeHeader(tree).extent;
     if (depth >= HG_OCT_MAX_DEPTH || c % 8 != 1 || uint64_t(c) + 8 > extent)
       throw std::runtime_error("octree: node " + std::to_string(n) + " has children at " + std::to_string(c) +
                                " in a pool of " + std::to_string(extent) + " nodes");
@@ -102,20 +104,17 @@ void preorder(std::span<const uint32_t> tree, uint32_t n, uint32_t depth, std::v
 
 }  // namespace
 
-uint32_t octreeNodeCount(std::span<const uint32_t> tree) {
+OctreeTreeHeader octreeHeader(std::span<const uint32_t> tree) {
   if (tree.size() < HG_OCT_HEADER_WORDS) throw std::invalid_argument("octree: truncated tree");
-  return tree[HG_OCT_H_NODES];
-}
-
-uint32_t octreeExtent(std::span<const uint32_t> tree) {
-  if (tree.size() < HG_OCT_HEADER_WORDS) throw std::invalid_argument("octree: truncated tree");
-  return tree[HG_OCT_H_EXTENT];
+  OctreeTreeHeader h;
+  std::memcpy(&h, tree.data(), sizeof h);
+  return h;
 }
 
 std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree) {
   std::vector<uint8_t> out;
-  const uint32_t n = octreeExtent(tree);
-  if (tree.size() < HG_OCT_HEADER_WORDS + size_t(HG_OCT_NODE_WORDS) * n) throw std::runtime_error("octree: truncated tree");
+  const uint32_t n = octreeHeader(tree).extent;
+  if (tree.size() < octreeWords(n)) throw std::runtime_error("octree: truncated tree");
   if (n > 0) preorder(tree, 0, 0, out);
   return out;
 }
