@@ -168,6 +168,10 @@ void BM_ServerFrame(benchmark::State& state) {
     return in;
   };
   const FrameInputs frames[2] = {inputs(0), inputs(1)};
+  // Both poses once first: the robot masks' buffers grow to hold them (a rebuilt graph flags
+  // every pixel changed once), so the timed frames are the steady state.
+  server.step(frames[1]);
+  server.step(frames[0]);
   server.step(frames[1]);
   int f = 0;
   ServerTimings sum;
@@ -181,6 +185,17 @@ void BM_ServerFrame(benchmark::State& state) {
     f ^= 1;
   }
   const double n = double(state.iterations());
+  // The last frame's robot passes by kind (device clock).
+  double raster = 0, pyramids = 0, merge = 0;
+  for (const PassTiming& p : server.graph().passTimings()) {
+    const double ms = p.gpuNs * 1e-6;
+    if (p.name.find(".robot.merge") != std::string::npos) merge += ms;
+    else if (p.name.find(".robot.quadtree") != std::string::npos) pyramids += ms;
+    else if (p.name.find(".robot.") != std::string::npos) raster += ms;
+  }
+  state.counters["robot_raster_ms"] = raster;
+  state.counters["robot_pyramids_ms"] = pyramids;
+  state.counters["robot_merge_ms"] = merge;
   state.counters["setup_ms"] = sum.setupMs / n;
   state.counters["robot_masks_ms"] = sum.robotDeviceMs / n;
   state.counters["levels_ms"] = sum.octreeDeviceMs / n;

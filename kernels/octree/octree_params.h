@@ -166,11 +166,11 @@ HG_STRUCT(OctreeLevelParams) {
 // device) into the pyramids buffer (buffer 2) at the camera's robot offset, its change plane
 // OR-ed into the silhouette's (what the host's OctreeInputs::packPyramids does for a pyramid
 // it holds). Buffer 0 is the camera table; a camera whose entry lacks PRESENT or ROBOT is left
-// alone. One invocation per word of the robot pyramid.
+// alone. One invocation per word position of a level (its three planes' words at once).
 #define HG_OCT_ROBOT_LOCAL_X 256
 HG_STRUCT(OctreeRobotParams) {
   hg_uint camera;
-  hg_uint words;  // words of the camera's pyramid
+  hg_uint words;  // word positions of the camera's pyramid: the sum of its levels' planes
   hg_uint pad0;
   hg_uint pad1;
 };

@@ -344,7 +344,8 @@ void addOctreePasses(FrameGraph& g, OctreePool& pool, ResourceHandle cam, Resour
 
 ResourceHandle addOctreeRobotPass(FrameGraph& g, const std::string& prefix, const OctreeInputs& shape, uint32_t camera,
                                   ResourceHandle cam, ResourceHandle robot, ResourceHandle pyr) {
-  const uint32_t words = shape.layout(camera).words();
+  uint32_t words = 0;
+  for (uint32_t l = 0; l < shape.layout(camera).levelCount(); ++l) words += shape.layout(camera).level(l).plane;
   g.addPass(
       prefix,
       [&](PassBuilder& b) {

@@ -8,22 +8,29 @@
 
 HG_CORE_BEGIN
 
-HG_FN void octMergeRobotWord(HG_PARAM(const hg_uint* cam) HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* pyr) OctreeRobotParams p, hg_uint i) {
+// Invocation i covers one word position of one level (its any, all and chg words): positions
+// run level by level, so most invocations find their level at once (level 0 holds 3/4 of them).
+HG_FN void octMergeRobotWord(HG_PARAM(const hg_uint* cam) HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* pyr)
+                                 OctreeRobotParams p, hg_uint i) {
   if (i >= p.words) return;
   const hg_uint e = p.camera * HG_OCT_CAM_WORDS;
   const hg_uint both = HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT;
   if ((cam[e + HG_OCT_CAM_FLAGS] & both) != both) return;
-  const hg_uint w = robot[i];
-  pyr[cam[e + HG_OCT_CAM_ROBOT_OFF] + i] = w;
-  // Word i is a change word when it lies in some level's third plane.
   const hg_uint levels = cam[e + HG_OCT_CAM_LEVELS];
-  for (hg_uint l = 0u; l < levels; ++l) {
-    const hg_uint offset = cam[e + HG_OCT_CAM_LEVEL + 5u * l + 3u], plane = cam[e + HG_OCT_CAM_LEVEL + 5u * l + 4u];
-    if (i >= offset + 2u * plane && i < offset + 3u * plane) {
-      pyr[cam[e + HG_OCT_CAM_SIL] + i] |= w;
-      return;
-    }
+  hg_uint base = 0u, l = 0u, plane = 0u;
+  for (; l < levels; ++l) {
+    plane = cam[e + HG_OCT_CAM_LEVEL + 5u * l + 4u];
+    if (i < base + plane) break;
+    base += plane;
   }
+  if (l == levels) return;
+  const hg_uint at = cam[e + HG_OCT_CAM_LEVEL + 5u * l + 3u] + (i - base);
+  const hg_uint to = cam[e + HG_OCT_CAM_ROBOT_OFF] + at;
+  const hg_uint chg = robot[at + 2u * plane];
+  pyr[to] = robot[at];
+  pyr[to + plane] = robot[at + plane];
+  pyr[to + 2u * plane] = chg;
+  pyr[cam[e + HG_OCT_CAM_SIL] + at + 2u * plane] |= chg;
 }
 
 HG_CORE_END
