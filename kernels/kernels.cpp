@@ -2,9 +2,7 @@
 // the kernel families, while every program that links the kernels sees all of them.
 #include "kernels/kernels.h"
 
-#include <map>
-#include <stdexcept>
-#include <string>
+#include "engine/named_registry.h"
 
 namespace hg {
 
@@ -23,25 +21,16 @@ void addKernel(KernelRegistry& registry, const KernelSpec& spec) {
 }
 
 namespace {
-
-// Function-local, so that families registering from other files' static initialisers find it
-// constructed whatever the order.
-std::map<std::string, KernelFamilyFn>& familyList() {
-  static std::map<std::string, KernelFamilyFn> list;
-  return list;
-}
-
+struct KernelFamilyTag;
+using KernelFamilies = NamedRegistry<KernelFamilyFn, KernelFamilyTag>;
 }  // namespace
 
-bool addKernelFamily(const char* family, KernelFamilyFn fn) {
-  if (!familyList().emplace(family, fn).second) throw std::logic_error(std::string("kernel family ") + family + " registered twice");
-  return true;
-}
+bool addKernelFamily(const char* family, KernelFamilyFn fn) { return KernelFamilies::add(family, fn, "kernel family"); }
 
 const KernelRegistry& KernelRegistry::global() {
   static const KernelRegistry registry = [] {
     KernelRegistry r;
-    for (const auto& [family, fn] : familyList()) fn(r);
+    for (const auto& [family, fn] : KernelFamilies::entries()) fn(r);
     return r;
   }();
   return registry;

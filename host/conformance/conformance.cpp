@@ -2,26 +2,18 @@
 
 #include <chrono>
 #include <cstdio>
-#include <map>
-#include <stdexcept>
 
+#include "engine/named_registry.h"
 #include "host/conformance/conformance_cases.h"
 
 namespace hg {
 namespace {
-
-// Function-local, so that families registering from other files' static initialisers find it
-// constructed whatever the order.
-std::map<std::string, ConformanceFamilyFn>& familyList() {
-  static std::map<std::string, ConformanceFamilyFn> list;
-  return list;
-}
-
+struct ConformanceFamilyTag;
+using ConformanceFamilies = NamedRegistry<ConformanceFamilyFn, ConformanceFamilyTag>;
 }  // namespace
 
 bool addConformanceFamily(const char* family, ConformanceFamilyFn fn) {
-  if (!familyList().emplace(family, fn).second) throw std::logic_error(std::string("conformance family ") + family + " registered twice");
-  return true;
+  return ConformanceFamilies::add(family, fn, "conformance family");
 }
 
 // Runs a kernel's CPU reference over the whole grid on this thread, on host vectors: the
@@ -61,7 +53,7 @@ std::string firstMismatch(std::span<const uint32_t> got, std::span<const uint32_
 
 std::vector<std::string> conformanceFamilies() {
   std::vector<std::string> out;
-  for (const auto& [family, fn] : familyList()) out.push_back(family);
+  for (const auto& [family, fn] : ConformanceFamilies::entries()) out.push_back(family);
   return out;
 }
 
@@ -70,7 +62,7 @@ std::vector<ConformanceCase> conformanceCases(const std::string& family) {
   auto add = [&](const std::string& fam, std::string name, std::function<std::string(Device&)> f) {
     if (family.empty() || family == fam) cases.push_back({fam, std::move(name), std::move(f)});
   };
-  for (const auto& [fam, fn] : familyList())
+  for (const auto& [fam, fn] : ConformanceFamilies::entries())
     if (family.empty() || family == fam) fn(add);
   return cases;
 }
