@@ -26,7 +26,7 @@ const char* octPatternName(OctPattern p) {
 }
 
 struct OctCase {
-  uint32_t cameras = 4, width = 64, height = 48, depth = 5, capacity = 1u << 16;
+  uint32_t cameras = 4, width = 64, height = 48, depth = 5, capacity = 1u << 16, workItems = 0;
   OctPattern pattern = OctPattern::Spheres;
   bool statics = true;
 };
@@ -95,7 +95,7 @@ template <class Check>
 std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>& cams, const OctreeGrid& grid,
                       const OctreeStaticNodes& statics, Check&& check) {
   OctreeInputs in(cams, grid);
-  OctreeKernels k(dev, in, statics, oc.capacity);
+  OctreeKernels k(dev, in, statics, oc.capacity, oc.workItems);
   std::vector<QuadtreePyramid> sil(cams.size()), robot(cams.size());
   std::vector<bool> had(cams.size(), false);
   // Frames 1, 2 and 5 are incremental; 3 and 4 check everything (camera 1 goes and comes
@@ -306,6 +306,11 @@ void addOctreeCases(const AddCase& add) {
   OctCase tight;
   tight.capacity = 64;
   add("octree", "4x64x48 depth 5 spheres statics capacity 64", [tight](Device& d) { return runOctree(d, tight); });
+  // A work list of 16 items in a roomy pool: frames overflow the list alone and run again with a
+  // longer one, and later frames lengthen it before they start.
+  OctCase shortList;
+  shortList.workItems = 16;
+  add("octree", "4x64x48 depth 5 spheres statics work list 16", [shortList](Device& d) { return runOctree(d, shortList); });
 }
 
 }  // namespace

@@ -143,7 +143,10 @@ using OctreeStaticNodes = std::vector<uint32_t>;
 // pages); a frame that overflows it anyway must be run again (endFrame() says so), from scratch.
 class OctreePool {
  public:
-  OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0);
+  // workItems: the work list's items to start with (0: a quarter of the pool and 4096, at most
+  // the pool and the root).
+  OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0,
+             uint32_t workItems = 0);
   ~OctreePool();
   OctreePool(const OctreePool&) = delete;
   OctreePool& operator=(const OctreePool&) = delete;
@@ -159,8 +162,10 @@ class OctreePool {
   // next frame. On a host-memory device the tree buffer itself, elsewhere the frame's read-back.
   std::span<const uint32_t> tree() const { return view_; }
   uint32_t capacity() const { return capacity_; }
-  // Items the work list holds: every node of the pool at most once a frame, and the root.
-  uint32_t workItems() const { return capacity_ + 1; }
+  // Items the work list holds. A frame visits each node at most once (the nodes in use before
+  // it and those it creates), so the list is sized from the last frame's nodes and splits, not
+  // from the pool: at depth 9 the pool starts at 4 M nodes, a frame visits about 1 M.
+  uint32_t workItems() const { return workItems_; }
   uint32_t maxDepth() const { return maxDepth_; }
   // Downloads after the frame's own submission (the part of the tree beyond the in-graph
   // read-back's estimate, or a grown pool's old tree); 0 on most frames.
@@ -169,11 +174,13 @@ class OctreePool {
  private:
   friend void addOctreePasses(FrameGraph&, OctreePool&, ResourceHandle, ResourceHandle, const OctreeInputs&);
   void allocate();
+  void allocateWork();
   void grow();
   size_t treeWords() const;
   Device& device_;
   OctreeStaticNodes statics_;
   uint32_t capacity_;
+  uint32_t workItems_;
   uint32_t maxDepth_;
   bool hostMemory_;
   BufferPtr staticsBuf_, work_, treeBuf_;
@@ -211,7 +218,8 @@ ResourceHandle addOctreeRobotPass(FrameGraph& graph, const std::string& prefix, 
 // octree's own benchmarks drive it; a whole reconstruction frame is the server's graph.
 class OctreeKernels {
  public:
-  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0);
+  OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0,
+                uint32_t workItems = 0);
   ~OctreeKernels();
 
   // One frame from `inputs` (the shape given at construction). force: check every node.

@@ -698,8 +698,10 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
   hg_uint d = p.depth + 1u;
   hg_uint free0 = tree[HG_OCT_H_FREE];
   hg_uint grown = allocs > free0 ? allocs - free0 : 0u;  // blocks beyond the ring's
-  bool over = items > p.items - next || grown > octRingBlocks(p.capacity) - tree[HG_OCT_H_BLOCKS];
-  if (over) tree[HG_OCT_H_OVERFLOW] = 1u;
+  bool overWork = items > p.items - next;
+  bool overPool = grown > octRingBlocks(p.capacity) - tree[HG_OCT_H_BLOCKS];
+  bool over = overWork || overPool;
+  if (over) tree[HG_OCT_H_OVERFLOW] |= (overWork ? HG_OCT_OVER_WORK : 0u) | (overPool ? HG_OCT_OVER_POOL : 0u);
   work[HG_OCT_WH_ALLOCS] = allocs;
   work[HG_OCT_WH_RELEASES] = releases;
   work[HG_OCT_WH_START + d] = next;

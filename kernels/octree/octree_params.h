@@ -56,10 +56,14 @@
 #define HG_OCT_I_STATIC 3  // static occlusion node that covers it
 #define HG_OCT_I_CAND 4    // cameras (0..23) that may have a change under it; after octree.check
                            // of a node whose children are checked: the cameras with a change near it
-#define HG_OCT_I_NEXT 5    // after octree.scan: the item index of its children's first item
+#define HG_OCT_I_NEXT 5    // after octree.check: the released leaves (octGone) of a release;
+                           // after octree.scan: the item index of its children's first item
 #define HG_OCT_I_ACT 6     // action (HG_OCT_A_*) | statistic bits << 2 (octree.check), then
                            // action | block ordinal << 2 (octree.scan)
 #define HG_OCT_ITEM_WORDS 7
+// Three of the item's words are reused by a later pass (above): splitting them into one word a
+// meaning (10 words an item) measured 5-11 % slower full re-evaluations at depth 9 (more memory
+// traffic per item), so the item stays compact.
 #define HG_OCT_F_FORCE (1u << 16)    // vote afresh in every camera (a frame that checks everything)
 #define HG_OCT_F_FRESH (1u << 17)    // a node allocated this frame: nothing to compare with
 #define HG_OCT_F_RELEASE (1u << 18)  // in a subtree released this frame: count it out, release below
@@ -79,7 +83,9 @@
 
 // Tree header: persistent across frames.
 #define HG_OCT_H_NODES 0     // nodes in use
-#define HG_OCT_H_OVERFLOW 1  // 1: the node capacity was exceeded; the tree is incomplete
+#define HG_OCT_H_OVERFLOW 1  // HG_OCT_OVER_*: the frame ran out of room; the tree is incomplete
+#define HG_OCT_OVER_POOL 1u  // ... of nodes in the pool
+#define HG_OCT_OVER_WORK 2u  // ... of items in the work list
 #define HG_OCT_H_EXTENT 2    // node slots ever used (1 + 8 blocks): the pool's live prefix
 #define HG_OCT_H_HEAD 3      // ring position of the first free block
 #define HG_OCT_H_FREE 4      // free blocks in the ring
@@ -115,7 +121,7 @@ struct OctreeLevelStats {
 };
 struct OctreeTreeHeader {
   hg_uint nodes;     // nodes in use
-  hg_uint overflow;  // 1: the frame ran out of nodes; the tree is incomplete
+  hg_uint overflow;  // HG_OCT_OVER_POOL | HG_OCT_OVER_WORK: the tree is incomplete
   hg_uint extent;    // node slots ever used: nodes are [0, extent)
   hg_uint ringHead;  // ring position of the first free block
   hg_uint ringFree;  // free blocks in the ring
@@ -123,6 +129,16 @@ struct OctreeTreeHeader {
   hg_uint taken;     // blocks the last frame took
   hg_uint reserved;
   OctreeLevelStats levels[HG_OCT_MAX_DEPTH + 1];
+};
+// The work item as the host writes the root's (the fields' meanings by pass as above).
+struct OctreeWorkItem {
+  hg_uint node;
+  hg_uint xy;
+  hg_uint zf;
+  hg_uint staticNode;
+  hg_uint candidates;  // then the changed cameras
+  hg_uint next;        // the released leaves, then the children's first item
+  hg_uint action;      // action | statistic bits, then action | block ordinal
 };
 struct OctreeNodeRecord {
   hg_uint firstChild;  // the first of 8 children, 0 for a leaf

@@ -150,6 +150,14 @@ static_assert(offsetof(OctreeLevelStats, changed) == HG_OCT_S_CHANGED * 4);
 static_assert(offsetof(OctreeLevelStats, leaves) == HG_OCT_S_LEAVES * 4);
 static_assert(offsetof(OctreeLevelStats, occupied) == HG_OCT_S_OCCUPIED * 4);
 static_assert(offsetof(OctreeLevelStats, unknown) == HG_OCT_S_UNKNOWN * 4);
+static_assert(sizeof(OctreeWorkItem) == HG_OCT_ITEM_WORDS * 4);
+static_assert(offsetof(OctreeWorkItem, node) == HG_OCT_I_NODE * 4);
+static_assert(offsetof(OctreeWorkItem, xy) == HG_OCT_I_XY * 4);
+static_assert(offsetof(OctreeWorkItem, zf) == HG_OCT_I_ZF * 4);
+static_assert(offsetof(OctreeWorkItem, staticNode) == HG_OCT_I_STATIC * 4);
+static_assert(offsetof(OctreeWorkItem, candidates) == HG_OCT_I_CAND * 4);
+static_assert(offsetof(OctreeWorkItem, next) == HG_OCT_I_NEXT * 4);
+static_assert(offsetof(OctreeWorkItem, action) == HG_OCT_I_ACT * 4);
 static_assert(sizeof(OctreeNodeRecord) == HG_OCT_NODE_WORDS * 4);
 static_assert(offsetof(OctreeNodeRecord, firstChild) == HG_OCT_N_CHILD * 4);
 static_assert(offsetof(OctreeNodeRecord, result) == HG_OCT_N_RESULT * 4);
@@ -157,10 +165,12 @@ static_assert(offsetof(OctreeNodeRecord, votes) == HG_OCT_N_VOTES * 4);
 
 // ---------------------------------------------------------------- OctreePool
 
-OctreePool::OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
+OctreePool::OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity,
+                       uint32_t workItems)
     : device_(device),
       statics_(std::move(statics)),
       capacity_(std::max(capacity ? capacity : 1u << std::min(2 * shape.grid().maxDepth + 4, 24u), 64u)),
+      workItems_(std::min(workItems ? std::max(workItems, 2u) : capacity_ / 4 + 4096, capacity_ + 1)),
       maxDepth_(shape.grid().maxDepth),
       hostMemory_(device.hostMemory()) {
   if (statics_.empty()) statics_.assign(3, 0);
@@ -179,15 +189,17 @@ void OctreePool::allocate() {
   // written before they are read (octree.begin uploads the headers and the root), so a large
   // pool's untouched pages cost nothing on a host-memory device.
   const size_t treeBytes = (size_t(octRingBase(capacity_)) + octRingBlocks(capacity_)) * 4;
-  const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems()) * 4;
-  work_ = device_.createBuffer({workBytes, BufferUsage::DeviceLocal, "octree.work"});
   // In host memory the tree is read in place; elsewhere it is downloaded.
   treeBuf_ = device_.createBuffer(
       {treeBytes, hostMemory_ ? BufferUsage::HostVisible : BufferUsage::DeviceLocal, "octree.tree"});
-  if (graph_) {
-    graph_->replaceImported(workH_, work_);
-    graph_->replaceImported(treeH_, treeBuf_);
-  }
+  if (graph_) graph_->replaceImported(treeH_, treeBuf_);
+  allocateWork();
+}
+
+void OctreePool::allocateWork() {
+  const size_t workBytes = (size_t(HG_OCT_WH_WORDS) + size_t(HG_OCT_ITEM_WORDS) * workItems_) * 4;
+  work_ = device_.createBuffer({workBytes, BufferUsage::DeviceLocal, "octree.work"});
+  if (graph_) graph_->replaceImported(workH_, work_);
 }
 
 void OctreePool::grow() {
@@ -205,6 +217,7 @@ void OctreePool::grow() {
   const uint32_t head = h.ringHead, free = h.ringFree, blocks = octRingBlocks(capacity_);
   const uint32_t* ring = old.data() + octRingBase(capacity_);
   capacity_ *= 2;
+  workItems_ = std::min(workItems_, capacity_ + 1);
   allocate();
   tree0_.assign(old.begin(), old.begin() + octreeWords(h.extent));
   h.ringHead = 0;
@@ -221,14 +234,22 @@ void OctreePool::beginFrame(bool force) {
   // free only from the next frame on). A pool that would not hold twice what the last frame
   // took grows first, keeping its tree.
   if (!upload_ && capacity_ < HG_OCT_MAX_NODES && uint64_t(inUse_) + 16ull * taken_ + capacity_ / 16 > capacity_) grow();
+  // The work list likewise: a frame's items are at most the nodes in use and 8 for every block it
+  // takes, so it holds twice the last frame's splits beyond the nodes in use.
+  const uint64_t items = std::min<uint64_t>(uint64_t(inUse_) + 16ull * taken_ + 4096, uint64_t(capacity_) + 1);
+  if (!upload_ && items > workItems_) {
+    workItems_ = uint32_t(std::min<uint64_t>(2 * items, uint64_t(capacity_) + 1));
+    allocateWork();
+  }
   // Level 0 is the root's item, one workgroup. A bare root has no node to compare with, so
   // every node of the frame votes afresh.
   work0_.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
   work0_[HG_OCT_WH_COUNT] = 1;
   work0_[HG_OCT_WH_ARGS] = 1, work0_[HG_OCT_WH_ARGS + 1] = 1, work0_[HG_OCT_WH_ARGS + 2] = 1;
-  uint32_t* root = &work0_[HG_OCT_WH_WORDS];
-  root[HG_OCT_I_ZF] = (force ? HG_OCT_F_FORCE : 0u) | (bare_ ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
-  root[HG_OCT_I_CAND] = 0xFFFFFFFFu;  // any camera may have changed
+  OctreeWorkItem root{};
+  root.zf = (force ? HG_OCT_F_FORCE : 0u) | (bare_ ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
+  root.candidates = 0xFFFFFFFFu;  // any camera may have changed
+  std::memcpy(&work0_[HG_OCT_WH_WORDS], &root, sizeof root);
   if (bare_) {
     // A bare root: one node in use, unknown, with no camera's vote.
     OctreeTreeHeader h{};
@@ -255,11 +276,18 @@ bool OctreePool::endFrame() {
   const auto* mapped = static_cast<const uint32_t*>(treeBuf_->mapped());
   const OctreeTreeHeader header = octreeHeader({hostMemory_ ? mapped : readback_.data(), HG_OCT_HEADER_WORDS});
   if (header.overflow) {
-    // Too many nodes after all: a larger pool, and the frame checked anew (the tree is
-    // half-updated, so it cannot be kept).
-    if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
-    capacity_ *= 2;
-    allocate();
+    // Too many nodes (HG_OCT_OVER_POOL) or items (HG_OCT_OVER_WORK) after all: a larger pool or
+    // work list, and the frame checked anew (the tree is half-updated, so it cannot be kept).
+    if (header.overflow & HG_OCT_OVER_POOL) {
+      if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
+      capacity_ *= 2;
+      allocate();
+    }
+    if (header.overflow & HG_OCT_OVER_WORK) {
+      if (workItems_ > capacity_) throw DeviceError("octree: a work list of " + std::to_string(workItems_) + " items overflowed");
+      workItems_ = std::min(2 * workItems_, capacity_ + 1);
+      allocateWork();
+    }
     upload_ = bare_ = true;
     return false;
   }
@@ -364,8 +392,9 @@ ResourceHandle addOctreeRobotPass(FrameGraph& g, const std::string& prefix, cons
 
 // ---------------------------------------------------------------- OctreeKernels
 
-OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity)
-    : device_(device), pool_(device, shape, std::move(statics), capacity), graph_(device) {
+OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity,
+                             uint32_t workItems)
+    : device_(device), pool_(device, shape, std::move(statics), capacity, workItems), graph_(device) {
   // In host memory the pyramids are packed straight into the buffer (no staging copy).
   const BufferUsage usage = device.hostMemory() ? BufferUsage::HostVisible : BufferUsage::DeviceLocal;
   cam_ = graph_.createPersistent("octree.cameras", shape.cameraTable().size() * 4, usage);
