@@ -23,7 +23,7 @@ namespace {
 
 struct Rig {
   Scene scene = defaultScene();
-  std::unique_ptr<StaticOcclusion> statics;
+  std::shared_ptr<const StaticOcclusion> statics;
   // Two frames: masks and pyramids (the second against the first, the first against the second).
   std::vector<std::vector<uint8_t>> sil[2], robot[2];
   // [2]: frame 0 again, against itself (no pixel changed).
@@ -31,7 +31,7 @@ struct Rig {
   Rig() {
     std::vector<PolygonMesh> obstacles;
     for (const auto& o : scene.statics) obstacles.push_back(o.mesh);
-    statics = std::make_unique<StaticOcclusion>(StaticOcclusion::build(scene.cameras, obstacles, scene.cell, 8));
+    statics = std::make_shared<const StaticOcclusion>(StaticOcclusion::build(scene.cameras, obstacles, scene.cell, 8));
     WorkcellRenderer r(scene);
     for (int f = 0; f < 2; ++f) {
       r.setFrame(79 + f);
@@ -158,7 +158,7 @@ void BM_ServerFrame(benchmark::State& state) {
   w.cameras = r.scene.cameras;
   w.cell = r.scene.cell;
   w.robot = r.scene.robot;
-  w.statics = std::shared_ptr<const StaticOcclusion>(r.statics.get(), [](const StaticOcclusion*) {});
+  w.statics = r.statics;
   w.depth = uint32_t(state.range(0));
   Server server(*dev, w);
   auto inputs = [&](int f) {

@@ -191,7 +191,8 @@ set_tests_properties(cli.segment_mixed_sizes PROPERTIES FIXTURES_REQUIRED mixed_
 # Embree (a deployed server takes parsed cameras and a static occlusion octree built offline).
 hg_test(test_server unit test_server.cpp)
 target_link_libraries(test_server PRIVATE hg_server)
-add_test(NAME server.link_line COMMAND sh -c "ldd $<TARGET_FILE:test_server> | grep -Ei 'opencv|embree' && exit 1 || exit 0")
+add_test(NAME server.link_line COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/links_none_of.sh
+  $<TARGET_FILE:test_server> libhg_engine "opencv|embree")
 set_tests_properties(server.link_line PROPERTIES LABELS "unit")
 hg_test(test_reconstruct unit test_reconstruct.cpp)
 target_link_libraries(test_reconstruct PRIVATE hg_host)

@@ -34,17 +34,17 @@ OctreeStaticNodes octreeStaticNodes(const StaticOcclusion* statics, size_t camer
 
 OctreeUpdate::OctreeUpdate(Device& device, std::vector<Camera> cameras, const Box3& cell, uint32_t maxDepth,
                            const StaticOcclusion* statics, int unknownDepth)
-    : cameras_(std::move(cameras)), root_(cell), inputs_(cameras_, octreeGrid(cell, maxDepth, unknownDepth)) {
-  kernels_ = std::make_unique<OctreeKernels>(device, inputs_, octreeStaticNodes(statics, cameras_.size(), cell));
+    : root_(cell), inputs_(cameras, octreeGrid(cell, maxDepth, unknownDepth)) {
+  kernels_ = std::make_unique<OctreeKernels>(device, inputs_, octreeStaticNodes(statics, cameras.size(), cell));
   view_ = OctreeView({}, root_, inputs_.grid().maxDepth, inputs_.grid().unknownDepth);
 }
 
 const OctreeStats& OctreeUpdate::run(const std::vector<OctreeCameraInput>& inputs, bool force) {
-  if (inputs.size() != cameras_.size())
+  if (inputs.size() != inputs_.cameraCount())
     throw InputError("octree update: " + std::to_string(inputs.size()) + " camera inputs for " +
-                     std::to_string(cameras_.size()) + " cameras");
+                     std::to_string(inputs_.cameraCount()) + " cameras");
   const auto t0 = std::chrono::steady_clock::now();
-  for (uint32_t c = 0; c < cameras_.size(); ++c) inputs_.set(c, inputs[c].silhouette, inputs[c].robot);
+  for (uint32_t c = 0; c < inputs_.cameraCount(); ++c) inputs_.set(c, inputs[c].silhouette, inputs[c].robot);
   const bool presenceChanged = presence_.changed(inputs_);
   view_ = OctreeView(kernels_->run(inputs_, force || presenceChanged), root_, inputs_.grid().maxDepth,
                      inputs_.grid().unknownDepth);

@@ -50,12 +50,10 @@ class OctreeUpdate {
   // The current tree, valid until the next frame (the kernels' own on a host-memory device).
   const OctreeView& view() const { return view_; }
   const OctreeStats& stats() const { return stats_; }
-  OctreeKernels& kernels() { return *kernels_; }
 
  private:
   const OctreeStats& run(const std::vector<OctreeCameraInput>& inputs, bool force);
 
-  std::vector<Camera> cameras_;
   Box3 root_;
   OctreeInputs inputs_;
   std::unique_ptr<OctreeKernels> kernels_;

@@ -35,7 +35,8 @@ Server::Server(Device& device, Workcell workcell)
       inputs_(workcell_.cameras, octreeGrid(workcell_.cell, workcell_.depth, workcell_.unknownDepth)),
       pool_(device, inputs_, octreeStaticNodes(workcell_.statics.get(), workcell_.cameras.size(), workcell_.cell),
             workcell_.octreeNodes),
-      hasRobot_(!workcell_.robot.worldMesh(std::vector<double>(workcell_.robot.dof(), 0.0)).triangles.empty()) {
+      hasRobot_(std::any_of(workcell_.robot.links.begin(), workcell_.robot.links.end(),
+                            [](const TriangleMesh& m) { return !m.triangles.empty(); })) {
   // In host memory the table and the silhouettes are written in place (no staging copy).
   const BufferUsage usage = device_.hostMemory() ? BufferUsage::HostVisible : BufferUsage::DeviceLocal;
   cameras_ = device_.createBuffer({inputs_.cameraTable().size() * 4, usage, "server.cameras"});
@@ -93,7 +94,7 @@ void Server::setupRobot(const FrameInputs& in, bool& fits) {
     if (q.size() != workcell_.robot.dof())
       throw InputError("server: camera " + std::to_string(c) + "'s robot pose has " + std::to_string(q.size()) +
                        " joints, the robot has " + std::to_string(workcell_.robot.dof()));
-    if (!robot_[c].setup.records.empty() && q == robot_[c].q) continue;
+    if (q == robot_[c].q) continue;  // set up at this pose already (q is set after the setup)
     auto it = std::find(poses.begin(), poses.end(), q);
     meshOf[c] = size_t(it - poses.begin());
     if (it == poses.end()) {

@@ -166,7 +166,6 @@ class OctreePool {
   // it and those it creates), so the list is sized from the last frame's nodes and splits, not
   // from the pool: at depth 9 the pool starts at 4 M nodes, a frame visits about 1 M.
   uint32_t workItems() const { return workItems_; }
-  uint32_t maxDepth() const { return maxDepth_; }
   // Downloads after the frame's own submission (the part of the tree beyond the in-graph
   // read-back's estimate, or a grown pool's old tree); 0 on most frames.
   uint32_t extraTransfers() const { return extraTransfers_; }
@@ -181,7 +180,6 @@ class OctreePool {
   OctreeStaticNodes statics_;
   uint32_t capacity_;
   uint32_t workItems_;
-  uint32_t maxDepth_;
   bool hostMemory_;
   BufferPtr staticsBuf_, work_, treeBuf_;
   FrameGraph* graph_ = nullptr;
@@ -232,7 +230,6 @@ class OctreeKernels {
   FrameGraph& graph() { return graph_; }
 
  private:
-  Device& device_;
   OctreePool pool_;
   FrameGraph graph_;
   ResourceHandle cam_, pyr_;

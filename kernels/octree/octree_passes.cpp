@@ -171,7 +171,6 @@ OctreePool::OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNo
       statics_(std::move(statics)),
       capacity_(std::max(capacity ? capacity : 1u << std::min(2 * shape.grid().maxDepth + 4, 24u), 64u)),
       workItems_(std::min(workItems ? std::max(workItems, 2u) : capacity_ / 4 + 4096, capacity_ + 1)),
-      maxDepth_(shape.grid().maxDepth),
       hostMemory_(device.hostMemory()) {
   if (statics_.empty()) statics_.assign(3, 0);
   if (statics_.size() % 3) throw InputError("octree: static occlusion nodes are 3 words each");
@@ -394,7 +393,7 @@ ResourceHandle addOctreeRobotPass(FrameGraph& g, const std::string& prefix, cons
 
 OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity,
                              uint32_t workItems)
-    : device_(device), pool_(device, shape, std::move(statics), capacity, workItems), graph_(device) {
+    : pool_(device, shape, std::move(statics), capacity, workItems), graph_(device) {
   // In host memory the pyramids are packed straight into the buffer (no staging copy).
   const BufferUsage usage = device.hostMemory() ? BufferUsage::HostVisible : BufferUsage::DeviceLocal;
   cam_ = graph_.createPersistent("octree.cameras", shape.cameraTable().size() * 4, usage);
