@@ -1,11 +1,43 @@
 #include "engine/disk_cache.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
 
 namespace hg {
+
+namespace {
+
+constexpr char kMagic[8] = {'H', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
+constexpr uint32_t kFormatVersion = 1;
+
+// Little-endian on every platform we build for; written field by field so the layout is the
+// file's, not the compiler's.
+void putU32(unsigned char* p, uint32_t v) { std::memcpy(p, &v, 4); }
+void putU64(unsigned char* p, uint64_t v) { std::memcpy(p, &v, 8); }
+uint32_t getU32(const unsigned char* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+uint64_t getU64(const unsigned char* p) {
+  uint64_t v;
+  std::memcpy(&v, p, 8);
+  return v;
+}
+
+uint64_t checksum(std::span<const unsigned char> bytes) {
+  return fnv1a64(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace
 
 std::filesystem::path cacheDir(std::string_view sub) {
   namespace fs = std::filesystem;
@@ -40,12 +72,27 @@ std::string hex64(uint64_t v) {
   return buf;
 }
 
-std::optional<std::vector<unsigned char>> readFileBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad()) return std::nullopt;
+std::optional<std::vector<unsigned char>> readFileBytes(const std::filesystem::path& path,
+                                                        size_t maxBytes) {
+  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size < 0 ||
+      uint64_t(st.st_size) > maxBytes)
+    return std::nullopt;
+  std::vector<unsigned char> bytes(size_t(st.st_size));
+  size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return std::nullopt;  // an error, or the file shrank while we read it
+    got += size_t(n);
+  }
   return bytes;
 }
 
@@ -57,6 +104,7 @@ bool writeFileAtomically(const std::filesystem::path& path, const void* data, si
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return false;
     out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+    out.close();
     if (!out) {
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
@@ -67,6 +115,54 @@ bool writeFileAtomically(const std::filesystem::path& path, const void* data, si
   std::filesystem::rename(tmp, path, ec);
   if (ec) std::filesystem::remove(tmp, ec);
   return !ec;
+}
+
+std::vector<unsigned char> sealCacheEntry(std::span<const unsigned char> payload) {
+  std::vector<unsigned char> out(kCacheHeaderBytes + payload.size());
+  std::memcpy(out.data(), kMagic, 8);
+  putU32(out.data() + 8, kFormatVersion);
+  putU32(out.data() + 12, uint32_t(kCacheHeaderBytes));
+  putU64(out.data() + 16, payload.size());
+  putU64(out.data() + 24, checksum(payload));
+  if (!payload.empty()) std::memcpy(out.data() + kCacheHeaderBytes, payload.data(), payload.size());
+  return out;
+}
+
+std::optional<std::span<const unsigned char>> openCacheEntry(std::span<const unsigned char> entry,
+                                                             std::string* why) {
+  auto bad = [&](const char* reason) -> std::optional<std::span<const unsigned char>> {
+    if (why) *why = reason;
+    return std::nullopt;
+  };
+  if (entry.size() < kCacheHeaderBytes) return bad("shorter than its header");
+  if (std::memcmp(entry.data(), kMagic, 8) != 0) return bad("not a hullgraph cache entry");
+  if (getU32(entry.data() + 8) != kFormatVersion) return bad("written by another format version");
+  if (getU32(entry.data() + 12) != kCacheHeaderBytes) return bad("header size does not match");
+  const uint64_t length = getU64(entry.data() + 16);
+  if (length != entry.size() - kCacheHeaderBytes) return bad("truncated or padded");
+  const auto payload = entry.subspan(kCacheHeaderBytes);
+  if (checksum(payload) != getU64(entry.data() + 24)) return bad("checksum does not match");
+  return payload;
+}
+
+std::optional<std::vector<unsigned char>> readCacheEntry(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::symlink_status(path, ec);
+  if (ec || status.type() == std::filesystem::file_type::not_found) return std::nullopt;
+  std::string why = "not a readable regular file";
+  if (auto bytes = readFileBytes(path)) {
+    if (auto payload = openCacheEntry(*bytes, &why))
+      return std::vector<unsigned char>(payload->begin(), payload->end());
+  }
+  std::filesystem::remove(path, ec);
+  std::fprintf(stderr, "hullgraph: warning: dropped kernel cache entry %s (%s%s); rebuilding\n",
+               path.c_str(), why.c_str(), ec ? ", and could not remove it" : "");
+  return std::nullopt;
+}
+
+bool writeCacheEntry(const std::filesystem::path& path, std::span<const unsigned char> payload) {
+  const auto entry = sealCacheEntry(payload);
+  return writeFileAtomically(path, entry.data(), entry.size());
 }
 
 }  // namespace hg

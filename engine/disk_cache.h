@@ -1,8 +1,14 @@
 #pragma once
 // On-disk caches of compiled kernels (OpenCL program binaries, the Vulkan pipeline cache).
+//
+// Every cache file is an entry: a fixed header (magic, format version, payload length, payload
+// checksum) and the payload. A driver that is handed a truncated or flipped binary may crash
+// inside itself (PoCL does), so nothing reaches a driver before its length and checksum match;
+// a bad entry is removed, reported once on stderr and rebuilt by the caller.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,9 +23,26 @@ std::filesystem::path cacheDir(std::string_view sub);
 uint64_t fnv1a64(std::string_view data, uint64_t seed = 0xcbf29ce484222325ull);
 std::string hex64(uint64_t v);
 
-std::optional<std::vector<unsigned char>> readFileBytes(const std::filesystem::path& path);
+// A regular file's bytes. nullopt when it is absent, unreadable, not a regular file (a FIFO or
+// a device would block or never end) or larger than maxBytes.
+std::optional<std::vector<unsigned char>> readFileBytes(const std::filesystem::path& path,
+                                                        size_t maxBytes = size_t(1) << 30);
 // Writes to a temporary name and renames, so a concurrent reader never sees half a file.
 // Returns false (and leaves no file) when the cache folder is not writable.
 bool writeFileAtomically(const std::filesystem::path& path, const void* data, size_t bytes);
+
+// The entry format, exposed for the fuzz target and the tests.
+inline constexpr size_t kCacheHeaderBytes = 32;
+std::vector<unsigned char> sealCacheEntry(std::span<const unsigned char> payload);
+// The payload of a well-formed entry; nullopt (and why, when asked) otherwise.
+std::optional<std::span<const unsigned char>> openCacheEntry(std::span<const unsigned char> entry,
+                                                             std::string* why = nullptr);
+
+// The payload stored at path. Absent: nullopt, silently. Present but not a valid entry: the
+// file is removed, one warning names it and the reason, and nullopt tells the caller to rebuild.
+std::optional<std::vector<unsigned char>> readCacheEntry(const std::filesystem::path& path);
+// Seals and writes atomically; false when the cache folder is not writable (a read-only cache
+// only costs time).
+bool writeCacheEntry(const std::filesystem::path& path, std::span<const unsigned char> payload);
 
 }  // namespace hg

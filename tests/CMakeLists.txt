@@ -38,6 +38,7 @@ if(HG_HAVE_OPENCL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_opencl_backend.cpp
   target_compile_definitions(test_opencl_backend PRIVATE CL_TARGET_OPENCL_VERSION=120)
   target_link_libraries(test_opencl_backend PRIVATE hg_backend_opencl OpenCL::OpenCL)
 endif()
+hg_test(test_disk_cache unit test_disk_cache.cpp)
 hg_test(test_frame_graph unit test_frame_graph.cpp)
 hg_test(test_quadtree unit test_quadtree.cpp)
 

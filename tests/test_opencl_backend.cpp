@@ -1,6 +1,9 @@
 // What is specific to the OpenCL backend: device selection, the program binary cache, build
 // logs, host-visible memory through submissions, and ordering on an out-of-order queue.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <algorithm>
 
 #include <cstdlib>
 #include <cstring>
@@ -28,7 +31,7 @@ std::vector<fs::path> binFiles(const fs::path& dir) {
   std::vector<fs::path> out;
   std::error_code ec;
   for (auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".bin") out.push_back(e.path());
+    if (e.path().extension() == ".hgc") out.push_back(e.path());
   return out;
 }
 
@@ -154,6 +157,40 @@ TEST_F(OpenCLTest, UnusableCacheFileOrFolderFallsBackToSource) {
   auto cl = dev->createCommandList();
   cl->dispatch(k, {1, 1, 1}, {}, nullptr, 0);
   dev->submitAndWait(*cl);
+}
+
+// Issue 14: PoCL crashed (heap-buffer-overflow) on a truncated binary and a FIFO hung the run.
+TEST_F(OpenCLTest, TruncatedOrFifoCacheEntryIsDroppedWithOneWarningAndRebuilt) {
+  TempDir dir;
+  ScopedEnv env("HULLGRAPH_CACHE_DIR", dir.path().string());
+  const fs::path folder = dir.path() / "opencl";
+  createDevice(BackendKind::OpenCL)->kernel("util.iota");
+  auto files = binFiles(folder);
+  ASSERT_EQ(files.size(), 1u);
+  const auto full = fs::file_size(files[0]);
+  for (const char* damage : {"truncate", "fifo"}) {
+    SCOPED_TRACE(damage);
+    if (std::string(damage) == "truncate") {
+      fs::resize_file(files[0], full / 2);
+    } else {
+      fs::remove(files[0]);
+      ASSERT_EQ(::mkfifo(files[0].c_str(), 0600), 0);
+    }
+    testing::internal::CaptureStderr();
+    auto dev = createDevice(BackendKind::OpenCL);
+    dev->kernel("util.iota");
+    const std::string err = testing::internal::GetCapturedStderr();
+    const auto s = openclProgramStats(*dev);
+    EXPECT_EQ(s.builtFromSource, 1);
+    EXPECT_EQ(s.loadedFromCache, 0);
+    EXPECT_NE(err.find("warning: dropped kernel cache entry"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    ASSERT_TRUE(fs::is_regular_file(files[0]));
+    EXPECT_EQ(fs::file_size(files[0]), full);  // rewritten whole
+  }
+  auto again = createDevice(BackendKind::OpenCL);
+  again->kernel("util.iota");
+  EXPECT_EQ(openclProgramStats(*again).loadedFromCache, 1);
 }
 
 TEST_F(OpenCLTest, BuildFailureCarriesTheCompilerLog) {

@@ -51,7 +51,7 @@ std::vector<fs::path> pipelineCacheFiles() {
   std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(cacheDir("vulkan"))) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("pipelines-", 0) == 0 && e.path().extension() == ".bin") out.push_back(e.path());
+    if (name.rfind("pipelines-", 0) == 0 && e.path().extension() == ".hgc") out.push_back(e.path());
   }
   return out;
 }

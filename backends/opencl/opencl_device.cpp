@@ -1000,12 +1000,13 @@ class OpenCLDevice final : public Device {
       key += '\0';
       key += *part;
     }
-    return cacheDir("opencl") / (hex64(fnv1a64(key)) + ".bin");
+    return cacheDir("opencl") / (hex64(fnv1a64(key)) + ".hgc");
   }
 
   // The cache is an optimisation: every failure here means "build from source".
   ProgramHandle loadCached(const std::filesystem::path& file) const {
-    const auto bytes = readFileBytes(file);
+    // Verified before the driver sees it: PoCL reads past the end of a truncated binary.
+    const auto bytes = readCacheEntry(file);
     if (!bytes || bytes->empty()) return {};
     const unsigned char* data = bytes->data();
     const size_t size = bytes->size();
@@ -1026,7 +1027,7 @@ class OpenCLDevice final : public Device {
     std::vector<unsigned char> binary(size);
     unsigned char* data = binary.data();
     if (clGetProgramInfo(p, CL_PROGRAM_BINARIES, sizeof data, &data, nullptr) != CL_SUCCESS) return;
-    writeFileAtomically(file, binary.data(), binary.size());  // a read-only cache is fine
+    writeCacheEntry(file, binary);  // a read-only cache is fine
   }
 
   ProgramHandle buildProgram(std::string_view source, const std::string& family,

@@ -1296,14 +1296,14 @@ class VulkanDevice final : public Device {
                             hex32(p.driverVersion) + "-" +
                             hexBytes(p.pipelineCacheUUID, VK_UUID_SIZE);
     try {
-      cachePath_ = cacheDir("vulkan") / ("pipelines-" + key + ".bin");
+      cachePath_ = cacheDir("vulkan") / ("pipelines-" + key + ".hgc");
     } catch (const std::exception&) {
       cachePath_.clear();  // no usable cache folder: build pipelines from scratch every time
     }
     if (!cachePath_.empty()) {
       // Checked here as well as by the driver: a truncated or foreign file must not reach a
       // driver that trusts its input.
-      if (auto bytes = readFileBytes(cachePath_); bytes && cacheHeaderMatches(*bytes, p))
+      if (auto bytes = readCacheEntry(cachePath_); bytes && cacheHeaderMatches(*bytes, p))
         loadedCache_ = std::move(*bytes);
     }
     VkPipelineCacheCreateInfo ci{};
@@ -1334,7 +1334,7 @@ class VulkanDevice final : public Device {
           VK_SUCCESS)
         return;
       data.resize(n);
-      if (data != loadedCache_) writeFileAtomically(cachePath_, data.data(), data.size());
+      if (data != loadedCache_) writeCacheEntry(cachePath_, data);
     } catch (...) {
       // The cache only saves time; failing to write it must not fail teardown.
     }
