@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 
@@ -23,10 +24,7 @@ std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& op
 
 void writeReport(const std::string& path, const nlohmann::json& report) {
   if (path.empty()) return;
-  std::ofstream out(path);
-  if (!out) throw InputError("cannot write report file '" + path + "'");
-  out << report.dump(2) << "\n";
-  if (!out) throw InputError("cannot write report file '" + path + "'");
+  writeFileWhole(path, report.dump(2) + "\n");
 }
 
 void createOutputFolder(const std::string& path) {

@@ -12,6 +12,7 @@
 
 #include "backends/backends.h"
 #include "engine/error.h"
+#include "engine/file_io.h"
 #include "host/cli/progress.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/occlusion_command.h"
@@ -141,9 +142,7 @@ int cmdQuadtree(const GlobalOptions& g, const std::string& backend, uint32_t wid
   QuadtreeBuilder builder(*dev, width, height);
   const QuadtreeLayout& layout = builder.layout();
   if (!dotFile.empty()) {
-    std::ofstream dot(dotFile);
-    if (!dot) throw InputError("cannot write '" + dotFile + "'");
-    dot << builder.graph().graphviz();
+    writeFileWhole(dotFile, builder.graph().graphviz());
   }
   std::vector<uint8_t> mask(size_t(width) * height);
   std::vector<double> wallMs;

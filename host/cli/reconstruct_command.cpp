@@ -56,20 +56,15 @@ std::string defaultDataset(int threads) {
   if (fs::exists(dir / "robot" / "joints.csv")) return dir.string();
   Scene scene = defaultScene();
   scene.setImageSize(960, 540);
-  const fs::path tmp = dir.string() + ".partial";
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
   std::printf("reconstruct: generating the default workcell (8 cameras, 960x540, %u frames) into %s, once\n",
               scene.frames, dir.string().c_str());
   ProgressBar bar("synth", scene.frames);
   SynthOptions opt;
-  opt.outDir = tmp.string();
+  opt.outDir = dir.string();  // written into a staging folder and moved into place whole
   opt.threads = threads;
   opt.progress = [&](uint32_t done, uint32_t) { bar.update(done); };
   writeDataset(scene, json::parse(defaultSceneJson()), opt);
   bar.finish();
-  fs::rename(tmp, dir, ec);
-  if (ec) throw InputError(dir.string() + ": cannot move the generated dataset into place (" + ec.message() + ")");
   return dir.string();
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 namespace {
@@ -190,9 +191,10 @@ Camera readCameraYaml(const std::string& path) {
 
 void writeCameraYaml(const std::string& path, const Camera& cam) {
   try {
+    // Encoded in memory and written whole: FileStorage checks neither its writes nor its close.
     cv::FileStorage fs;
-    if (!fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML))
-      fail(path, "cannot open for writing");
+    if (!fs.open(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
+      fail(path, "cannot encode");
     fs << "image_width" << int(cam.width) << "image_height" << int(cam.height);
     fs << "camera_name" << cam.name;
     fs << "camera_matrix" << toMat(cam.cameraMatrix());
@@ -204,7 +206,7 @@ void writeCameraYaml(const std::string& path, const Camera& cam) {
       fs << "rotation_matrix" << toMat(cam.R);
       fs << "translation_vector" << toMat(cam.t);
     }
-    fs.release();
+    writeFileWhole(path, fs.releaseAndGetString());
   } catch (const cv::Exception& e) {
     fail(path, "cannot write (" + e.err + ")");
   }

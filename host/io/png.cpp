@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 
@@ -14,18 +15,17 @@ namespace {
 // One writer for every layout: 8-bit grey/RGB, 16-bit grey (host order in memory).
 void writePngRows(const std::string& path, uint32_t width, uint32_t height, int colorType,
                   int bitDepth, const uint8_t* data, size_t rowBytes, int level) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), std::fclose);
-  if (!f) throw InputError("cannot write PNG '" + path + "'");
+  OutputFile f(path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_write_struct(&png, &info);
-    throw InputError("cannot write PNG '" + path + "': out of memory");
+    throw InputError(path + ": cannot write (out of memory)");
   }
   // libpng reports errors by longjmp; nothing with a destructor lives in this frame past here.
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw InputError("cannot write PNG '" + path + "'");
+    throw InputError(path + ": cannot write the PNG");
   }
   png_init_io(png, f.get());
   png_set_compression_level(png, level);
@@ -40,7 +40,7 @@ void writePngRows(const std::string& path, uint32_t width, uint32_t height, int 
     png_write_row(png, const_cast<png_bytep>(data + size_t(y) * rowBytes));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fflush(f.get()) != 0) throw InputError("cannot write PNG '" + path + "'");
+  f.commit();
 }
 
 void checkSize(const std::string& path, size_t have, size_t want) {

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 
@@ -57,8 +58,7 @@ const StaticOcclusionNode& StaticOcclusion::leafAt(const Eigen::Vector3d& p, uin
 }
 
 void StaticOcclusion::save(const std::string& path) const {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot write");
+  OutputFile out(path);
   FileHeader h{};
   std::memcpy(h.magic, kMagic, 8);
   h.version = 1;
@@ -70,9 +70,9 @@ void StaticOcclusion::save(const std::string& path) const {
   }
   h.sourceHash = sourceHash_;
   h.nodeCount = nodes_.size();
-  out.write(reinterpret_cast<const char*>(&h), sizeof h);
-  out.write(reinterpret_cast<const char*>(nodes_.data()), std::streamsize(nodes_.size() * sizeof(StaticOcclusionNode)));
-  if (!out) throw InputError(path + ": write failed");
+  out.write(&h, sizeof h);
+  out.write(nodes_.data(), nodes_.size() * sizeof(StaticOcclusionNode));
+  out.commit();
 }
 
 StaticOcclusion StaticOcclusion::load(const std::string& path) {

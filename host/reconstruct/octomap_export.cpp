@@ -1,10 +1,13 @@
 #include "host/reconstruct/octomap_export.h"
 
+#include <sstream>
+
 #include <octomap/OcTree.h>
 
 #include <cmath>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 namespace {
@@ -43,7 +46,9 @@ class Writer {
   OctomapExport write(const std::string& path) {
     tree_.updateInnerOccupancy();
     tree_.prune();
-    if (!tree_.writeBinary(path)) throw InputError(path + ": cannot write");
+    std::ostringstream out;
+    if (!tree_.writeBinary(out)) throw InputError(path + ": cannot write (OctoMap could not encode the tree)");
+    writeFileWhole(path, out.str());
     return {res_, tree_.size()};
   }
 

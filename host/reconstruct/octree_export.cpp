@@ -2,17 +2,17 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <sstream>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 
 size_t writeOccupiedPly(const OctreeView& octree, const std::string& path) {
   std::vector<Box3> boxes;
   octree.forEachOccupiedLeaf([&](const Box3& b, uint32_t) { boxes.push_back(b); });
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot write");
+  std::ostringstream out;
   out << "ply\nformat binary_little_endian 1.0\ncomment hullgraph occupied octree leaves\n"
       << "element vertex " << boxes.size() * 8 << "\nproperty float x\nproperty float y\nproperty float z\n"
       << "element face " << boxes.size() * 6 << "\nproperty list uchar int vertex_indices\nend_header\n";
@@ -36,8 +36,10 @@ size_t writeOccupiedPly(const OctreeView& octree, const std::string& path) {
         put(&idx, 4);
       }
     }
-  out.write(buf.data(), std::streamsize(buf.size()));
-  if (!out) throw InputError(path + ": write failed");
+  OutputFile file(path);
+  file.write(out.str());
+  file.write(buf.data(), buf.size());
+  file.commit();
   return boxes.size();
 }
 

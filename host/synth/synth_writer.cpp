@@ -6,8 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <sstream>
+
+#include <unistd.h>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 #include "host/io/camera_yaml.h"
 #include "host/io/contact_sheet.h"
 #include "host/io/png.h"
@@ -34,11 +38,53 @@ void makeDirs(const fs::path& p) {
   if (ec) throw InputError(p.string() + ": cannot create folder: " + ec.message());
 }
 
-std::ofstream openText(const fs::path& p) {
-  std::ofstream out(p);
-  if (!out) throw InputError(p.string() + ": cannot write");
-  return out;
+// A folder synth may replace: absent, empty, or an earlier dataset (which is replaced whole, so
+// no frame or ground truth of another scene survives beside the new one).
+void checkReplaceable(const fs::path& out) {
+  std::error_code ec;
+  const auto st = fs::status(out, ec);
+  if (st.type() == fs::file_type::not_found) return;
+  if (st.type() != fs::file_type::directory) throw InputError(out.string() + ": exists and is not a folder");
+  if (fs::is_empty(out, ec)) return;
+  if (fs::is_regular_file(out / "scene.json") && fs::is_directory(out / "cameras") &&
+      fs::is_directory(out / "frames"))
+    return;
+  throw InputError(out.string() +
+                   ": not empty and not a hullgraph dataset; refusing to write into it (choose a new or empty folder)");
 }
+
+// Everything is written into a staging folder beside the target and moved into place at the
+// end: a failed run leaves the earlier dataset as it was.
+struct StagingFolder {
+  fs::path final, staging;
+  explicit StagingFolder(const fs::path& out)
+      : final(out), staging(out.string() + ".partial-" + std::to_string(::getpid())) {
+    checkReplaceable(final);
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+  }
+  ~StagingFolder() {
+    std::error_code ec;
+    if (!staging.empty()) fs::remove_all(staging, ec);
+  }
+  void commit() {
+    std::error_code ec;
+    const fs::path old = final.string() + ".old-" + std::to_string(::getpid());
+    const bool had = fs::exists(final, ec);
+    if (had) {
+      fs::rename(final, old, ec);
+      if (ec) throw InputError(final.string() + ": cannot replace the earlier dataset (" + ec.message() + ")");
+    }
+    fs::rename(staging, final, ec);
+    if (ec) {
+      std::error_code back;
+      if (had) fs::rename(old, final, back);
+      throw InputError(final.string() + ": cannot move the new dataset into place (" + ec.message() + ")");
+    }
+    staging.clear();
+    if (had) fs::remove_all(old, ec);
+  }
+};
 
 }  // namespace
 
@@ -54,24 +100,24 @@ json SynthStats::toJson() const {
 SynthStats writeDataset(const Scene& scene, const json& sceneJson, const SynthOptions& opt) {
   const auto t0 = Clock::now();
   if (scene.cameras.empty()) throw InputError("scene has no cameras");
-  const fs::path out(opt.outDir);
+  StagingFolder folder(opt.outDir);
+  const fs::path out = folder.staging;
   makeDirs(out / "cameras");
   makeDirs(out / "robot");
   for (size_t c = 0; c < scene.cameras.size(); ++c) {
     makeDirs(out / "frames" / indexName("cam_%02u", uint32_t(c)));
     if (opt.groundTruth) makeDirs(out / "gt" / indexName("cam_%02u", uint32_t(c)));
   }
-  openText(out / "scene.json") << sceneToDatasetJson(scene, sceneJson).dump(2) << "\n";
+  writeFileWhole((out / "scene.json").string(), sceneToDatasetJson(scene, sceneJson).dump(2) + "\n");
   for (size_t c = 0; c < scene.cameras.size(); ++c)
     writeCameraYaml((out / "cameras" / indexName("cam_%02u.yml", uint32_t(c))).string(), scene.cameras[c]);
 
-  std::ofstream joints = openText(out / "robot" / "joints.csv");
+  std::ostringstream joints;
   joints << "frame,time_s";
   for (size_t k = 0; k < scene.robot.dof(); ++k) joints << ",q" << k + 1;
   joints << "\n";
-  std::ofstream capsules;
+  std::ostringstream capsules;
   if (opt.groundTruth) {
-    capsules = openText(out / "gt" / "capsules.csv");
     capsules << "frame,person,part,ax,ay,az,bx,by,bz,radius\n";
   }
 
@@ -131,7 +177,9 @@ SynthStats writeDataset(const Scene& scene, const json& sceneJson, const SynthOp
     }
   }
   waitPending();
-  if (!joints || (opt.groundTruth && !capsules)) throw InputError(opt.outDir + ": write failed");
+  writeFileWhole((out / "robot" / "joints.csv").string(), joints.str());
+  if (opt.groundTruth) writeFileWhole((out / "gt" / "capsules.csv").string(), capsules.str());
+  folder.commit();
   st.rays = renderer.raysCast();
   st.totalSeconds = secondsSince(t0);
   return st;
