@@ -15,6 +15,10 @@
 
 namespace hg {
 
+// The largest image side every stage accepts: the raster kernels' 14-bit fixed-point range with
+// the guard band of the largest dilation (2 + 64 pixels a side) still fits 8192.
+inline constexpr uint32_t kMaxImageSide = 8192 - 2 * (2 + 64);
+
 struct Camera {
   std::string name;
   uint32_t width = 0, height = 0;

@@ -45,6 +45,7 @@ add_library(hg_io STATIC
   dataset/dataset.cpp
   io/camera_yaml.cpp
   io/contact_sheet.cpp
+  io/json_file.cpp
   io/png.cpp)
 target_link_libraries(hg_io PUBLIC hg_workcell nlohmann_json::nlohmann_json PNG::PNG
   OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)

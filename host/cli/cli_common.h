@@ -21,9 +21,21 @@ nlohmann::json deviceJson(const DeviceInfo& info);
 // A device the user asked for by name: absent is bad input (InputError, exit 2), with the reason.
 std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& options);
 
+// An output folder held by this run: created (with its parents) and locked, so that a second
+// run into the same folder is refused instead of interleaving its files with ours. The lock is
+// an flock on DIR/.hullgraph-lock, released when the process ends however it ends.
+class OutputFolder {
+ public:
+  explicit OutputFolder(const std::string& path);  // InputError when it cannot, or is in use
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // No-op for an empty path; throws InputError naming the file when it cannot be written.
-// Creates the folder (and its parents); InputError when it cannot.
-void createOutputFolder(const std::string& path);
 
 void writeReport(const std::string& path, const nlohmann::json& report);
 

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
 #include "host/dataset/dataset.h"
@@ -13,7 +14,7 @@
 #include "host/occlusion/embree_occlusion.h"
 #include "host/occlusion/occlusion_pipeline.h"
 #include "host/occlusion/static_occlusion.h"
-#include "host/synth/scene.h"
+#include "host/synth/dataset_scene.h"
 #include "kernels/raster/raster.h"
 
 namespace hg {
@@ -69,13 +70,11 @@ bool onEdge(const std::vector<uint8_t>& m, uint32_t w, uint32_t h, uint32_t x, u
 }  // namespace
 
 int runOcclusion(const OcclusionArgs& a, const BackendOptions& backendOptions, int threads) {
-  const Dataset ds = openDataset(a.dataset);
-  const Scene scene = parseScene(ds.scene, ds.dir, (fs::path(ds.dir) / "scene.json").string());
+  const DatasetScene opened = openDatasetScene(a.dataset);
+  const Dataset& ds = opened.dataset;
+  const Scene& scene = opened.scene;
   const RobotModel& robot = scene.robot;
-  for (const auto& row : ds.joints)
-    if (row.q.size() != robot.dof())
-      throw InputError(a.dataset + "/robot/joints.csv: " + std::to_string(row.q.size()) + " joints per row, the robot has " +
-                       std::to_string(robot.dof()));
+  const OutputFolder outputFolder(a.out);
   const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
   const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames / 2;
   if (previewFrame >= frames) throw InputError("--preview-frame " + std::to_string(previewFrame) + " is past the last frame");
@@ -235,10 +234,9 @@ CLI::App* addStaticOcclusionCommand(CLI::App& app, StaticOcclusionArgs& a) {
 }
 
 int runStaticOcclusion(const StaticOcclusionArgs& a, int threads) {
-  const Dataset ds = openDataset(a.dataset);
-  const Scene scene = parseScene(ds.scene, ds.dir, (fs::path(ds.dir) / "scene.json").string());
-  std::vector<Camera> cams;
-  for (const auto& c : ds.cameras) cams.push_back(c.camera);
+  const DatasetScene opened = openDatasetScene(a.dataset);
+  const Scene& scene = opened.scene;
+  const std::vector<Camera>& cams = opened.cameras;
   std::vector<PolygonMesh> obstacles;
   size_t faces = 0;
   for (const auto& o : scene.statics) {
@@ -246,8 +244,7 @@ int runStaticOcclusion(const StaticOcclusionArgs& a, int threads) {
     faces += o.mesh.faces.size();
   }
   {  // fail on an unwritable output before the build, not after it
-    std::ofstream probe(a.out, std::ios::binary | std::ios::app);
-    if (!probe) throw InputError(a.out + ": cannot write");
+    const OutputFile probe(a.out);  // a temporary beside it, removed again; the old file stays
   }
   auto t = Clock::now();
   const StaticOcclusion so = StaticOcclusion::build(cams, obstacles, scene.cell, a.depth, threads);

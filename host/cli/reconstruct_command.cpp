@@ -73,7 +73,7 @@ std::string defaultDataset(int threads) {
 int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOptions, int threads) {
   const auto wall = Clock::now();
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
-  createOutputFolder(a.out);
+  const OutputFolder outputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
   const DatasetScene d = openDatasetScene(dir);
   const Dataset& ds = d.dataset;

@@ -298,7 +298,7 @@ int runSegment(const SegmentArgs& a, const BackendOptions& backendOptions) {
     cx.training = opt.trainingFrames;
   };
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
-  createOutputFolder(a.out);
+  const OutputFolder outputFolder(a.out);
   std::vector<CameraRun> runs;
   bool hasGt = false;
   std::string inputLabel;

@@ -1,5 +1,6 @@
 #include "host/cli/synth_command.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,7 +8,7 @@
 #include "engine/error.h"
 #include "host/cli/progress.h"
 #include "host/cli/cli_common.h"
-#include "host/dataset/dataset.h"
+#include "host/synth/dataset_scene.h"
 #include "host/synth/synth_writer.h"
 
 namespace hg {
@@ -22,8 +23,8 @@ CLI::App* addSynthCommand(CLI::App& app, SynthArgs& a) {
   c->add_option("--frames", a.frames, "Frames to render (default: the scene's)")
       ->check(CLI::Range(1, 1000000));
   c->add_option("--width", a.width, "Image width (default: the scene's cameras)")
-      ->check(CLI::Range(1, 16384));
-  c->add_option("--height", a.height, "Image height")->check(CLI::Range(1, 16384));
+      ->check(CLI::Range(1u, kMaxImageSide));
+  c->add_option("--height", a.height, "Image height")->check(CLI::Range(1u, kMaxImageSide));
   c->add_option("--preview", a.preview,
                 "Write a PNG contact sheet of all cameras with ground-truth overlays");
   c->add_option("--preview-frame", a.previewFrame, "Frame shown in the preview (default 0)");
@@ -41,6 +42,8 @@ CLI::App* addDatasetCommand(CLI::App& app, DatasetArgs& a) {
   auto* c = app.add_subcommand("dataset", "Validate a dataset folder and summarize it");
   c->add_option("dir", a.dir, "Dataset folder")->required();
   c->add_option("--report", a.report, "Write a JSON report to FILE");
+  c->add_flag("--quick", a.quick,
+              "Check the layout and image headers only; do not decode every frame and ground-truth image");
   return c;
 }
 
@@ -110,12 +113,20 @@ int runSynth(const SynthArgs& a, int threads) {
 }
 
 int runDataset(const DatasetArgs& a) {
-  const Dataset ds = openDataset(a.dir);
-  // The layout is valid; the scene must describe a workcell too.
-  const Scene scene = parseScene(ds.scene, ds.dir, (std::filesystem::path(ds.dir) / "scene.json").string());
+  // The layout, the scene and how the two fit together.
+  const DatasetScene opened = openDatasetScene(a.dir);
+  const Dataset& ds = opened.dataset;
+  const Scene& scene = opened.scene;
   if (scene.cameras.size() != ds.cameras.size())
     throw InputError(a.dir + "/scene.json: names " + std::to_string(scene.cameras.size()) + " cameras, the dataset has " +
                      std::to_string(ds.cameras.size()));
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!a.quick) {
+    ProgressBar bar("decoding frames", uint32_t(ds.cameras.size()));
+    verifyDatasetContents(ds, [&](uint32_t done, uint32_t) { bar.update(done); });
+    bar.finish();
+  }
+  const double contentSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("dataset %s: valid\n  %zu cameras, %u frames, %zu joints per frame, ground truth: %s\n",
               a.dir.c_str(), ds.cameras.size(), ds.frameCount,
               ds.joints.empty() ? size_t(0) : ds.joints[0].q.size(), ds.hasGroundTruth ? "yes" : "no");
@@ -127,8 +138,12 @@ int runDataset(const DatasetArgs& a) {
     cams.push_back({{"name", c.camera.name}, {"width", c.camera.width}, {"height", c.camera.height},
                     {"video", !c.videoPath.empty()}});
   }
+  if (!a.quick)
+    std::printf("  every frame%s decoded and checked in %.2f s\n", ds.hasGroundTruth ? " and ground-truth image" : "",
+                contentSeconds);
   writeReport(a.report, {{"command", "dataset"}, {"dir", a.dir}, {"valid", true}, {"cameras", cams},
-                         {"frames", ds.frameCount}, {"ground_truth", ds.hasGroundTruth}});
+                         {"frames", ds.frameCount}, {"ground_truth", ds.hasGroundTruth},
+                         {"contents_checked", !a.quick}, {"contents_seconds", contentSeconds}});
   return 0;
 }
 

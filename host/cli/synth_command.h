@@ -15,6 +15,7 @@ struct SynthArgs {
 
 struct DatasetArgs {
   std::string dir, report;
+  bool quick = false;
 };
 
 CLI::App* addSynthCommand(CLI::App& app, SynthArgs& args);

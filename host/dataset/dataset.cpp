@@ -15,7 +15,9 @@
 #include <stdexcept>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 #include "host/io/camera_yaml.h"
+#include "host/io/json_file.h"
 
 namespace fs = std::filesystem;
 
@@ -58,19 +60,7 @@ int camIndex(const std::string& name, const std::string& suffix) {
 
 nlohmann::json readScene(const fs::path& path) {
   if (!fs::exists(path)) fail(path, "missing (every dataset needs a scene description)");
-  std::ifstream in(path, std::ios::binary);
-  if (!fs::is_regular_file(path) || !in) fail(path, "cannot read");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json scene;
-  try {
-    scene = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep the line and column.
-    std::string why = e.what();
-    if (const size_t cut = why.find("] "); cut != std::string::npos) why.erase(0, cut + 2);
-    fail(path, "not valid JSON: " + why);
-  }
+  nlohmann::json scene = parseJsonFile(path.string(), "scene description");
   if (!scene.is_object())
     fail(path, std::string("must hold a JSON object, found ") + scene.type_name());
   return scene;
@@ -227,16 +217,24 @@ bool parseNumber(const std::string& s, T& value) {
   return true;
 }
 
-std::vector<JointRow> readJoints(const fs::path& path, uint32_t frameCount) {
-  if (!fs::exists(path)) fail(path, "missing (the robot's joint angles per frame)");
-  std::ifstream in(path);
-  if (!fs::is_regular_file(path) || !in) fail(path, "cannot read");
+// A CSV file as lines, through the same bounded reader as every other input.
+std::string readCsv(const fs::path& path, const char* what) {
+  if (!fs::exists(path)) fail(path, std::string("missing (") + what + ")");
+  return readInputFile(path.string(), size_t(1) << 28, what);
+}
+
+}  // namespace
+
+std::vector<JointRow> parseJointsCsv(std::string_view text, const std::string& path, uint32_t frameCount) {
+  std::istringstream in{std::string(text)};
   std::string line;
   std::getline(in, line);
   const std::vector<std::string> header = splitCsv(trim(line));
   bool headerOk = header.size() >= 3 && header[0] == "frame" && header[1] == "time_s";
-  for (size_t k = 2; headerOk && k < header.size(); ++k)
-    headerOk = header[k] == "q" + std::to_string(k - 1);
+  for (size_t k = 2; headerOk && k < header.size(); ++k) {
+    // Compared without building "q" + N: GCC 12 reports a false -Wrestrict on that concatenation.
+    headerOk = header[k].size() > 1 && header[k][0] == 'q' && header[k].substr(1) == std::to_string(k - 1);
+  }
   if (!headerOk)
     fail(path, "line 1: the header must be 'frame,time_s,q1,...,qN' with N >= 1, found '" +
                    trim(line) + "'");
@@ -261,12 +259,55 @@ std::vector<JointRow> readJoints(const fs::path& path, uint32_t frameCount) {
       if (!parseNumber(fields[k], v))
         fail(path, at + "'" + fields[k] + "' in column " + header[k] + " is not a number");
     }
+    if (!rows.empty() && row.time < rows.back().time)
+      fail(path, at + "time " + fields[1] + " goes back (previous row: " + std::to_string(rows.back().time) + ")");
     rows.push_back(std::move(row));
   }
   if (rows.size() != frameCount)
     fail(path, std::to_string(rows.size()) + " rows, but the cameras have " +
                    std::to_string(frameCount) + " frames");
   return rows;
+}
+
+std::vector<CapsuleRow> parseCapsulesCsv(std::string_view text, const std::string& path, uint32_t frameCount) {
+  static const char* const kHeader[] = {"frame", "person", "part", "ax", "ay", "az", "bx", "by", "bz", "radius"};
+  std::istringstream in{std::string(text)};
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = splitCsv(trim(line));
+  if (header.size() != std::size(kHeader) || !std::equal(header.begin(), header.end(), std::begin(kHeader)))
+    fail(path, "line 1: the header must be 'frame,person,part,ax,ay,az,bx,by,bz,radius', found '" + trim(line) + "'");
+  std::vector<CapsuleRow> rows;
+  for (size_t lineNo = 2; std::getline(in, line); ++lineNo) {
+    if (trim(line).empty()) continue;
+    const std::vector<std::string> fields = splitCsv(trim(line));
+    const std::string at = "line " + std::to_string(lineNo) + ": ";
+    if (fields.size() != header.size())
+      fail(path, at + "expected " + std::to_string(header.size()) + " columns, found " + std::to_string(fields.size()));
+    CapsuleRow row{};
+    if (!parseNumber(fields[0], row.frame) || row.frame >= frameCount)
+      fail(path, at + "frame '" + fields[0] + "' is not a frame index below " + std::to_string(frameCount));
+    if (!rows.empty() && row.frame < rows.back().frame) fail(path, at + "frames out of order");
+    if (!parseNumber(fields[1], row.person)) fail(path, at + "person '" + fields[1] + "' is not a non-negative integer");
+    if (fields[2].empty()) fail(path, at + "empty body part name");
+    row.part = fields[2];
+    double v[7];
+    for (size_t k = 0; k < 7; ++k)
+      if (!parseNumber(fields[3 + k], v[k]) || std::abs(v[k]) > 1e6)
+        fail(path, at + "'" + fields[3 + k] + "' in column " + header[3 + k] + " is not a number within 1e6 m");
+    row.a = {v[0], v[1], v[2]};
+    row.b = {v[3], v[4], v[5]};
+    row.radius = v[6];
+    if (!(row.radius > 0)) fail(path, at + "radius must be positive");
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+namespace {
+
+std::vector<JointRow> readJoints(const fs::path& path, uint32_t frameCount) {
+  return parseJointsCsv(readCsv(path, "the robot's joint angles per frame"), path.string(), frameCount);
 }
 
 const char* const kGtKinds[] = {"person", "robot", "static", "depth"};
@@ -277,8 +318,8 @@ void checkGroundTruth(const Dataset& ds) {
   for (uint32_t c = 0; c < ds.cameras.size(); ++c) {
     const fs::path folder = gt / camName(c);
     if (!fs::is_directory(folder)) fail(folder, "missing (gt/ exists, so every camera needs one)");
-    // Only the first and last frame: enough to catch a truncated or misnamed export cheaply.
-    for (uint32_t f : {0u, ds.frameCount - 1})
+    // Every frame, by name (a stat each); verifyDatasetContents decodes them.
+    for (uint32_t f = 0; f < ds.frameCount; ++f)
       for (const char* kind : kGtKinds)
         if (const std::string p = ds.gtPath(c, f, kind); !fs::is_regular_file(p))
           fail(p, "missing");
@@ -447,6 +488,23 @@ std::vector<uint8_t> readGtMask(const Dataset& ds, uint32_t cam, uint32_t frame,
 
 std::vector<uint16_t> readGtDepth(const Dataset& ds, uint32_t cam, uint32_t frame) {
   return pixels<uint16_t>(readGtImage(ds, cam, frame, "depth", CV_16UC1));
+}
+
+void verifyDatasetContents(const Dataset& ds, const std::function<void(uint32_t, uint32_t)>& progress) {
+  const uint32_t cams = uint32_t(ds.cameras.size());
+  for (uint32_t c = 0; c < cams; ++c) {
+    for (uint32_t f = 0; f < ds.frameCount; ++f) {
+      readDatasetFrame(ds, c, f);
+      if (!ds.hasGroundTruth) continue;
+      for (const char* kind : {"person", "robot", "static"}) readGtMask(ds, c, f, kind);
+      readGtDepth(ds, c, f);
+    }
+    if (progress) progress(c + 1, cams);
+  }
+  if (ds.hasGroundTruth) {
+    const fs::path path = fs::path(ds.dir) / "gt" / "capsules.csv";
+    parseCapsulesCsv(readCsv(path, "the people's capsules per frame"), path.string(), ds.frameCount);
+  }
 }
 
 }  // namespace hg

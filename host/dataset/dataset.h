@@ -14,7 +14,9 @@
 //                                    along the camera z axis, 0 = no hit), gt/capsules.csv
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/camera.h"
@@ -35,6 +37,14 @@ struct JointRow {
   std::vector<double> q;  // radians
 };
 
+// One row of gt/capsules.csv: a body part of a synthetic person at a frame.
+struct CapsuleRow {
+  uint32_t frame = 0, person = 0;
+  std::string part;
+  Eigen::Vector3d a, b;
+  double radius = 0;
+};
+
 struct Dataset {
   std::string dir;
   nlohmann::json scene;
@@ -52,6 +62,17 @@ struct Dataset {
 // Checks the whole layout (every frame's size from its PNG header, not by decoding) and throws
 // InputError "<path>: <problem>" for the first problem found.
 Dataset openDataset(const std::string& dir);
+
+// The CSV parsers behind openDataset, for the fuzz targets and tools; InputError "<path>: line
+// N: <problem>" for the first problem.
+std::vector<JointRow> parseJointsCsv(std::string_view text, const std::string& path, uint32_t frameCount);
+std::vector<CapsuleRow> parseCapsulesCsv(std::string_view text, const std::string& path, uint32_t frameCount);
+
+// Everything a later stage will read, read now: every frame and ground-truth image decoded and
+// its size and format checked, gt/capsules.csv parsed. `progress` is called after each camera.
+// What openDataset leaves to the reading stages (it checks headers only, which is what a
+// long recording can afford at every start).
+void verifyDatasetContents(const Dataset& dataset, const std::function<void(uint32_t done, uint32_t total)>& progress = {});
 
 // One frame as 8-bit RGB. Throws InputError when it cannot be read or its size differs from the
 // calibration. A video camera's frames are cheapest read in order: each is decoded once, while

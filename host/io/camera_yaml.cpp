@@ -47,6 +47,9 @@ uint32_t readPositiveInt(const cv::FileStorage& fs, const std::string& path, con
   const cv::FileNode node = fs[key];
   if (node.isNone()) fail(path, std::string("missing required key ") + inQuotes(key));
   if (!node.isInt() || int(node) <= 0) fail(path, inQuotes(key) + " must be a positive integer");
+  if (uint32_t(int(node)) > kMaxImageSide)
+    fail(path, inQuotes(key) + " is " + std::to_string(int(node)) + "; at most " + std::to_string(kMaxImageSide) +
+                   " pixels on a side are supported");
   return uint32_t(int(node));
 }
 
@@ -153,16 +156,16 @@ Camera parse(const cv::FileStorage& fs, const std::string& path) {
   return cam;
 }
 
-// OpenCV's parse errors carry "<path>(<line>): <problem>" in func and the parser's function name
-// in err (the two are swapped in CV_PARSE_ERROR_CPP); other errors describe themselves in err.
-std::string describe(const cv::Exception& e, const std::string& path) {
+// OpenCV's parse errors carry "<name>(<line>): <problem>" in func (the name is empty for a
+// memory buffer) and the parser's function name in err (the two are swapped in
+// CV_PARSE_ERROR_CPP); other errors describe themselves in err.
+std::string describe(const cv::Exception& e) {
   if (e.code != cv::Error::StsParseError) return e.err;
-  const std::string where = e.func;
-  const size_t close = where.find("): ", path.size());
-  if (where.compare(0, path.size() + 1, path + "(") != 0 || close == std::string::npos)
-    return where;
-  return "line " + where.substr(path.size() + 1, close - path.size() - 1) + ": " +
-         where.substr(close + 3);
+  const std::string& where = e.func;
+  const size_t open = where.find('(');
+  const size_t close = where.find("): ", open == std::string::npos ? 0 : open);
+  if (open == std::string::npos || close == std::string::npos || close <= open + 1) return where;
+  return "line " + where.substr(open + 1, close - open - 1) + ": " + where.substr(close + 3);
 }
 
 cv::Mat toMat(const Eigen::MatrixXd& m) {
@@ -174,20 +177,52 @@ cv::Mat toMat(const Eigen::MatrixXd& m) {
 
 }  // namespace
 
-Camera readCameraYaml(const std::string& path) {
-  // Checked up front: FileStorage reports a missing file only on stderr.
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "not a regular file");
-  if (std::filesystem::file_size(path, ec) == 0) fail(path, "empty file");
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) fail(path, "cannot open for reading");
-    return parse(fs, path);
-  } catch (const cv::Exception& e) {
-    fail(path, "not a valid OpenCV FileStorage YAML file (" + describe(e, path) + ")");
+namespace {
+
+// Refuses what OpenCV's parser would mishandle before it sees it: NUL bytes (it reads a C
+// string and would stop early) and flow collections nested deeper than kMaxCameraYamlNesting.
+// Quoted scalars and comments are skipped, so a bracket inside them does not count.
+void checkYamlText(std::string_view text, const std::string& path) {
+  if (text.find('\0') != std::string_view::npos) fail(path, "holds a NUL byte; not a YAML text file");
+  int depth = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '\n')) {
+      while (i < text.size() && text[i] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      for (++i; i < text.size() && text[i] != c && text[i] != '\n'; ++i)
+        if (c == '"' && text[i] == '\\') ++i;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxCameraYamlNesting)
+        fail(path, "collections nested deeper than " + std::to_string(kMaxCameraYamlNesting) +
+                       " levels; not a camera calibration");
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
   }
 }
+
+}  // namespace
+
+Camera parseCameraYaml(std::string_view text, const std::string& path) {
+  if (text.empty()) fail(path, "empty file");
+  checkYamlText(text, path);
+  try {
+    // FileStorage tells YAML from XML and JSON by the first bytes (or the name): a memory
+    // buffer needs the "%YAML" header OpenCV writes or it may take the text for another format.
+    const std::string buffer(text);
+    cv::FileStorage fs(buffer, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) fail(path, "not a valid OpenCV FileStorage YAML file");
+    return parse(fs, path);
+  } catch (const cv::Exception& e) {
+    fail(path, "not a valid OpenCV FileStorage YAML file (" + describe(e) + ")");
+  }
+}
+
+Camera readCameraYaml(const std::string& path) {
+  return parseCameraYaml(readInputFile(path, kMaxCameraYamlBytes, "camera calibration"), path);
+}
+
 
 void writeCameraYaml(const std::string& path, const Camera& cam) {
   try {

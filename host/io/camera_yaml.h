@@ -9,13 +9,22 @@
 // extrinsics the camera sits at the world origin and hasExtrinsics is false. Other keys are
 // ignored.
 #include <string>
+#include <string_view>
 
 #include "engine/camera.h"
 
 namespace hg {
 
+// A calibration is a few hundred bytes; this bounds what reaches OpenCV's parser.
+inline constexpr size_t kMaxCameraYamlBytes = size_t(1) << 20;
+// OpenCV's YAML parser recurses once per nested flow collection ('[' or '{') and overflows the
+// stack at some tens of thousands; a calibration nests two deep.
+inline constexpr int kMaxCameraYamlNesting = 32;
+
 // Throws InputError "<path>: <problem>" for a missing, malformed or implausible file.
 Camera readCameraYaml(const std::string& path);
+// The same from the file's text (the fuzz target's entry); path names it in errors.
+Camera parseCameraYaml(std::string_view text, const std::string& path);
 
 // Writes every key above (extrinsics only when cam.hasExtrinsics) with 17 significant digits,
 // so that readCameraYaml gives back the same doubles. Throws InputError when it cannot write.

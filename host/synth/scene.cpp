@@ -7,6 +7,7 @@
 
 #include "engine/error.h"
 #include "host/io/camera_yaml.h"
+#include "host/io/json_file.h"
 
 extern const char hg_default_scene_json[];
 
@@ -36,6 +37,9 @@ struct Reader {
     if (!j.is_number()) fail(path, "expected a number");
     const double v = j.get<double>();
     if (!std::isfinite(v)) fail(path, "expected a finite number");
+    // No quantity in a scene comes near this; beyond it products and sums of coordinates stop
+    // being exact enough to mean anything, or overflow.
+    if (std::abs(v) > 1e9) fail(path, "out of range (magnitude above 1e9)");
     return v;
   }
   double number(const json& j, const std::string& path, const char* key, double def) const {
@@ -278,8 +282,8 @@ std::vector<Camera> ringCameras(const Reader& r, const json& j, const std::strin
   const double count = r.number(j, path, "count", 8);
   if (count < 1 || count > 64 || count != std::floor(count)) r.fail(path + ".count", "must be an integer in [1, 64]");
   const double w = r.number(j, path, "width", 1920), h = r.number(j, path, "height", 1080);
-  if (w < 1 || h < 1 || w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h))
-    r.fail(path, "width and height must be integers in [1, 16384]");
+  if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide || w != std::floor(w) || h != std::floor(h))
+    r.fail(path, "width and height must be integers in [1, " + std::to_string(kMaxImageSide) + "]");
   const double fov = r.number(j, path, "hfov_deg", 80);
   const double mount = r.number(j, path, "mount_height", 2.3);
   const double inset = r.number(j, path, "inset", 0.15);
@@ -338,8 +342,8 @@ size_t Scene::staticFaceCount() const {
 }
 
 void Scene::setImageSize(uint32_t width, uint32_t height) {
-  if (width == 0 || height == 0 || width > 16384 || height > 16384)
-    throw InputError("image size must lie in [1, 16384] x [1, 16384]");
+  if (width == 0 || height == 0 || width > kMaxImageSide || height > kMaxImageSide)
+    throw InputError("image size must lie in [1, " + std::to_string(kMaxImageSide) + "] on each side");
   for (auto& c : cameras) c = c.resized(width, height);
 }
 
@@ -352,8 +356,9 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
   if (seed < 0 || seed != std::floor(seed)) r.fail("$.seed", "must be a non-negative integer");
   s.seed = uint64_t(seed);
   s.fps = r.positive(j, "$", "fps", s.fps);
+  if (s.fps > 1000) r.fail("$.fps", "at most 1000 frames per second");
   const double frames = r.number(j, "$", "frames", s.frames);
-  if (frames < 1 || frames != std::floor(frames)) r.fail("$.frames", "must be a positive integer");
+  if (frames < 1 || frames > 1e7 || frames != std::floor(frames)) r.fail("$.frames", "must be an integer in [1, 10^7]");
   s.frames = uint32_t(frames);
   s.startup = r.number(j, "$", "startup_s", s.startup);
   if (s.startup < 0) r.fail("$.startup_s", "must not be negative");
@@ -361,6 +366,10 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
     s.cell.lo = r.vec3(*cell, "$.cell", "min", s.cell.lo);
     s.cell.hi = r.vec3(*cell, "$.cell", "max", s.cell.hi);
     if ((s.cell.hi.array() <= s.cell.lo.array()).any()) r.fail("$.cell", "max must exceed min on every axis");
+    if ((s.cell.lo.array().abs() > kMaxCellCoordinate).any() || (s.cell.hi.array().abs() > kMaxCellCoordinate).any() ||
+        ((s.cell.hi - s.cell.lo).array() > kMaxCellSide).any())
+      r.fail("$.cell", "corners must lie within " + std::to_string(int(kMaxCellCoordinate)) + " m of the origin and each side be at most " +
+                           std::to_string(int(kMaxCellSide)) + " m");
   }
   s.floor = parseStyle(r, j.value("floor", json::object()), "$.floor", SurfaceStyle{{0.5f, 0.5f, 0.5f}, Texture::Tiles, 0.5f});
   s.walls = parseStyle(r, j.value("walls", json::object()), "$.walls", SurfaceStyle{{0.75f, 0.72f, 0.66f}, Texture::Plaster, 0.25f});
@@ -407,6 +416,7 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
   } else {
     r.fail("$.cameras", "give ring or files");
   }
+  checkRig(s.cameras, s.cell, origin);
   if (const json* l = r.find(j, "$", "lighting")) {
     s.light.position = r.vec3(*l, "$.lighting", "position", s.light.position);
     s.light.intensity = r.number(*l, "$.lighting", "intensity", s.light.intensity);
@@ -423,16 +433,31 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
   return s;
 }
 
-Scene loadScene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open scene file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
+void checkRig(const std::vector<Camera>& cameras, const Box3& cell, const std::string& origin) {
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const Camera& c = cameras[i];
+    const std::string who = origin + ": camera " + std::to_string(i) + " ('" + c.name + "')";
+    if (c.width > kMaxImageSide || c.height > kMaxImageSide)
+      throw InputError(who + " has " + std::to_string(c.width) + "x" + std::to_string(c.height) + " pixels; at most " +
+                       std::to_string(kMaxImageSide) + " on a side are supported");
+    for (size_t k = 0; k < i; ++k)
+      if (cameras[k].name == c.name)
+        throw InputError(who + " has the same name as camera " + std::to_string(k) + "; camera names must differ");
+    if (!c.hasExtrinsics) continue;
+    const Eigen::Vector3d p = c.center();
+    const Eigen::Vector3d outside = (cell.lo - p).cwiseMax(p - cell.hi).cwiseMax(0.0);
+    const double d = outside.norm();
+    if (!std::isfinite(d) || d > kCameraReach) {
+      std::ostringstream os;
+      os.precision(3);
+      os << who << " sits " << d << " m outside the cell; cameras must lie within " << kCameraReach << " m of it";
+      throw InputError(os.str());
+    }
   }
-  return parseScene(j, fs::path(path).parent_path().string(), path);
+}
+
+Scene loadScene(const std::string& path) {
+  return parseScene(parseJsonFile(path, "scene description"), fs::path(path).parent_path().string(), path);
 }
 
 const char* defaultSceneJson() { return hg_default_scene_json; }

@@ -76,6 +76,17 @@ struct Scene {
   void setImageSize(uint32_t width, uint32_t height);
 };
 
+// Limits on what a scene may describe, checked wherever one is read. The cell bounds are what the
+// octree, its exports and the ground truth represent without loss; a camera further than
+// kCameraReach from the cell is a calibration in the wrong units or frame, not a real rig.
+inline constexpr double kMaxCellCoordinate = 10000;  // metres from the origin
+inline constexpr double kMaxCellSide = 1000;         // metres
+inline constexpr double kCameraReach = 10;           // metres outside the cell
+
+// Throws InputError for cameras sharing a name, an image side above kMaxImageSide, or a centre
+// more than kCameraReach outside the cell.
+void checkRig(const std::vector<Camera>& cameras, const Box3& cell, const std::string& origin);
+
 // Parses a scene; relative file names (OBJ, STL, camera YAML) resolve against baseDir. Throws
 // InputError naming `origin` and the JSON path of the first bad value.
 Scene parseScene(const nlohmann::json& j, const std::string& baseDir, const std::string& origin);
