@@ -192,15 +192,18 @@ std::vector<cl_device_id> listDevices(cl_platform_id p) {
   return ids;
 }
 
+// One line, as every error the CLI prints: " platform 0 'PoCL' (device 0 'x', device 1 'y');".
 std::string describeSystem(const std::vector<cl_platform_id>& platforms) {
   std::string s;
   for (size_t i = 0; i < platforms.size(); ++i) {
-    s +=
-        "\n  platform " + std::to_string(i) + ": " + platformString(platforms[i], CL_PLATFORM_NAME);
+    s += std::string(i ? "; " : " ") + "platform " + std::to_string(i) + " '" +
+         platformString(platforms[i], CL_PLATFORM_NAME) + "' (";
     const auto devices = listDevices(platforms[i]);
-    if (devices.empty()) s += " (no devices)";
+    if (devices.empty()) s += "no devices";
     for (size_t j = 0; j < devices.size(); ++j)
-      s += "\n    device " + std::to_string(j) + ": " + deviceString(devices[j], CL_DEVICE_NAME);
+      s += std::string(j ? ", " : "") + "device " + std::to_string(j) + " '" +
+           deviceString(devices[j], CL_DEVICE_NAME) + "'";
+    s += ")";
   }
   return s;
 }

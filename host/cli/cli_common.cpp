@@ -8,6 +8,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 
 #include "engine/error.h"
@@ -31,6 +33,49 @@ std::unique_ptr<Device> requireDevice(BackendKind kind, const BackendOptions& op
 void writeReport(const std::string& path, const nlohmann::json& report) {
   if (path.empty()) return;
   writeFileWhole(path, report.dump(2) + "\n");
+}
+
+namespace {
+
+uint64_t readNumberAfter(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.compare(0, key.size(), key) != 0) continue;
+    try {
+      return std::stoull(line.substr(key.size()));
+    } catch (const std::exception&) {
+      return 0;
+    }
+  }
+  return 0;
+}
+
+std::string gib(uint64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f GiB", double(bytes) / double(1ull << 30));
+  return buf;
+}
+
+}  // namespace
+
+uint64_t availableMemory() {
+  uint64_t avail = readNumberAfter("/proc/meminfo", "MemAvailable:") * 1024;
+  if (avail == 0) return UINT64_MAX;  // not Linux, or no such line: do not guess
+  // cgroup v2: "max" parses as 0 and leaves the machine's figure.
+  std::ifstream cg("/sys/fs/cgroup/memory.max");
+  uint64_t limit = 0;
+  if (cg >> limit && limit > 0) {
+    const uint64_t used = readNumberAfter("/sys/fs/cgroup/memory.current", "");
+    avail = std::min(avail, limit > used ? limit - used : 0);
+  }
+  return avail;
+}
+
+void requireMemory(uint64_t bytes, const std::string& what, const std::string& rule) {
+  const uint64_t avail = availableMemory();
+  if (bytes <= avail) return;
+  throw InputError(what + " needs about " + gib(bytes) + " (" + rule + "); this machine has " + gib(avail) + " available");
 }
 
 OutputFolder::OutputFolder(const std::string& path) {

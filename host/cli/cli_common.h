@@ -35,6 +35,12 @@ class OutputFolder {
   int fd_ = -1;
 };
 
+// Memory this run may use now: /proc/meminfo's MemAvailable, lowered to the cgroup's limit.
+uint64_t availableMemory();
+// Refuses work that would not fit, before it starts: InputError "<what> needs about X GiB
+// (<rule>); this machine has Y GiB available".
+void requireMemory(uint64_t bytes, const std::string& what, const std::string& rule);
+
 // No-op for an empty path; throws InputError naming the file when it cannot be written.
 
 void writeReport(const std::string& path, const nlohmann::json& report);

@@ -1,5 +1,6 @@
 // The hullgraph command line.
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -138,6 +139,14 @@ int cmdQuadtree(const GlobalOptions& g, const std::string& backend, uint32_t wid
                 uint32_t height, uint32_t frames, const std::string& report,
                 const std::string& dotFile, const std::string& preview) {
   if (frames == 0) throw InputError("--frames must be at least 1");
+  {
+    // The mask twice (host and device), the pyramid five times (device, its read-back, the
+    // previous frame's copy, the reference and the encoding).
+    const QuadtreeLayout layout(width, height);
+    requireMemory(2 * uint64_t(width) * height + 5 * uint64_t(layout.bytes()),
+                  "quadtree " + std::to_string(width) + "x" + std::to_string(height),
+                  "2 bytes per pixel and 5 copies of the pyramid");
+  }
   auto dev = requireDevice(parseBackend(backend), g.backend);
   QuadtreeBuilder builder(*dev, width, height);
   const QuadtreeLayout& layout = builder.layout();
@@ -213,11 +222,14 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
   GlobalOptions g;
   app.add_option("--vk-device", g.backend.vulkanDevice,
-                 "Vulkan physical device index (default $HULLGRAPH_VK_DEVICE, else 0)");
+                 "Vulkan physical device index (default $HULLGRAPH_VK_DEVICE, else 0)")
+      ->check(CLI::Range(0, 10000000));
   app.add_option("--cl-platform", g.backend.openclPlatform,
-                 "OpenCL platform index (default $HULLGRAPH_CL_PLATFORM, else first with a device)");
+                 "OpenCL platform index (default $HULLGRAPH_CL_PLATFORM, else first with a device)")
+      ->check(CLI::Range(0, 10000000));
   app.add_option("--cl-device", g.backend.openclDevice,
-                 "OpenCL device index (default $HULLGRAPH_CL_DEVICE, else 0)");
+                 "OpenCL device index (default $HULLGRAPH_CL_DEVICE, else 0)")
+      ->check(CLI::Range(0, 10000000));
   app.add_option("--threads", g.threads, "CPU backend threads (default: all cores)")
       ->check(CLI::Range(0, 1024));
   app.add_flag("--vk-validation", g.backend.vulkanValidation, "Enable Vulkan validation layers");
@@ -263,6 +275,23 @@ int run(int argc, char** argv) {
   ReconstructArgs reconstructArgs;
   auto* reconstructCmd = addReconstructCommand(app, reconstructArgs);
 
+  // CLI11 reports a mistyped subcommand as "A subcommand is required"; name it instead.
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--vk-device" || arg == "--cl-platform" || arg == "--cl-device" || arg == "--threads") {
+      ++i;  // the option's value
+      continue;
+    }
+    if (arg.empty() || arg[0] == '-') continue;
+    const auto all = app.get_subcommands([](const CLI::App*) { return true; });
+    if (std::any_of(all.begin(), all.end(), [&](const CLI::App* s) { return s->get_name() == arg; })) break;
+    std::string names;
+    for (const CLI::App* s : all)
+      names += (names.empty() ? "" : ", ") + s->get_name();
+    std::fprintf(stderr, "hullgraph: error: unknown subcommand '%s' (choose %s; see hullgraph --help)\n", arg.c_str(),
+                 names.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -290,6 +319,9 @@ int run(int argc, char** argv) {
 }  // namespace hg
 
 int main(int argc, char** argv) {
+  // OpenCV's own WARN/ERROR lines (videoio backends it tries and drops) would come before ours;
+  // its failures reach us as return values and exceptions.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   try {
     return hg::run(argc, argv);
   } catch (const hg::InputError& e) {

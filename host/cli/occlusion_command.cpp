@@ -31,8 +31,8 @@ CLI::App* addOcclusionCommand(CLI::App& app, OcclusionArgs& a) {
   c->add_option("--coverage", a.coverage, "conservative (never under-covers) or centre (pixel centres)")
       ->check(CLI::IsMember({"conservative", "centre"}));
   c->add_option("--dilation", a.dilation, "Grow conservative masks by this many pixels")->check(CLI::Range(0, 64));
-  c->add_option("--frames", a.frames, "Only the first N frames");
-  c->add_option("--preview-frame", a.previewFrame, "Frame of overlay.png (default: the middle one)");
+  c->add_option("--frames", a.frames, "Only the first N frames")->check(CLI::Range(1u, 10000000u));
+  c->add_option("--preview-frame", a.previewFrame, "Frame of overlay.png (default: the middle one)")->check(CLI::Range(0, 10000000));
   c->add_option("--static", a.staticFile, "Static occlusion octree (hullgraph static-occlusion) the graph holds");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;

@@ -32,16 +32,17 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_option("--dataset", a.dataset, "Dataset folder (default: the default workcell at 960x540, generated once and cached)");
   c->add_option("--out", a.out, "Write octree.bt, octree.ply and preview.png here (default: hullgraph-reconstruct)");
   c->add_option("--backend", a.backend, "cpu, vulkan or opencl (camera nodes, occlusion and the octree)");
-  c->add_option("--depth", a.depth, "Octree depth (9: 512 cells per axis)")->check(CLI::Range(1, 12));
+  // 11 at most: a whole cell's octree at depth 12 needs more nodes than the pool can number.
+  c->add_option("--depth", a.depth, "Octree depth (9: 512 cells per axis; at most 11)")->check(CLI::Range(1, 11));
   c->add_option("--unknown-depth", a.unknownDepth,
                 "Deepest level split only to resolve what no camera sees (default: depth - 2)")
-      ->check(CLI::Range(0, 12));
+      ->check(CLI::Range(0, 11));
   c->add_option("--static-depth", a.staticDepth, "Depth of the static occlusion octree (default: min(depth, 8))")
-      ->check(CLI::Range(1, 12));
+      ->check(CLI::Range(1, 11));
   c->add_option("--silhouettes", a.silhouettes, "segment (the camera nodes) or gt (the ground truth grown by a pixel)")
       ->check(CLI::IsMember({"segment", "gt"}));
-  c->add_option("--frames", a.frames, "Only the first N frames");
-  c->add_option("--preview-frame", a.previewFrame, "Frame of preview.png and octree.ply (default: the last)");
+  c->add_option("--frames", a.frames, "Only the first N frames")->check(CLI::Range(1u, 10000000u));
+  c->add_option("--preview-frame", a.previewFrame, "Frame of preview.png and octree.ply (default: the last)")->check(CLI::Range(0, 10000000));
   c->add_flag("--full-update", a.fullUpdate, "Check every node every frame (the baseline of the incremental update)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -85,6 +86,17 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames - 1;
   if (previewFrame >= frames) throw InputError("--preview-frame " + std::to_string(previewFrame) + " is past the last frame");
   const size_t nc = cams.size();
+  {
+    // Measured on the default sequence (bench/README.md, "hostile inputs"): peak memory grows
+    // with the octree's surface, about 2.5 KiB per 4^depth, plus the scoring grid (a bit per
+    // finest cell) and some 16 bytes per camera pixel for frames, masks and pyramids.
+    const uint64_t octree = uint64_t(2560) << (2 * a.depth);
+    const uint64_t grid = ds.hasGroundTruth ? (uint64_t(1) << (3 * a.depth)) / 8 : 0;
+    uint64_t pixels = 0;
+    for (const auto& c : cams) pixels += uint64_t(c.width) * c.height;
+    requireMemory(octree + grid + 16 * pixels, "reconstruct at --depth " + std::to_string(a.depth),
+                  "2.5 KiB x 4^depth for the octree, depth^3 bits for scoring, 16 bytes per camera pixel");
+  }
 
   // Once per rig: the static occlusion octree of the B-Reps, then the server.
   auto t = Clock::now();

@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "engine/error.h"
+#include "engine/quiet_stderr.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
 #include "host/dataset/dataset.h"
@@ -36,7 +37,7 @@ CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& a) {
   vid->excludes(img);
   c->add_option("--camera", a.camera, "Only this camera of the dataset (default: all)")->check(CLI::Range(0, 99));
   c->add_option("--backend", a.backend, "cpu, vulkan or opencl");
-  c->add_option("--frames", a.frames, "Only the first N frames");
+  c->add_option("--frames", a.frames, "Only the first N frames")->check(CLI::Range(1u, 10000000u));
   c->add_option("--peers", a.peers, "Comma-separated peers run on the same frames: mog2,knn,cnt,gsoc or all");
   c->add_option("--out", a.out, "Write silhouettes (cam_XX/NNNNNN.png) and strip.png here")->required();
   c->add_option("--report", a.report, "Write a JSON report to FILE");
@@ -197,7 +198,10 @@ class PlainSource {
       static const char* kVideo[] = {".avi", ".mp4", ".mkv", ".mov", ".webm", ".mpg", ".mpeg", ".m4v", ".wmv", ".ogv"};
       if (std::none_of(std::begin(kVideo), std::end(kVideo), [&](const char* e) { return ext == e; }))
         throw InputError(a.video + ": not a video file name (.avi, .mp4, .mkv, .mov, .webm, .mpg, .m4v, .wmv, .ogv)");
-      cap_.open(a.video);
+      {
+        const QuietStderr quiet;  // GStreamer's and OpenCV's lines about each backend it tried
+        cap_.open(a.video);
+      }
       if (!cap_.isOpened()) throw InputError(a.video + ": OpenCV cannot open this video");
       label_ = a.video;
     } else {
@@ -220,7 +224,10 @@ class PlainSource {
       if (!cap_.read(bgr) || bgr.empty()) return false;
     } else {
       if (index_ >= files_.size()) return false;
-      bgr = cv::imread(files_[index_], cv::IMREAD_COLOR);
+      {
+        const QuietStderr quiet;  // libpng's own "libpng error: ..." line
+        bgr = cv::imread(files_[index_], cv::IMREAD_COLOR);
+      }
       if (bgr.empty()) throw InputError(files_[index_] + ": cannot decode this image");
       ++index_;
     }

@@ -16,6 +16,7 @@
 
 #include "engine/error.h"
 #include "engine/file_io.h"
+#include "engine/quiet_stderr.h"
 #include "host/io/camera_yaml.h"
 #include "host/io/json_file.h"
 
@@ -23,6 +24,16 @@ namespace fs = std::filesystem;
 
 namespace hg {
 namespace {
+
+// libpng and GStreamer print their own lines on a bad file; ours is the one that counts.
+cv::Mat quietImread(const std::string& path, int flags) {
+  const QuietStderr quiet;
+  return cv::imread(path, flags);
+}
+cv::VideoCapture quietOpen(const std::string& path) {
+  const QuietStderr quiet;
+  return cv::VideoCapture(path);
+}
 
 [[noreturn]] void fail(const fs::path& path, const std::string& what) {
   throw InputError(path.string() + ": " + what);
@@ -117,7 +128,7 @@ uint32_t findFrames(const fs::path& dir, uint32_t index, DatasetCamera& cam) {
 
   if (sources[0] != folder) {
     cam.videoPath = sources[0].string();
-    cv::VideoCapture video(cam.videoPath);
+    cv::VideoCapture video = quietOpen(cam.videoPath);
     if (!video.isOpened()) fail(sources[0], "cannot open the video");
     const double count = video.get(cv::CAP_PROP_FRAME_COUNT);
     if (!(count >= 1)) fail(sources[0], "the video reports no frames");
@@ -174,7 +185,7 @@ void checkFrameSizes(const fs::path& dir, uint32_t index, const DatasetCamera& d
                      sizeText(cam.width, cam.height));
   };
   if (!dc.videoPath.empty()) {
-    cv::VideoCapture video(dc.videoPath);
+    cv::VideoCapture video = quietOpen(dc.videoPath);
     check(dc.videoPath, uint32_t(video.get(cv::CAP_PROP_FRAME_WIDTH)),
           uint32_t(video.get(cv::CAP_PROP_FRAME_HEIGHT)));
     return;
@@ -182,7 +193,7 @@ void checkFrameSizes(const fs::path& dir, uint32_t index, const DatasetCamera& d
   if (dc.frameExtension == ".jpg") {
     // No header shortcut for JPEG; the first frame stands for all.
     const fs::path file = fs::path(dc.framesDir) / (frameStem(0) + ".jpg");
-    const cv::Mat first = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat first = quietImread(file.string(), cv::IMREAD_UNCHANGED);
     if (first.empty()) fail(file, "cannot read the image");
     check(file, uint32_t(first.cols), uint32_t(first.rows));
     return;
@@ -351,7 +362,12 @@ cv::Mat readVideoFrame(const std::string& path, uint32_t frame) {
   Reader& r = readers[path];
   if (!r.capture.isOpened() || r.modified != modified || frame < r.next) {
     r.capture.release();
-    if (!r.capture.open(path)) {
+    bool opened;
+    {
+      const QuietStderr quiet;
+      opened = r.capture.open(path);
+    }
+    if (!opened) {
       readers.erase(path);
       fail(path, "cannot open the video");
     }
@@ -386,7 +402,7 @@ cv::Mat readGtImage(const Dataset& ds, uint32_t cam, uint32_t frame, const char*
   checkIndex(ds, cam, frame);
   if (!ds.hasGroundTruth) fail(ds.dir, "has no ground truth (no gt/ folder)");
   const std::string path = ds.gtPath(cam, frame, kind);
-  const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  const cv::Mat image = quietImread(path, cv::IMREAD_UNCHANGED);
   if (image.empty()) fail(path, "cannot read the image");
   if (image.type() != type)
     fail(path, type == CV_16UC1 ? "must be a 16-bit grey PNG" : "must be an 8-bit grey PNG");
@@ -449,7 +465,7 @@ RgbImage readDatasetFrame(const Dataset& ds, uint32_t cam, uint32_t frame) {
     where = dc.videoPath + " frame " + std::to_string(frame);
   } else {
     where = ds.framePath(cam, frame);
-    image = cv::imread(where, cv::IMREAD_UNCHANGED);
+    image = quietImread(where, cv::IMREAD_UNCHANGED);
     if (image.empty()) fail(where, "cannot read the image");
   }
   if (image.depth() != CV_8U) fail(where, "must be an 8-bit image");

@@ -8,6 +8,7 @@
 
 #include "engine/error.h"
 #include "engine/file_io.h"
+#include "engine/quiet_stderr.h"
 
 namespace hg {
 namespace {
@@ -47,6 +48,7 @@ class Writer {
     tree_.updateInnerOccupancy();
     tree_.prune();
     std::ostringstream out;
+    const QuietStderr quiet;  // OctoMap prints " done." after every write
     if (!tree_.writeBinary(out)) throw InputError(path + ": cannot write (OctoMap could not encode the tree)");
     writeFileWhole(path, out.str());
     return {res_, tree_.size()};
