@@ -227,3 +227,15 @@ hg_cli_error(cli.reconstruct_bad_depth reconstruct --dataset /nonexistent --dept
 hg_cli_error(cli.reconstruct_bad_preview reconstruct --dataset ${HG_SYNTH_DIR} --preview-frame 99 --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 hg_cli_error(cli.reconstruct_bad_silhouettes reconstruct --dataset ${HG_SYNTH_DIR} --silhouettes magic --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.reconstruct_bad_preview cli.reconstruct_bad_silhouettes PROPERTIES FIXTURES_REQUIRED synth_small)
+
+# Issue 14's hostile-input round: one test per defect found, each with the repro that failed.
+foreach(case corrupt_kernel_cache far_camera nested_yaml concurrent_out full_disk_rerun huge_cell
+    write_errors duplicate_camera_name size_guards exit_codes synth_stale_files dataset_contents
+    one_line_stderr small_cli)
+  add_test(NAME cli.hostile.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_inputs.sh
+    $<TARGET_FILE:hullgraph> ${HG_SYNTH_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile ${case})
+  set_tests_properties(cli.hostile.${case} PROPERTIES FIXTURES_REQUIRED synth_small
+    LABELS "unit;cli;hostile" ENVIRONMENT "${HG_TEST_ENV}")
+endforeach()
+# The OpenCL cache case needs PoCL, which the sanitizer run leaves out.
+set_tests_properties(cli.hostile.corrupt_kernel_cache cli.hostile.one_line_stderr PROPERTIES LABELS "cli;hostile")
