@@ -12,3 +12,6 @@ export HULLGRAPH_REQUIRE_BACKENDS=${HULLGRAPH_REQUIRE_BACKENDS:-cpu,vulkan,openc
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 (cd build-asan && ctest --output-on-failure --timeout 600 -j "$(nproc)" -L unit \
   -E "vulkan|opencl|Vulkan|OpenCL|cli\.devices")
+
+# A short run of every fuzz target (issue 14), from the seed corpus and past findings.
+./scripts/fuzz.sh "${HULLGRAPH_FUZZ_SECONDS:-6}"

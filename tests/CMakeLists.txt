@@ -84,6 +84,7 @@ set_tests_properties(cli.help cli.devices cli.quadtree_small cli.conformance_det
   cli.quadtree_preview PROPERTIES ENVIRONMENT "${HG_TEST_ENV}")
 hg_test(test_camera unit test_camera.cpp)
 target_link_libraries(test_camera PRIVATE hg_host)
+target_compile_definitions(test_camera PRIVATE HG_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 hg_test(test_dataset unit test_dataset.cpp)
 target_link_libraries(test_dataset PRIVATE hg_host)
 hg_test(test_synth unit test_synth.cpp)

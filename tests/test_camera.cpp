@@ -244,6 +244,19 @@ TEST_F(CameraYaml, RejectsMalformedYaml) {
   expectError(write("empty.yml", ""), "empty file");
 }
 
+// Issue 14: nesting that overflowed OpenCV's stack, and fuzzer findings inside OpenCV's parser.
+TEST_F(CameraYaml, RefusesDeepNestingAndSurvivesParserFindings) {
+  expectError(write("deep.yml", "%YAML:1.0\n---\nimage_width: " + std::string(50000, '[') + "\n"), "nested deeper than");
+  // Brackets inside quotes and comments do not count.
+  expectError(write("quoted.yml", "%YAML:1.0\n---\ncamera_name: \"" + std::string(100, '[') + "\" # " +
+                                      std::string(100, '{') + "\n"),
+              "missing required key 'image_width'");
+  for (const auto& e : std::filesystem::directory_iterator(HG_FUZZ_REGRESSIONS "/camera_yaml")) {
+    SCOPED_TRACE(e.path().string());
+    EXPECT_THROW(readCameraYaml(e.path().string()), InputError);
+  }
+}
+
 TEST_F(CameraYaml, RejectsMissingKey) {
   expectError(write("nowidth.yml", "%YAML:1.0\n---\nimage_height: 480\n"), "'image_width'");
   expectError(write("nodist.yml", kIntrinsics), "'distortion_coefficients'");

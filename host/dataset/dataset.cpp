@@ -523,4 +523,6 @@ void verifyDatasetContents(const Dataset& ds, const std::function<void(uint32_t,
   }
 }
 
+void pngImageSize(const std::string& path, uint32_t& width, uint32_t& height) { pngSize(path, width, height); }
+
 }  // namespace hg

@@ -68,6 +68,10 @@ Dataset openDataset(const std::string& dir);
 std::vector<JointRow> parseJointsCsv(std::string_view text, const std::string& path, uint32_t frameCount);
 std::vector<CapsuleRow> parseCapsulesCsv(std::string_view text, const std::string& path, uint32_t frameCount);
 
+// Width and height from a PNG's IHDR chunk (what openDataset checks every frame with); InputError
+// for a file that is not an 8-bit PNG.
+void pngImageSize(const std::string& path, uint32_t& width, uint32_t& height);
+
 // Everything a later stage will read, read now: every frame and ground-truth image decoded and
 // its size and format checked, gt/capsules.csv parsed. `progress` is called after each camera.
 // What openDataset leaves to the reading stages (it checks headers only, which is what a

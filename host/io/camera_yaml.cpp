@@ -1,5 +1,13 @@
 #include "host/io/camera_yaml.h"
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <initializer_list>
 #include <opencv2/core.hpp>
@@ -30,6 +38,13 @@ cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std
   const cv::FileNode node = fs[key];
   if (node.isNone()) return {};
   if (!node.isMap()) fail(path, inQuotes(key) + " must be an !!opencv-matrix");
+  // Checked before OpenCV reads it: cv::read allocates rows x cols as the file claims before it
+  // looks at the data (a fuzzer's "rows: 2^30" asked for 16 GiB). Calibration matrices are small.
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(cols) < 1 || int(rows) > 16 || int(cols) > 16)
+    fail(path, inQuotes(key) + " must give 'rows' and 'cols' as integers in [1, 16]");
+  if (!data.isSeq() || data.size() != size_t(int(rows)) * size_t(int(cols)))
+    fail(path, inQuotes(key) + " must give 'data' as a list of rows x cols numbers");
   cv::Mat m;
   try {
     node >> m;
@@ -202,11 +217,9 @@ void checkYamlText(std::string_view text, const std::string& path) {
   }
 }
 
-}  // namespace
 
-Camera parseCameraYaml(std::string_view text, const std::string& path) {
-  if (text.empty()) fail(path, "empty file");
-  checkYamlText(text, path);
+
+Camera parseInProcess(std::string_view text, const std::string& path) {
   try {
     // FileStorage tells YAML from XML and JSON by the first bytes (or the name): a memory
     // buffer needs the "%YAML" header OpenCV writes or it may take the text for another format.
@@ -214,9 +227,126 @@ Camera parseCameraYaml(std::string_view text, const std::string& path) {
     cv::FileStorage fs(buffer, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) fail(path, "not a valid OpenCV FileStorage YAML file");
     return parse(fs, path);
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
     fail(path, "not a valid OpenCV FileStorage YAML file (" + describe(e) + ")");
+  } catch (const std::exception& e) {
+    // OpenCV 4.6's YAML parser lets std::length_error escape on some malformed keys (found by
+    // tests/fuzz/fuzz_camera_yaml; the repro is tests/fuzz/regressions/camera_yaml/length_error.yml).
+    fail(path, std::string("not a valid OpenCV FileStorage YAML file (the parser failed: ") + e.what() + ")");
   }
+}
+
+// The child's answer on the pipe: 'C' and the camera's fields, or 'E' and the error text.
+void writeAll(int fd, const void* p, size_t n) {
+  const char* c = static_cast<const char*>(p);
+  while (n) {
+    const ssize_t k = ::write(fd, c, n);
+    if (k <= 0) return;
+    c += k;
+    n -= size_t(k);
+  }
+}
+
+// OpenCV 4.6's YAML parser can loop forever on some malformed input (found by
+// tests/fuzz/fuzz_camera_yaml, repro tests/fuzz/regressions/camera_yaml/parser_hang.yml), so it
+// runs in a child process with a time limit: a file that hangs it is refused, not waited on.
+Camera parseInChild(std::string_view text, const std::string& path) {
+  int fds[2];
+  if (::pipe(fds) != 0) return parseInProcess(text, path);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return parseInProcess(text, path);
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string out;
+    try {
+      const Camera c = parseInProcess(text, path);
+      out.assign(1, 'C');
+      const uint32_t nameBytes = uint32_t(c.name.size());
+      auto put = [&](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+      put(&nameBytes, 4);
+      out += c.name;
+      put(&c.width, 4);
+      put(&c.height, 4);
+      for (double v : {c.fx, c.fy, c.cx, c.cy}) put(&v, 8);
+      put(c.dist.data(), 40);
+      put(c.R.data(), 72);
+      put(c.t.data(), 24);
+      const char ext = c.hasExtrinsics;
+      put(&ext, 1);
+    } catch (const std::exception& e) {
+      out.assign(1, 'E');
+      out.append(e.what());
+    }
+    writeAll(fds[1], out.data(), out.size());
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string in;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  bool timedOut = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timedOut = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int r = ::poll(&p, 1, int(left.count()));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) {
+      timedOut = r == 0;
+      break;
+    }
+    char buf[4096];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    in.append(buf, size_t(n));
+  }
+  ::close(fds[0]);
+  if (timedOut) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timedOut) fail(path, "OpenCV's YAML parser did not finish within 5 s; not a camera calibration");
+  if (in.empty() || (in[0] != 'C' && in[0] != 'E'))
+    fail(path, "OpenCV's YAML parser failed on this file (no answer from the parsing process)");
+  if (in[0] == 'E') throw InputError(in.substr(1));
+  Camera c;
+  size_t at = 1;
+  auto get = [&](void* p, size_t n) {
+    if (at + n > in.size()) fail(path, "OpenCV's YAML parser failed on this file (a short answer)");
+    std::memcpy(p, in.data() + at, n);
+    at += n;
+  };
+  uint32_t nameBytes = 0;
+  get(&nameBytes, 4);
+  c.name.resize(nameBytes);
+  get(c.name.data(), nameBytes);
+  get(&c.width, 4);
+  get(&c.height, 4);
+  for (double* v : {&c.fx, &c.fy, &c.cx, &c.cy}) get(v, 8);
+  get(c.dist.data(), 40);
+  get(c.R.data(), 72);
+  get(c.t.data(), 24);
+  char ext = 0;
+  get(&ext, 1);
+  c.hasExtrinsics = ext != 0;
+  return c;
+}
+
+}  // namespace
+
+Camera parseCameraYaml(std::string_view text, const std::string& path) {
+  if (text.empty()) fail(path, "empty file");
+  checkYamlText(text, path);
+  return parseInChild(text, path);
 }
 
 Camera readCameraYaml(const std::string& path) {
