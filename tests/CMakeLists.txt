@@ -238,5 +238,6 @@ foreach(case corrupt_kernel_cache far_camera nested_yaml concurrent_out full_dis
   set_tests_properties(cli.hostile.${case} PROPERTIES FIXTURES_REQUIRED synth_small
     LABELS "unit;cli;hostile" ENVIRONMENT "${HG_TEST_ENV}")
 endforeach()
-# The OpenCL cache case needs PoCL, which the sanitizer run leaves out.
-set_tests_properties(cli.hostile.corrupt_kernel_cache cli.hostile.one_line_stderr PROPERTIES LABELS "cli;hostile")
+# These probe the GPU backends (PoCL, lavapipe), which the sanitizer run leaves out.
+set_tests_properties(cli.hostile.corrupt_kernel_cache cli.hostile.one_line_stderr cli.hostile.write_errors
+  PROPERTIES LABELS "cli;hostile")
