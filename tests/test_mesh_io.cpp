@@ -70,7 +70,11 @@ TEST(MeshIo, StlAsciiAndBinary) {
 
 TEST(MeshIo, RejectsBadFiles) {
   test::TempDir dir;
-  expectError((dir.path() / "none.obj").string(), "cannot open");
+  expectError((dir.path() / "none.obj").string(), "no such file");
+  // Issue 14: coordinates a float cannot hold, or in the wrong units, stop at the reader.
+  expectError(write(dir, "huge.obj", "v 1e300 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n"), "within 1e6 m");
+  expectError(write(dir, "huge.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 1e30 0 0\nvertex 0 1 0\nvertex 0 0 1\nendloop\nendfacet\nendsolid\n"),
+              "within 1e6 m");
   expectError(write(dir, "v.obj", "v 0 0\n"), "v.obj:1");
   expectError(write(dir, "i.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"), "i.obj:4");
   expectError(write(dir, "t.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n"), "at least three");

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 
@@ -68,11 +69,17 @@ namespace {
   throw InputError(path + ":" + std::to_string(line) + ": " + what);
 }
 
+// Meshes are in metres: beyond this a coordinate is in the wrong units, and as a float it would
+// stop being a usable position for Embree and the raster (1e39 is already infinite).
+constexpr double kMaxCoordinate = 1e6;
+constexpr size_t kMaxMeshBytes = size_t(256) << 20;
+
+bool usable(double v) { return std::isfinite(v) && std::abs(v) <= kMaxCoordinate; }
+
 }  // namespace
 
 PolygonMesh readObj(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open OBJ file");
+  std::istringstream in(readInputFile(path, kMaxMeshBytes, "OBJ mesh"));
   PolygonMesh m;
   m.name = std::filesystem::path(path).stem().string();
   std::string line;
@@ -84,8 +91,8 @@ PolygonMesh readObj(const std::string& path) {
     if (!(ls >> tag) || tag[0] == '#') continue;
     if (tag == "v") {
       double x, y, z;
-      if (!(ls >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-        fail(path, lineNo, "a vertex needs three finite coordinates");
+      if (!(ls >> x >> y >> z) || !usable(x) || !usable(y) || !usable(z))
+        fail(path, lineNo, "a vertex needs three coordinates within 1e6 m");
       m.vertices.emplace_back(x, y, z);
     } else if (tag == "f") {
       std::vector<uint32_t> face;
@@ -115,9 +122,7 @@ PolygonMesh readObj(const std::string& path) {
 }
 
 TriangleMesh readStl(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open STL file");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = readInputFile(path, kMaxMeshBytes, "STL mesh");
   TriangleMesh m;
   auto addTri = [&](const std::array<Eigen::Vector3f, 3>& t) {
     const uint32_t b = uint32_t(m.vertices.size());
@@ -134,7 +139,8 @@ TriangleMesh readStl(const std::string& path) {
         std::array<Eigen::Vector3f, 3> t;
         for (int k = 0; k < 3; ++k) std::memcpy(t[k].data(), data.data() + 84 + i * 50 + 12 + k * 12, 12);
         for (const auto& v : t)
-          if (!v.allFinite()) throw InputError(path + ": non-finite vertex in binary STL");
+          if (!usable(v.x()) || !usable(v.y()) || !usable(v.z()))
+            throw InputError(path + ": binary STL vertex not finite or beyond 1e6 m");
         addTri(t);
       }
       if (m.triangles.empty()) throw InputError(path + ": STL file has no triangles");
@@ -151,7 +157,8 @@ TriangleMesh readStl(const std::string& path) {
     if (tok == "vertex") {
       if (nv == 3) throw InputError(path + ": a facet with more than three vertices");
       float x, y, z;
-      if (!(ls >> x >> y >> z)) throw InputError(path + ": bad vertex in ASCII STL");
+      if (!(ls >> x >> y >> z) || !usable(x) || !usable(y) || !usable(z))
+        throw InputError(path + ": bad vertex in ASCII STL (three numbers within 1e6 m)");
       t[nv++] = {x, y, z};
     } else if (tok == "endfacet") {
       if (nv != 3) throw InputError(path + ": a facet without three vertices");

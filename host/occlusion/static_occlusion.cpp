@@ -1,6 +1,7 @@
 #include "host/occlusion/static_occlusion.h"
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "engine/error.h"
@@ -76,6 +77,10 @@ void StaticOcclusion::save(const std::string& path) const {
 }
 
 StaticOcclusion StaticOcclusion::load(const std::string& path) {
+  // Opening a FIFO would wait for a writer; these files are only ever regular files.
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file (static occlusion octree)");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open static occlusion file");
   FileHeader h{};
@@ -93,6 +98,9 @@ StaticOcclusion StaticOcclusion::load(const std::string& path) {
     so.cell_.hi[a] = h.hi[a];
   }
   if (!((so.cell_.hi - so.cell_.lo).array() > 0).all()) throw InputError(path + ": empty cell");
+  if (!so.cell_.lo.allFinite() || !so.cell_.hi.allFinite() || (so.cell_.lo.array().abs() > 1e6).any() ||
+      (so.cell_.hi.array().abs() > 1e6).any())
+    throw InputError(path + ": cell corners not finite or beyond 1e6 m");
   in.seekg(0, std::ios::end);
   const uint64_t fileBytes = uint64_t(in.tellg());
   if (fileBytes < sizeof h + h.nodeCount * sizeof(StaticOcclusionNode))

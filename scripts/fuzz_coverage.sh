@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Line coverage of each parser under its fuzz target's corpus (build-fuzz/corpus/TARGET, the
+# seeds and past findings): builds the targets again with clang's source-based coverage into
+# build-fuzz-cov/, replays every corpus file once (-runs=0) and counts the lines of the parser's
+# own functions (the table in tests/fuzz/parser_functions.txt), not of whole files, which also
+# hold writers and other readers. Run scripts/fuzz.sh first: it builds the corpus.
+# Usage: scripts/fuzz_coverage.sh [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [[ ! -f build-fuzz-cov/build.ninja ]]; then
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz-cov -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DHG_FUZZ=ON -DHG_WERROR=OFF -DHG_BUILD_BENCH=OFF -DBUILD_TESTING=OFF \
+    -DCMAKE_CXX_FLAGS="-fprofile-instr-generate -fcoverage-mapping" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fprofile-instr-generate" -DCMAKE_SHARED_LINKER_FLAGS="-fprofile-instr-generate" >/dev/null
+fi
+cmake --build build-fuzz-cov --target hg_fuzz --parallel "$(nproc)" >/dev/null
+targets=("$@")
+((${#targets[@]})) || targets=(camera_yaml scene_json joints_csv capsules_csv png mesh static_occlusion cache_entry)
+export ASAN_OPTIONS=detect_leaks=0
+for t in "${targets[@]}"; do
+  bin=build-fuzz-cov/tests/fuzz/fuzz_$t
+  dirs=(build-fuzz/corpus/$t build-fuzz/seeds/$t)
+  [[ -d tests/fuzz/regressions/$t ]] && dirs+=(tests/fuzz/regressions/$t)
+  rm -f build-fuzz-cov/$t.profraw
+  LLVM_PROFILE_FILE=build-fuzz-cov/$t.profraw "$bin" -runs=0 -timeout=20 "${dirs[@]}" >/dev/null 2>&1 || true
+  llvm-profdata merge -sparse build-fuzz-cov/$t.profraw -o build-fuzz-cov/$t.profdata
+  # The engine is a shared library: name it as a second object so its functions are counted.
+  llvm-cov report -show-functions -Xdemangler=c++filt -instr-profile=build-fuzz-cov/$t.profdata "$bin" \
+    -object build-fuzz-cov/lib/libhg_engine.so $(awk -v t="$t" '$1 == t {print $2}' tests/fuzz/parser_functions.txt | sort -u) \
+    >build-fuzz-cov/$t.report.txt 2>/dev/null || true
+  python3 - "$t" build-fuzz-cov/$t.report.txt tests/fuzz/parser_functions.txt <<'PY'
+import re, sys
+target, report, table = sys.argv[1:]
+pats = [re.compile(l.split(None, 2)[2].strip()) for l in open(table)
+        if l.strip() and not l.startswith('#') and l.split()[0] == target]
+lines = missed = 0
+names = []
+for row in open(report):
+    cols = row.rstrip().split()
+    # Name  Regions Miss Cover  Lines Miss Cover  [Branches Miss Cover]
+    if len(cols) < 7 or not cols[-1].endswith('%'):
+        continue
+    nums = [c for c in cols if re.fullmatch(r'\d+|[\d.]+%|-', c)]
+    name = row.split('  ')[0].strip()
+    if not any(p.search(name) for p in pats):
+        continue
+    try:
+        n_lines, n_miss = int(cols[4 - 7 + len(cols) if False else -6]), int(cols[-5])
+    except ValueError:
+        continue
+    # With branch columns the line figures sit three columns further left.
+    if len(cols) >= 10 and cols[-4].isdigit() and cols[-7].endswith('%'):
+        n_lines, n_miss = int(cols[-6]), int(cols[-5])
+    lines += n_lines
+    missed += n_miss
+    names.append(name)
+pct = 100.0 * (lines - missed) / lines if lines else 0.0
+print(f"coverage {target}: {lines - missed}/{lines} lines of {len(names)} parser functions ({pct:.1f} %)")
+PY
+done
