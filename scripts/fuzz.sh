@@ -54,9 +54,20 @@ for t in "${targets[@]}"; do
   log=build-fuzz/fuzz_$t.log
   extra=()
   [[ -d tests/fuzz/regressions/$t ]] && extra=(tests/fuzz/regressions/$t)  # past findings, fixed
-  if build-fuzz/tests/fuzz/fuzz_$t "$corpus" "$seeds/$t" "${extra[@]}" -max_total_time="$seconds" -timeout=20 \
+  mode=(-timeout=20)
+  if [[ $t == camera_yaml ]]; then
+    # OpenCV's YAML parser loops forever on some inputs; the CLI parses in a child process with a
+    # 5 s limit, the target in-process (so the fuzzer sees its coverage). Fork mode lets the
+    # fuzzer set such inputs aside (build-fuzz/findings/camera_yaml/timeout-*) and go on; a
+    # crash still ends the run.
+    mode=(-fork=1 -ignore_timeouts=1 -timeout=3)
+  fi
+  if build-fuzz/tests/fuzz/fuzz_$t "$corpus" "$seeds/$t" "${extra[@]}" -max_total_time="$seconds" "${mode[@]}" \
       -rss_limit_mb=4096 -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 >"$log" 2>&1; then
-    echo "fuzz $t: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs in ${seconds} s, $(grep -Eo 'cov: [0-9]+' "$log" | tail -1), no findings"
+    runs=$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}' || true)
+    [[ -n $runs ]] || runs=$(grep -Eo '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
+    hangs=$(find "$findings" -name 'timeout-*' | wc -l)
+    echo "fuzz $t: $runs runs in ${seconds} s, $(grep -Eo 'cov: [0-9]+' "$log" | tail -1 || true), no crashes$( ((hangs)) && echo ", $hangs inputs that hang OpenCV's parser set aside")"
   else
     echo "fuzz $t: FINDING, see $log and $findings"
     tail -30 "$log"

@@ -349,6 +349,12 @@ Camera parseCameraYaml(std::string_view text, const std::string& path) {
   return parseInChild(text, path);
 }
 
+Camera parseCameraYamlInProcess(std::string_view text, const std::string& path) {
+  if (text.empty()) fail(path, "empty file");
+  checkYamlText(text, path);
+  return parseInProcess(text, path);
+}
+
 Camera readCameraYaml(const std::string& path) {
   return parseCameraYaml(readInputFile(path, kMaxCameraYamlBytes, "camera calibration"), path);
 }

@@ -23,8 +23,11 @@ inline constexpr int kMaxCameraYamlNesting = 32;
 
 // Throws InputError "<path>: <problem>" for a missing, malformed or implausible file.
 Camera readCameraYaml(const std::string& path);
-// The same from the file's text (the fuzz target's entry); path names it in errors.
+// The same from the file's text; path names it in errors.
 Camera parseCameraYaml(std::string_view text, const std::string& path);
+// The same checks with OpenCV's parser in this process and no time limit: the fuzz target's
+// entry, since coverage in a child process does not reach the fuzzer.
+Camera parseCameraYamlInProcess(std::string_view text, const std::string& path);
 
 // Writes every key above (extrinsics only when cam.hasExtrinsics) with 17 significant digits,
 // so that readCameraYaml gives back the same doubles. Throws InputError when it cannot write.

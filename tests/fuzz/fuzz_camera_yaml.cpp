@@ -3,6 +3,6 @@
 #include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  hg::fuzz::expectCleanRejection([&] { hg::parseCameraYaml(hg::fuzz::text(data, size), "fuzz.yml"); });
+  hg::fuzz::expectCleanRejection([&] { hg::parseCameraYamlInProcess(hg::fuzz::text(data, size), "fuzz.yml"); });
   return 0;
 }
