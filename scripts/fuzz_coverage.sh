@@ -34,27 +34,19 @@ target, report, table = sys.argv[1:]
 pats = [re.compile(l.split(None, 2)[2].strip()) for l in open(table)
         if l.strip() and not l.startswith('#') and l.split()[0] == target]
 lines = missed = 0
-names = []
+funcs = 0
 for row in open(report):
-    cols = row.rstrip().split()
-    # Name  Regions Miss Cover  Lines Miss Cover  [Branches Miss Cover]
-    if len(cols) < 7 or not cols[-1].endswith('%'):
+    cols = row.split()
+    # Name, then Regions Miss Cover Lines Miss Cover Branches Miss Cover
+    if len(cols) < 10 or not cols[-1].endswith('%') or not cols[-6].isdigit():
         continue
-    nums = [c for c in cols if re.fullmatch(r'\d+|[\d.]+%|-', c)]
-    name = row.split('  ')[0].strip()
+    name = re.sub(r'^[\w.-]+\.cpp:', '', row.rsplit(None, 9)[0].strip())
     if not any(p.search(name) for p in pats):
         continue
-    try:
-        n_lines, n_miss = int(cols[4 - 7 + len(cols) if False else -6]), int(cols[-5])
-    except ValueError:
-        continue
-    # With branch columns the line figures sit three columns further left.
-    if len(cols) >= 10 and cols[-4].isdigit() and cols[-7].endswith('%'):
-        n_lines, n_miss = int(cols[-6]), int(cols[-5])
-    lines += n_lines
-    missed += n_miss
-    names.append(name)
+    lines += int(cols[-6])
+    missed += int(cols[-5])
+    funcs += 1
 pct = 100.0 * (lines - missed) / lines if lines else 0.0
-print(f"coverage {target}: {lines - missed}/{lines} lines of {len(names)} parser functions ({pct:.1f} %)")
+print(f"coverage {target}: {lines - missed}/{lines} lines in {funcs} parser functions ({pct:.1f} %)")
 PY
 done
