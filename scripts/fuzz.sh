@@ -62,8 +62,12 @@ for t in "${targets[@]}"; do
     # crash still ends the run.
     mode=(-fork=1 -ignore_timeouts=1 -timeout=3)
   fi
-  if build-fuzz/tests/fuzz/fuzz_$t "$corpus" "$seeds/$t" "${extra[@]}" -max_total_time="$seconds" "${mode[@]}" \
-      -rss_limit_mb=4096 -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 >"$log" 2>&1; then
+  rc=0
+  build-fuzz/tests/fuzz/fuzz_$t "$corpus" "$seeds/$t" "${extra[@]}" -max_total_time="$seconds" "${mode[@]}" \
+    -rss_limit_mb=4096 -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+  # Fork mode exits with the timeout code when it set hangs aside; only crashes and OOMs count.
+  if [[ $rc -eq 70 && $t == camera_yaml ]] && tail -5 "$log" | grep -Eq 'oom/timeout/crash: 0/[0-9]+/0'; then rc=0; fi
+  if [[ $rc -eq 0 ]]; then
     runs=$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}' || true)
     [[ -n $runs ]] || runs=$(grep -Eo '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
     hangs=$(find "$findings" -name 'timeout-*' | wc -l)

@@ -4,6 +4,7 @@
 # build-fuzz-cov/, replays every corpus file once (-runs=0) and counts the lines of the parser's
 # own functions (the table in tests/fuzz/parser_functions.txt), not of whole files, which also
 # hold writers and other readers. Run scripts/fuzz.sh first: it builds the corpus.
+# Inputs that the fuzzer set aside as hangs are not in the corpus.
 # Usage: scripts/fuzz_coverage.sh [TARGET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,10 +21,17 @@ export ASAN_OPTIONS=detect_leaks=0
 for t in "${targets[@]}"; do
   bin=build-fuzz-cov/tests/fuzz/fuzz_$t
   dirs=(build-fuzz/corpus/$t build-fuzz/seeds/$t)
-  [[ -d tests/fuzz/regressions/$t ]] && dirs+=(tests/fuzz/regressions/$t)
-  rm -f build-fuzz-cov/$t.profraw
-  LLVM_PROFILE_FILE=build-fuzz-cov/$t.profraw "$bin" -runs=0 -timeout=20 "${dirs[@]}" >/dev/null 2>&1 || true
-  llvm-profdata merge -sparse build-fuzz-cov/$t.profraw -o build-fuzz-cov/$t.profdata
+  # Not the regressions: some hang OpenCV's parser, and a killed replay writes no profile.
+  rm -rf build-fuzz-cov/$t.profraw build-fuzz-cov/prof-$t && mkdir -p build-fuzz-cov/prof-$t
+  if [[ $t == camera_yaml ]]; then
+    # One process per input, each under a time limit: the corpus holds inputs that hang
+    # OpenCV's parser when slowed by instrumentation, and a killed process writes no profile.
+    find "${dirs[@]}" -type f -print0 | xargs -0 -P "$(nproc)" -n 1 sh -c \
+      'LLVM_PROFILE_FILE=build-fuzz-cov/prof-'$t'/%p.profraw timeout 5 "$0" -runs=1 "$1" >/dev/null 2>&1 || true' "$bin"
+  else
+    LLVM_PROFILE_FILE=build-fuzz-cov/prof-$t/all.profraw "$bin" -runs=0 -timeout=20 "${dirs[@]}" >/dev/null 2>&1 || true
+  fi
+  llvm-profdata merge -sparse build-fuzz-cov/prof-$t/*.profraw -o build-fuzz-cov/$t.profdata
   # The engine is a shared library: name it as a second object so its functions are counted.
   llvm-cov report -show-functions -Xdemangler=c++filt -instr-profile=build-fuzz-cov/$t.profdata "$bin" \
     -object build-fuzz-cov/lib/libhg_engine.so $(awk -v t="$t" '$1 == t {print $2}' tests/fuzz/parser_functions.txt | sort -u) \
