@@ -63,8 +63,12 @@ for t in "${targets[@]}"; do
     mode=(-fork=1 -ignore_timeouts=1 -timeout=3)
   fi
   rc=0
-  build-fuzz/tests/fuzz/fuzz_$t "$corpus" "$seeds/$t" "${extra[@]}" -max_total_time="$seconds" "${mode[@]}" \
-    -rss_limit_mb=4096 -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+  # Run inside the findings folder: fork mode's final merge writes some artifacts to the working
+  # directory whatever -artifact_prefix says.
+  root=$PWD
+  (cd "$findings" && "$root/build-fuzz/tests/fuzz/fuzz_$t" "$root/$corpus" "$root/$seeds/$t" "${extra[@]/#/$root/}" \
+    -max_total_time="$seconds" "${mode[@]}" -rss_limit_mb=4096 -max_len=65536 -artifact_prefix="$root/$findings/" \
+    -print_final_stats=1) >"$log" 2>&1 || rc=$?
   # Fork mode exits with the timeout code when it set hangs aside; only crashes and OOMs count.
   if [[ $rc -eq 70 && $t == camera_yaml ]] && tail -5 "$log" | grep -Eq 'oom/timeout/crash: 0/[0-9]+/0'; then rc=0; fi
   if [[ $rc -eq 0 ]]; then
