@@ -1,15 +1,11 @@
 #include "engine/disk_cache.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <random>
+
+#include "engine/error.h"
+#include "engine/file_io.h"
 
 namespace hg {
 
@@ -72,51 +68,6 @@ std::string hex64(uint64_t v) {
   return buf;
 }
 
-std::optional<std::vector<unsigned char>> readFileBytes(const std::filesystem::path& path,
-                                                        size_t maxBytes) {
-  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return std::nullopt;
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size < 0 ||
-      uint64_t(st.st_size) > maxBytes)
-    return std::nullopt;
-  std::vector<unsigned char> bytes(size_t(st.st_size));
-  size_t got = 0;
-  while (got < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return std::nullopt;  // an error, or the file shrank while we read it
-    got += size_t(n);
-  }
-  return bytes;
-}
-
-bool writeFileAtomically(const std::filesystem::path& path, const void* data, size_t bytes) {
-  std::random_device rd;
-  auto tmp = path;
-  tmp += ".tmp" + std::to_string(rd());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return false;
-    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) std::filesystem::remove(tmp, ec);
-  return !ec;
-}
-
 std::vector<unsigned char> sealCacheEntry(std::span<const unsigned char> payload) {
   std::vector<unsigned char> out(kCacheHeaderBytes + payload.size());
   std::memcpy(out.data(), kMagic, 8);
@@ -150,9 +101,16 @@ std::optional<std::vector<unsigned char>> readCacheEntry(const std::filesystem::
   const auto status = std::filesystem::symlink_status(path, ec);
   if (ec || status.type() == std::filesystem::file_type::not_found) return std::nullopt;
   std::string why = "not a readable regular file";
-  if (auto bytes = readFileBytes(path)) {
-    if (auto payload = openCacheEntry(*bytes, &why))
-      return std::vector<unsigned char>(payload->begin(), payload->end());
+  std::string bytes;
+  bool read = true;
+  try {
+    bytes = readInputFile(path.string(), kMaxCacheEntryBytes, "kernel cache entry");
+  } catch (const InputError&) {
+    read = false;
+  }
+  if (read) {
+    const std::span<const unsigned char> entry(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    if (auto payload = openCacheEntry(entry, &why)) return std::vector<unsigned char>(payload->begin(), payload->end());
   }
   std::filesystem::remove(path, ec);
   std::fprintf(stderr, "hullgraph: warning: dropped kernel cache entry %s (%s%s); rebuilding\n",
@@ -162,7 +120,12 @@ std::optional<std::vector<unsigned char>> readCacheEntry(const std::filesystem::
 
 bool writeCacheEntry(const std::filesystem::path& path, std::span<const unsigned char> payload) {
   const auto entry = sealCacheEntry(payload);
-  return writeFileAtomically(path, entry.data(), entry.size());
+  try {
+    writeFileWhole(path.string(), std::string_view(reinterpret_cast<const char*>(entry.data()), entry.size()));
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
 }
 
 }  // namespace hg

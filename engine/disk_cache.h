@@ -23,13 +23,9 @@ std::filesystem::path cacheDir(std::string_view sub);
 uint64_t fnv1a64(std::string_view data, uint64_t seed = 0xcbf29ce484222325ull);
 std::string hex64(uint64_t v);
 
-// A regular file's bytes. nullopt when it is absent, unreadable, not a regular file (a FIFO or
-// a device would block or never end) or larger than maxBytes.
-std::optional<std::vector<unsigned char>> readFileBytes(const std::filesystem::path& path,
-                                                        size_t maxBytes = size_t(1) << 30);
-// Writes to a temporary name and renames, so a concurrent reader never sees half a file.
-// Returns false (and leaves no file) when the cache folder is not writable.
-bool writeFileAtomically(const std::filesystem::path& path, const void* data, size_t bytes);
+// Entries are read and written through engine/file_io.h: regular files only (a FIFO would
+// block), bounded in size, written whole.
+inline constexpr size_t kMaxCacheEntryBytes = size_t(1) << 30;
 
 // The entry format, exposed for the fuzz target and the tests.
 inline constexpr size_t kCacheHeaderBytes = 32;
