@@ -28,7 +28,7 @@ if [[ ! -d $seeds/png ]]; then
   mkdir -p "$seeds"/{camera_yaml,scene_json,joints_csv,capsules_csv,png,mesh,static_occlusion,cache_entry}
   cp "$d"/cameras/*.yml "$seeds/camera_yaml/"
   cp /usr/share/doc/opencv-doc/examples/data/{left_intrinsics,stereo_calib}.yml "$seeds/camera_yaml/" 2>/dev/null || true
-  cp "$d"/scene.json host/synth/default_scene.json "$seeds/scene_json/" 2>/dev/null || cp "$d"/scene.json "$seeds/scene_json/"
+  cp "$d"/scene.json "$seeds/scene_json/"
   cp host/synth/default_scene.json "$seeds/scene_json/default.json"
   { printf '\x02'; cat "$d/robot/joints.csv"; } >"$seeds/joints_csv/joints"
   { printf '\x01'; cat "$d/gt/capsules.csv"; } >"$seeds/capsules_csv/capsules"

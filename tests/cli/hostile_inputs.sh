@@ -39,7 +39,9 @@ case $case in
   corrupt_kernel_cache)  # defect 1, end to end (the unit tests cover truncation and FIFOs each)
     export HULLGRAPH_CACHE_DIR=$dir/cache
     "$hg" conformance --backend opencl --kernel quadtree >/dev/null 2>&1 || fail "first run failed"
-    for f in "$dir"/cache/opencl/*.hgc; do truncate -s 40000 "$f"; done
+    entries=("$dir"/cache/opencl/*.hgc)
+    [[ -f ${entries[0]} ]] || fail "the first run left no cache entry to damage"
+    for f in "${entries[@]}"; do truncate -s 40000 "$f"; done
     out=$("$hg" conformance --backend opencl --kernel quadtree 2>&1)
     rc=$?
     [[ $rc -eq 0 ]] || fail "exit $rc after truncating the cache: $out"
