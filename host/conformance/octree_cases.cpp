@@ -29,6 +29,8 @@ struct OctCase {
   uint32_t cameras = 4, width = 64, height = 48, depth = 5, capacity = 1u << 16, workItems = 0;
   OctPattern pattern = OctPattern::Spheres;
   bool statics = true;
+  bool abstain = false;    // cameras send abstention masks (a moving band, and specks)
+  uint32_t freeVotes = 1;  // k
 };
 
 std::vector<Camera> ringCameras(const OctCase& c) {
@@ -59,12 +61,13 @@ void randomStatics(std::mt19937& rng, uint32_t cameras, uint32_t node, uint32_t 
   for (uint32_t k = 0; k < 8; ++k) randomStatics(rng, cameras, first + k, depth + 1, out);
 }
 
-// Camera c's silhouette and robot mask at frame f.
+// Camera c's silhouette, robot and abstention masks at frame f.
 void masks(const OctCase& oc, const Camera& cam, uint32_t c, uint32_t f, std::vector<uint8_t>& sil,
-           std::vector<uint8_t>& robot) {
+           std::vector<uint8_t>& robot, std::vector<uint8_t>& abstain) {
   const size_t n = size_t(cam.width) * cam.height;
   sil.assign(n, oc.pattern == OctPattern::Full ? 255 : 0);
   robot.assign(n, 0);
+  abstain.assign(n, 0);
   if (oc.pattern == OctPattern::Noise) {
     std::mt19937 rng(1000 * c + f);
     for (auto& v : sil) v = rng() % 10 < 3 ? 255 : 0;
@@ -88,6 +91,17 @@ void masks(const OctCase& oc, const Camera& cam, uint32_t c, uint32_t f, std::ve
     for (uint32_t y = y0; y < std::min(y1, cam.height); ++y)
       for (uint32_t x = x0; x < std::min(x1, cam.width); ++x) robot[size_t(y) * cam.width + x] = 255;
   }
+  // Abstentions, only where the silhouette is background (as a camera node makes them): a band
+  // moving down the image, across the spheres, and a few specks.
+  if (oc.abstain) {
+    std::mt19937 rng(77 * c + f);
+    const uint32_t y0 = (cam.height * (1 + f + c % 3)) / 9, y1 = std::max(y0 + 1, (cam.height * (3 + f + c % 3)) / 9);
+    for (uint32_t y = 0; y < cam.height; ++y)
+      for (uint32_t x = 0; x < cam.width; ++x) {
+        const size_t i = size_t(y) * cam.width + x;
+        if (!sil[i] && ((y >= y0 && y < y1 && (c + x / 8) % 3 != 0) || rng() % 50 == 0)) abstain[i] = 255;
+      }
+  }
 }
 
 // Runs the frames on `dev`; calls check(frame, inputs, tree) after each.
@@ -96,7 +110,7 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
                       const OctreeStaticNodes& statics, Check&& check) {
   OctreeInputs in(cams, grid);
   OctreeKernels k(dev, in, statics, oc.capacity, oc.workItems);
-  std::vector<QuadtreePyramid> sil(cams.size()), robot(cams.size());
+  std::vector<QuadtreePyramid> sil(cams.size()), robot(cams.size()), abstain(cams.size());
   std::vector<bool> had(cams.size(), false);
   // Frames 1, 2 and 5 are incremental; 3 and 4 check everything (camera 1 goes and comes
   // back). Odd cameras show the previous frame's masks again on odd frames, so that a node
@@ -111,13 +125,14 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
         had[c] = false;
         continue;
       }
-      std::vector<uint8_t> s, r;
-      masks(oc, cams[c], c, c % 2 == 1 && f % 2 == 1 ? f - 1 : f, s, r);
+      std::vector<uint8_t> s, r, a;
+      masks(oc, cams[c], c, c % 2 == 1 && f % 2 == 1 ? f - 1 : f, s, r, a);
       const QuadtreeLayout layout(cams[c].width, cams[c].height);
       const bool prev = !sil[c].words().empty();
       sil[c] = QuadtreePyramid(layout, quadtreeReference(layout, s.data(), prev ? sil[c].words().data() : nullptr));
       robot[c] = QuadtreePyramid(layout, quadtreeReference(layout, r.data(), prev ? robot[c].words().data() : nullptr));
-      in.set(c, &sil[c], &robot[c]);
+      abstain[c] = QuadtreePyramid(layout, quadtreeReference(layout, a.data(), prev ? abstain[c].words().data() : nullptr));
+      in.set(c, &sil[c], &robot[c], oc.abstain ? &abstain[c] : nullptr);
       had[c] = true;
     }
     const std::string bad = check(f, in, k.run(in, presenceChanged));
@@ -165,6 +180,7 @@ std::string runOctree(Device& dev, const OctCase& oc) {
   grid.hi = {1.5, 1.5, 2};
   grid.maxDepth = oc.depth;
   grid.unknownDepth = oc.depth > 2 ? oc.depth - 2 : oc.depth;
+  grid.freeVotes = oc.freeVotes;
   OctreeStaticNodes statics(3, 0);
   if (oc.statics) {
     std::mt19937 rng(oc.cameras * 7 + oc.width);
@@ -209,21 +225,24 @@ std::string runOctreeRobot(Device& dev, uint32_t cameras, uint32_t width, uint32
   grid.hi = {1.5, 1.5, 2};
   grid.maxDepth = 4;
   OctreeInputs host(cams, grid), device(cams, grid);
-  std::vector<QuadtreePyramid> sil, robot;
+  std::vector<QuadtreePyramid> sil, robot, abstain;
   for (uint32_t c = 0; c < cameras; ++c) {
     const QuadtreeLayout layout(width, height);
     std::mt19937 rng(17 * c + width);
-    std::vector<uint8_t> prev(size_t(width) * height), s(prev.size()), r(prev.size());
-    for (auto* m : {&prev, &s, &r})
+    std::vector<uint8_t> prev(size_t(width) * height), s(prev.size()), r(prev.size()), a(prev.size());
+    for (auto* m : {&prev, &s, &r, &a})
       for (auto& v : *m) v = rng() % 4 == 0 ? 255 : 0;
     const auto before = quadtreeReference(layout, prev.data(), nullptr);
     sil.emplace_back(layout, quadtreeReference(layout, s.data(), before.data()));
     robot.emplace_back(layout, quadtreeReference(layout, r.data(), before.data()));
+    abstain.emplace_back(layout, quadtreeReference(layout, a.data(), before.data()));
   }
+  // Even cameras send abstentions too: their change flags join the silhouette's on both paths.
   for (uint32_t c = 0; c < cameras; ++c) {
     const bool present = !(c == 1 && cameras > 1);
-    host.set(c, present ? &sil[c] : nullptr, present ? &robot[c] : nullptr);
-    device.setWithDeviceRobot(c, present ? &sil[c] : nullptr);
+    const QuadtreePyramid* a = present && c % 2 == 0 ? &abstain[c] : nullptr;
+    host.set(c, present ? &sil[c] : nullptr, present ? &robot[c] : nullptr, a);
+    device.setWithDeviceRobot(c, present ? &sil[c] : nullptr, a);
   }
   std::vector<uint32_t> want(host.pyramidWords(), 0), got(device.pyramidWords(), 0);
   host.packPyramids(want.data());
@@ -311,6 +330,25 @@ void addOctreeCases(const AddCase& add) {
   OctCase shortList;
   shortList.workItems = 16;
   add("octree", "4x64x48 depth 5 spheres statics work list 16", [shortList](Device& d) { return runOctree(d, shortList); });
+  // The cameras' own abstentions, and free by agreement of k cameras (a free node then keeps
+  // every camera's vote and is tested for all of their changes).
+  for (const Size& s : {Size{4, 64, 48, 6}, Size{8, 160, 120, 6}, Size{3, 641, 479, 5}, Size{8, 1920, 1080, 5}})
+    for (uint32_t k : {1u, 2u, 3u})
+      for (bool abstain : {false, true}) {
+        if (k == 1 && !abstain) continue;  // the cases above
+        if (s.width == 1920 && k != 2) continue;
+        for (OctPattern p : {OctPattern::Spheres, OctPattern::Noise}) {
+          if (p == OctPattern::Noise && s.width > 200) continue;
+          OctCase c;
+          c.cameras = s.cameras, c.width = s.width, c.height = s.height, c.depth = p == OctPattern::Noise ? 5 : s.depth;
+          c.pattern = p, c.abstain = abstain, c.freeVotes = k;
+          add("octree",
+              std::to_string(s.cameras) + "x" + std::to_string(s.width) + "x" + std::to_string(s.height) + " depth " +
+                  std::to_string(c.depth) + " " + octPatternName(p) + " statics" + (abstain ? " abstain" : "") +
+                  " k" + std::to_string(k),
+              [c](Device& d) { return runOctree(d, c); });
+        }
+      }
 }
 
 }  // namespace

@@ -6,12 +6,14 @@
 
 namespace hg {
 
-OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth) {
+OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uint32_t freeVotes) {
   OctreeGrid g;
   g.lo = cell.lo;
   g.hi = cell.hi;
   g.maxDepth = maxDepth;
   g.unknownDepth = unknownDepth < 0 ? (maxDepth > 2 ? maxDepth - 2 : maxDepth) : uint32_t(unknownDepth);
+  if (freeVotes < 1) throw InputError("octree: a node needs at least one free vote");
+  g.freeVotes = freeVotes;
   return g;
 }
 

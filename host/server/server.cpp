@@ -32,7 +32,7 @@ struct Server::RobotCamera {
 Server::Server(Device& device, Workcell workcell)
     : device_(device),
       workcell_(std::move(workcell)),
-      inputs_(workcell_.cameras, octreeGrid(workcell_.cell, workcell_.depth, workcell_.unknownDepth)),
+      inputs_(workcell_.cameras, octreeGrid(workcell_.cell, workcell_.depth, workcell_.unknownDepth, workcell_.freeVotes)),
       pool_(device, inputs_, octreeStaticNodes(workcell_.statics.get(), workcell_.cameras.size(), workcell_.cell),
             workcell_.octreeNodes),
       hasRobot_(std::any_of(workcell_.robot.links.begin(), workcell_.robot.links.end(),
@@ -138,9 +138,9 @@ std::shared_ptr<const Reconstruction> Server::step(const FrameInputs& in) {
   for (uint32_t c = 0; c < n; ++c) {
     const CameraFrame& f = in.cameras[c];
     if (hasRobot_)
-      inputs_.setWithDeviceRobot(c, f.silhouette);
+      inputs_.setWithDeviceRobot(c, f.silhouette, f.abstain);
     else
-      inputs_.set(c, f.silhouette, nullptr);
+      inputs_.set(c, f.silhouette, nullptr, f.abstain);
     if (f.silhouette) captureTime = std::max(captureTime, f.captureTime);
   }
   if (!fits || !graph_) rebuild();

@@ -31,6 +31,9 @@ struct CameraFrame {
   // against a mask rendered at another could free space the arm hid. Empty: the last pose
   // this camera was given.
   std::vector<double> q;
+  // The pixels the camera node could not tell from background (CameraNode::abstentionPyramid);
+  // null: it vouches for every background pixel.
+  const QuadtreePyramid* abstain = nullptr;
 };
 
 struct FrameInputs {

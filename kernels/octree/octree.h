@@ -44,11 +44,15 @@
 //   FREE       all background, wholly inside its image, no robot pixel, not partly hidden by a
 //              static obstacle (static occlusion octree bits);
 //   OCCUPIED   all foreground; MIXED both;
-//   ABSTAIN    no frame this cycle, not in view, hidden by a static obstacle, or the arm covers
-//              all of it: it never votes free on a part it cannot see;
+//   ABSTAIN    no frame this cycle, not in view, hidden by a static obstacle, or the arm (or the
+//              camera's own abstention: pixels its segmentation cannot tell) covers all of it:
+//              it never votes free on a part it cannot see;
 //   UNDECIDED  background it cannot vouch for (straddles the image border or camera plane, the
-//              arm or a static obstacle covers a part).
-// Decision: one FREE vote frees the node. Otherwise it splits (MIXED) when below maxDepth and
+//              arm, an abstention or a static obstacle covers a part).
+// Decision: k FREE votes free the node, or, where fewer than k cameras judge all of it (vote FREE,
+// OCCUPIED or MIXED), all of those that do (k = 1, the default: one FREE vote, the paper's rule;
+// k = 2 keeps a node one camera's missed person pixels would free, if another sees the person
+// there). Votes are taken in camera order until k are free. Otherwise it splits (MIXED) when below maxDepth and
 //   - some camera votes MIXED over more than 2x2 pixels (finer nodes could not be told apart
 //     in that camera: the paper's "single-pixel projections"), or
 //   - some camera is UNDECIDED and the node is above unknownDepth: visibility boundaries (view
@@ -74,6 +78,7 @@ struct OctreeGrid {
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Ones();
   uint32_t maxDepth = 9;
   uint32_t unknownDepth = 7;  // see above; maxDepth - 2 by default
+  uint32_t freeVotes = 1;     // k above, >= 1
 };
 
 // The kernels' inputs for one rig: camera table and the pyramids of every camera, packed into
@@ -85,17 +90,20 @@ class OctreeInputs {
   OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid& grid);
 
   // Camera c's pyramids this frame; silhouette null = no frame (the camera abstains), robot
-  // null = no robot pixel in view. Throws InputError for a pyramid of the wrong size. The
-  // pyramids are borrowed, not copied: they must live until the frame has run.
-  void set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot);
-  // Camera c's silhouette (null: no frame); its robot pyramid is built on the device and merged
-  // into the packed pyramids there (addOctreeRobotPass), so the host packs only the silhouette.
-  void setWithDeviceRobot(uint32_t c, const QuadtreePyramid* silhouette);
+  // null = no robot pixel in view, abstain null = the camera vouches for every background pixel
+  // (else: the pixels its segmentation could not tell, which never vote free). Throws InputError
+  // for a pyramid of the wrong size. The pyramids are borrowed, not copied: they must live until
+  // the frame has run.
+  void set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot,
+           const QuadtreePyramid* abstain = nullptr);
+  // Camera c's silhouette (null: no frame) and abstentions; its robot pyramid is built on the
+  // device and merged into the packed pyramids there (addOctreeRobotPass).
+  void setWithDeviceRobot(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* abstain = nullptr);
 
   uint32_t cameraCount() const { return cameras_; }
   const QuadtreeLayout& layout(uint32_t c) const { return layouts_.at(c); }
   bool present(uint32_t c) const;
-  uint32_t flags(uint32_t c) const;  // HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT
+  uint32_t flags(uint32_t c) const;  // HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT | HG_OCT_CAM_ABSTAIN
   const std::vector<uint32_t>& cameraTable() const { return table_; }
   // Words of the packed pyramids, and the packing (every present camera's silhouette and robot
   // pyramids at their table offsets, the robot's change flags merged into the silhouette's
@@ -111,7 +119,7 @@ class OctreeInputs {
   OctreeGrid grid_;
   std::vector<QuadtreeLayout> layouts_;
   std::vector<uint32_t> table_;
-  std::vector<const QuadtreePyramid*> sil_, robot_;
+  std::vector<const QuadtreePyramid*> sil_, robot_, abstain_;
   size_t words_ = 0;
 };
 

@@ -320,11 +320,17 @@ HG_FN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   if (s == HG_OCT_Q_MIXED) return HG_OCT_V_MIXED;
   hg_uint robot =
       (flags & HG_OCT_CAM_ROBOT) != 0u ? octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ROBOT_OFF], pr, 0u) : HG_OCT_Q_EMPTY;
+  // The camera's own abstentions (pixels its segmentation cannot tell from background) weigh
+  // like the arm's: never free, and all of them over the node is no judgement at all.
+  hg_uint unsure = (flags & HG_OCT_CAM_ABSTAIN) != 0u
+                       ? octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ABSTAIN_OFF], pr, 0u)
+                       : HG_OCT_Q_EMPTY;
   bool hidden = ((sta[3u * st + 1u] >> c) & 1u) != 0u;
-  if ((pr.flags & HG_OCT_P_INSIDE) != 0u && robot == HG_OCT_Q_EMPTY && !hidden) return HG_OCT_V_FREE;
-  // What no part of the node can escape: the arm over all of it, or a static obstacle's shadow
-  // that the static octree does not resolve any finer.
-  if (robot == HG_OCT_Q_FULL || (hidden && sta[3u * st] == 0u)) return HG_OCT_V_ABSTAIN;
+  if ((pr.flags & HG_OCT_P_INSIDE) != 0u && robot == HG_OCT_Q_EMPTY && unsure == HG_OCT_Q_EMPTY && !hidden)
+    return HG_OCT_V_FREE;
+  // What no part of the node can escape: the arm or the camera's abstention over all of it, or a
+  // static obstacle's shadow that the static octree does not resolve any finer.
+  if (robot == HG_OCT_Q_FULL || unsure == HG_OCT_Q_FULL || (hidden && sta[3u * st] == 0u)) return HG_OCT_V_ABSTAIN;
   return HG_OCT_V_UNDECIDED;
 }
 
@@ -377,16 +383,18 @@ HG_FN hg_uint octMaskBit(hg_uint c) { return c < HG_OCT_MASK_CAMERAS ? (1u << c)
 
 // The votes so far on one node.
 HG_STRUCT(OctVotes) {
-  hg_uint free;        // some camera voted free
+  hg_uint free;        // cameras that voted free
+  hg_uint seers;       // cameras that judged all of it: free, occupied or mixed votes
   hg_uint evidence;    // a mixed vote over more than 2x2 pixels
   hg_uint visibility;  // an undecided vote
   hg_uint seen;        // some camera sees foreground on it
-  hg_uint freeCam;     // the camera that voted free, + 1 (0: none)
+  hg_uint freeCam;     // the first camera that voted free, + 1 (0: none)
 };
 
 HG_FN OctVotes octNoVotes() {
   OctVotes a;
   a.free = 0u;
+  a.seers = 0u;
   a.evidence = 0u;
   a.visibility = 0u;
   a.seen = 0u;
@@ -404,11 +412,15 @@ HG_FN hg_uint octVoteCode(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, hg_uint st) {
 
 HG_FN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
   if (code == HG_OCT_V_FREE) {
-    a.free = 1u;
-    a.freeCam = c + 1u;
+    if (a.free == 0u) a.freeCam = c + 1u;
+    a.free += 1u;
+    a.seers += 1u;
   }
   if (code == HG_OCT_V_MIXED) a.evidence = 1u;
-  if (code == HG_OCT_V_MIXED || code == HG_OCT_V_MIXED + 1u || code == HG_OCT_V_OCCUPIED) a.seen = 1u;
+  if (code == HG_OCT_V_MIXED || code == HG_OCT_V_MIXED + 1u || code == HG_OCT_V_OCCUPIED) {
+    a.seen = 1u;
+    a.seers += 1u;
+  }
   if (code == HG_OCT_V_UNDECIDED) a.visibility = 1u;
   return a;
 }
@@ -432,8 +444,17 @@ HG_FN hg_uint octSplitVotes(hg_uint votes) {
 }
 
 // The node's new state from the votes (octree.h states the rules).
+// Whether the votes so far free the node: k free votes, or all of the cameras that judged it
+// when fewer than k did (k = 1: one free vote, the paper's rule). Votes are taken in camera order
+// until this holds, so every backend and the full re-evaluation stop at the same camera.
+HG_FN bool octFreed(OctreeLevelParams p, OctVotes a) {
+  return a.free != 0u && (a.free >= p.freeVotes || a.free >= a.seers);
+}
+
+HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a) { return a.free >= p.freeVotes; }
+
 HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
-  if (a.free != 0u) return HG_OCT_FREE;
+  if (octFreed(p, a)) return HG_OCT_FREE;
   bool split = p.depth < p.maxDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
   return split ? HG_OCT_MIXED : (a.seen != 0u ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
 }
@@ -442,7 +463,7 @@ HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
 HG_FN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
                          hg_uint st) {
   OctVotes a = octNoVotes();
-  for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c)
+  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a); ++c)
     a = octAddVote(a, c, octVoteCode(HG_OCT_BUFS_ARG c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st));
   return octVerdict(p, a);
 }
@@ -506,8 +527,8 @@ HG_FN hg_uint octItemCount(hg_uint act, hg_uint gone) {
 // What a node re-uses from its previous self: a camera with no changed pixel under it votes as
 // it did (its vote depends on nothing else; a camera that comes or goes makes OctreeUpdate check
 // everything). Only cameras in the item's candidates (its parent's changed cameras) can have a
-// change under it. A free node keeps only its freeing camera's vote: it is the only one tested
-// while it stays free.
+// change under it. With k = 1 a free node keeps only its freeing camera's vote: it is the only
+// one tested while it stays free.
 HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint item) {
   if (item >= work[HG_OCT_WH_COUNT + p.depth]) return;
   hg_uint ib = octItemBase(work[HG_OCT_WH_START + p.depth] + item);
@@ -540,7 +561,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   bool fresh = (zf & HG_OCT_F_FORCE) != 0u || isNew;
   bool changed = fresh;
   hg_uint changedCams = 0u;  // cameras 0..31 with a change under the node
-  if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u) {
+  if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u && p.freeVotes == 1u) {
     // A free node stays free while the camera that freed it sees nothing new there: that
     // camera's vote alone decides, whatever the others see. (A free node has no children.)
     hg_uint c = freeCam - 1u;
@@ -573,7 +594,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   OctVotes a = octNoVotes();
   hg_uint st = work[ib + HG_OCT_I_STATIC];
   hg_uint newVotes = HG_OCT_VOTES_NONE;
-  for (hg_uint c = 0u; c < p.cameras && a.free == 0u; ++c) {
+  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a); ++c) {
     if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
     hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
     if (code == HG_OCT_VOTE_NONE) {
@@ -588,11 +609,13 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   }
   state = octVerdict(p, a);
   freeCam = a.freeCam;
-  // Unless a camera freed it, every present camera voted (absent ones are none: a camera
-  // that comes back makes the frame check everything).
+  // Unless k cameras freed it, every present camera voted (absent ones are none: a camera that
+  // comes back makes the frame check everything). With k = 1 a free node keeps only its freeing
+  // camera's vote; with more, it keeps all and is tested like any other node, since a camera
+  // that starts to see it may raise the votes it needs.
   bool split = state == HG_OCT_MIXED;
-  votes = state == HG_OCT_FREE ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE)
-                               : (split ? octSplitVotes(newVotes) : newVotes);
+  votes = state == HG_OCT_FREE && p.freeVotes == 1u ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE)
+                                                    : (split ? octSplitVotes(newVotes) : newVotes);
   hg_uint act = split ? (hasChildren ? HG_OCT_A_CHECK : HG_OCT_A_FRESH) : (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE);
   hg_uint bits = HG_OCT_B_CHECKED | octLeafBits(state, split) | oldBits;
   if (isNew || state != oldState || hasChildren != split) bits |= HG_OCT_B_CHANGED;

@@ -3,8 +3,9 @@
 //
 // Buffers of octree.check / octree.scan / octree.emit:
 //   0 cameras  (words): per camera HG_OCT_CAM_WORDS words, see HG_OCT_CAM_* below.
-//   1 pyramids (words): every camera's silhouette and robot quadtree pyramids (quadtree layout;
-//                       the silhouette's change plane also holds the robot's changes).
+//   1 pyramids (words): every camera's silhouette, robot and abstention quadtree pyramids
+//                       (quadtree layout; the silhouette's change plane also holds the robot's
+//                       and the abstention's changes).
 //   2 statics  (words): the static occlusion octree, 3 words per node {firstChild, partial, full};
 //                       node 0 is the root. A rig without static obstacles passes one zero node.
 //   3 work     (words): the frame's work lists: header (HG_OCT_WH_WORDS words) then
@@ -32,14 +33,16 @@
 #define HG_OCT_CAM_PROJ 0
 #define HG_OCT_CAM_WIDTH 12
 #define HG_OCT_CAM_HEIGHT 13
-#define HG_OCT_CAM_FLAGS 14  // HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT
+#define HG_OCT_CAM_FLAGS 14  // HG_OCT_CAM_PRESENT | HG_OCT_CAM_ROBOT | HG_OCT_CAM_ABSTAIN
 #define HG_OCT_CAM_LEVELS 15
 #define HG_OCT_CAM_SIL 16    // word offset of the silhouette pyramid in the pyramids buffer
 #define HG_OCT_CAM_ROBOT_OFF 17
-#define HG_OCT_CAM_LEVEL 18  // per quadtree level: width, height, pitch, offset, plane
+#define HG_OCT_CAM_ABSTAIN_OFF 18  // the camera's own "cannot tell" pixels (never background)
+#define HG_OCT_CAM_LEVEL 19  // per quadtree level: width, height, pitch, offset, plane
 #define HG_OCT_CAM_WORDS (HG_OCT_CAM_LEVEL + 5 * HG_OCT_MAX_LEVELS)
 #define HG_OCT_CAM_PRESENT 1u
 #define HG_OCT_CAM_ROBOT 2u
+#define HG_OCT_CAM_ABSTAIN 4u
 
 // Work list header, written by the host for level 0 each frame and by octree.scan after.
 #define HG_OCT_WH_START 0      // levelStart[HG_OCT_MAX_DEPTH + 2] (item index)
@@ -174,7 +177,7 @@ HG_STRUCT(OctreeLevelParams) {
   hg_uint cameras;
   hg_uint capacity;      // nodes the pool holds (1 + 8 blocks)
   hg_uint items;         // items the work buffer holds
-  hg_uint pad1;
+  hg_uint freeVotes;     // k: free votes a node needs (of the cameras that see it; see octree.h)
   hg_uint pad2;
 };
 

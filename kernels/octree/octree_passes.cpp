@@ -45,7 +45,8 @@ OctreeInputs::OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid&
     e[HG_OCT_CAM_LEVELS] = L.levelCount();
     e[HG_OCT_CAM_SIL] = offset;
     e[HG_OCT_CAM_ROBOT_OFF] = offset + L.words();
-    offset += 2 * L.words();
+    e[HG_OCT_CAM_ABSTAIN_OFF] = offset + 2 * L.words();
+    offset += 3 * L.words();
     for (uint32_t l = 0; l < L.levelCount(); ++l) {
       const QuadtreeLevel& q = L.level(l);
       uint32_t* le = e + HG_OCT_CAM_LEVEL + 5 * l;
@@ -55,9 +56,11 @@ OctreeInputs::OctreeInputs(const std::vector<Camera>& cameras, const OctreeGrid&
   words_ = offset;
   sil_.assign(cameras_, nullptr);
   robot_.assign(cameras_, nullptr);
+  abstain_.assign(cameras_, nullptr);
 }
 
-void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot) {
+void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* robot,
+                       const QuadtreePyramid* abstain) {
   if (c >= cameras_) throw InputError("octree: no camera " + std::to_string(c));
   uint32_t* e = &table_[size_t(c) * HG_OCT_CAM_WORDS];
   auto check = [&](const QuadtreePyramid& p, const char* what) {
@@ -68,17 +71,19 @@ void OctreeInputs::set(uint32_t c, const QuadtreePyramid* silhouette, const Quad
                        std::to_string(layouts_[c].height()));
   };
   e[HG_OCT_CAM_FLAGS] = 0;
-  sil_[c] = robot_[c] = nullptr;
+  sil_[c] = robot_[c] = abstain_[c] = nullptr;
   if (!silhouette) return;
   check(*silhouette, "silhouette");
   if (robot) check(*robot, "robot");
+  if (abstain) check(*abstain, "abstention");
   sil_[c] = silhouette;
   robot_[c] = robot;
-  e[HG_OCT_CAM_FLAGS] = HG_OCT_CAM_PRESENT | (robot ? HG_OCT_CAM_ROBOT : 0u);
+  abstain_[c] = abstain;
+  e[HG_OCT_CAM_FLAGS] = HG_OCT_CAM_PRESENT | (robot ? HG_OCT_CAM_ROBOT : 0u) | (abstain ? HG_OCT_CAM_ABSTAIN : 0u);
 }
 
-void OctreeInputs::setWithDeviceRobot(uint32_t c, const QuadtreePyramid* silhouette) {
-  set(c, silhouette, nullptr);
+void OctreeInputs::setWithDeviceRobot(uint32_t c, const QuadtreePyramid* silhouette, const QuadtreePyramid* abstain) {
+  set(c, silhouette, nullptr, abstain);
   if (silhouette) table_[size_t(c) * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] |= HG_OCT_CAM_ROBOT;
 }
 
@@ -87,15 +92,19 @@ void OctreeInputs::packPyramids(uint32_t* dst) const {
     if (!sil_[c]) continue;  // an absent camera's words are never read
     const uint32_t* e = &table_[size_t(c) * HG_OCT_CAM_WORDS];
     std::copy(sil_[c]->words().begin(), sil_[c]->words().end(), dst + e[HG_OCT_CAM_SIL]);
-    if (!robot_[c]) continue;
-    std::copy(robot_[c]->words().begin(), robot_[c]->words().end(), dst + e[HG_OCT_CAM_ROBOT_OFF]);
-    // The kernels ask "did a silhouette or robot pixel change here" in one walk: the robot's
-    // change flags are merged into the silhouette pyramid's change plane.
-    for (uint32_t l = 0; l < layouts_[c].levelCount(); ++l) {
-      const QuadtreeLevel& q = layouts_[c].level(l);
-      uint32_t* to = dst + e[HG_OCT_CAM_SIL] + q.offset + 2 * q.plane;
-      const uint32_t* from = robot_[c]->words().data() + q.offset + 2 * q.plane;
-      for (uint32_t i = 0; i < q.plane; ++i) to[i] |= from[i];
+    // The kernels ask "did a silhouette, robot or abstention pixel change here" in one walk: the
+    // others' change flags are merged into the silhouette pyramid's change plane.
+    const std::pair<const QuadtreePyramid*, uint32_t> extra[2] = {{robot_[c], e[HG_OCT_CAM_ROBOT_OFF]},
+                                                                  {abstain_[c], e[HG_OCT_CAM_ABSTAIN_OFF]}};
+    for (const auto& [pyramid, offset] : extra) {
+      if (!pyramid) continue;
+      std::copy(pyramid->words().begin(), pyramid->words().end(), dst + offset);
+      for (uint32_t l = 0; l < layouts_[c].levelCount(); ++l) {
+        const QuadtreeLevel& q = layouts_[c].level(l);
+        uint32_t* to = dst + e[HG_OCT_CAM_SIL] + q.offset + 2 * q.plane;
+        const uint32_t* from = pyramid->words().data() + q.offset + 2 * q.plane;
+        for (uint32_t i = 0; i < q.plane; ++i) to[i] |= from[i];
+      }
     }
   }
 }
@@ -130,6 +139,7 @@ OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32
   p.cameras = cameras_;
   p.capacity = capacity;
   p.items = items;
+  p.freeVotes = std::max(1u, grid_.freeVotes);
   return p;
 }
 
