@@ -1,6 +1,6 @@
 // Conformance cases of the segment family: a short sequence through the device's camera-node
 // graph (BNN, spatial network, binarization) against SegmentReference, frame after frame:
-// probabilities, silhouettes and the learned model, bit for bit.
+// probabilities, silhouettes, abstention masks and the learned model, bit for bit.
 #include <random>
 
 #include "host/conformance/conformance_cases.h"
@@ -84,6 +84,7 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
   outputs.probability = true;
   outputs.silhouette = true;
   outputs.pyramid = false;
+  outputs.abstention = true;
   CameraNode node(dev, w, h, opt, withMask, outputs);
   SegmentReference ref(opt, w, h);
   std::vector<uint8_t> rgb, mask;
@@ -98,6 +99,8 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
         return at + describeByte("probability", i, w, node.probability()[i], ref.probability()[i]);
       if (node.silhouette()[i] != ref.silhouette()[i])
         return at + describeByte("silhouette", i, w, node.silhouette()[i], ref.silhouette()[i]);
+      if (node.abstention()[i] != ref.abstention()[i])
+        return at + describeByte("abstention", i, w, node.abstention()[i], ref.abstention()[i]);
     }
   }
   const std::vector<uint8_t> got = node.model();
@@ -128,6 +131,13 @@ void addSegmentCases(const AddCase& add) {
   four.spatialIterations = 1;
   four.sigma = 3;
   four.followShift = 0;
+  // Abstention rules that fire often on these patterns (the standard ones fire on dark and
+  // clipped colours, and near the person's edges).
+  four.abstainProbability = 0.05;
+  four.darkLevel = 120;
+  four.clipLevel = 180;
+  single.abstainProbability = 1;
+  single.darkLevel = 0;
   const Mode modes[] = {{"K3 spatial2", standard}, {"K1 no-spatial", single}, {"K4 spatial1 sigma3", four}};
   const SegPattern patterns[] = {SegPattern::Scene, SegPattern::Noise, SegPattern::Flat, SegPattern::Full};
   for (auto [w, h] : sizes)

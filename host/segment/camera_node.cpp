@@ -17,6 +17,9 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
   const size_t plane = size_t(segmentGroups(pixels)) * 4;
   if (outputs.probability) probability_.resize(pixels);
   if (outputs.silhouette) silhouette_.resize(pixels);
+  if (outputs.bnnProbability) bnnProbability_.resize(pixels);
+  if (outputs.abstention) abstention_.resize(pixels);
+  if (outputs.abstention && outputs.pyramid) abstentionPyramid_ = pyramid_;
 
   graph_ = std::make_unique<FrameGraph>(device_);
   FrameGraph& g = *graph_;
@@ -41,23 +44,36 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
       });
   const SegmentHandles seg =
       addSegmentPasses(g, "segment", options_, width, height, frame, mask, model_, table, silhouette, &frame_);
-  ResourceHandle built;
+  ResourceHandle built, abstain, abstainBuilt;
   if (outputs.pyramid) {
     const ResourceHandle history = g.createHistory("silhouette pyramid", layout_.bytes());
     built = addQuadtreePasses(g, "quadtree", layout_, seg.silhouette, history);
+  }
+  if (outputs.abstention) {
+    abstain = addSegmentAbstainPass(g, "segment", options_, width, height, seg);
+    if (outputs.pyramid) {
+      const ResourceHandle history = g.createHistory("abstention pyramid", layout_.bytes());
+      abstainBuilt = addQuadtreePasses(g, "abstention.quadtree", layout_, abstain, history);
+    }
   }
   g.addPass(
       "download",
       [&](PassBuilder& b) {
         if (outputs.probability) b.read(seg.probability, AccessTransferRead);
+        if (outputs.bnnProbability) b.read(seg.bnnProbability, AccessTransferRead);
         if (outputs.silhouette || !outputs.pyramid) b.read(seg.silhouette, AccessTransferRead);
         if (outputs.pyramid) b.read(built, AccessTransferRead);
+        if (outputs.abstention) b.read(abstain, AccessTransferRead);
+        if (abstainBuilt.valid()) b.read(abstainBuilt, AccessTransferRead);
         b.sideEffect();
       },
-      [this, seg, built, pixels, outputs](PassContext& ctx) {
+      [this, seg, built, abstain, abstainBuilt, pixels, outputs](PassContext& ctx) {
         if (outputs.probability) ctx.download(seg.probability, probability_.data(), pixels);
+        if (outputs.bnnProbability) ctx.download(seg.bnnProbability, bnnProbability_.data(), pixels);
         if (outputs.silhouette) ctx.download(seg.silhouette, silhouette_.data(), pixels);
         if (outputs.pyramid) ctx.download(built, pyramid_.words().data(), layout_.bytes());
+        if (outputs.abstention) ctx.download(abstain, abstention_.data(), pixels);
+        if (abstainBuilt.valid()) ctx.download(abstainBuilt, abstentionPyramid_.words().data(), layout_.bytes());
       });
   g.compile();
 }

@@ -19,6 +19,11 @@ struct CameraNodeOutputs {
   bool probability = false;  // the foreground probability image
   bool silhouette = true;    // the binary silhouette (0 / 255)
   bool pyramid = true;       // the silhouette's quadtree pyramid (what the server pulls)
+  bool bnnProbability = false;  // the per-pixel network's probability (diagnostics)
+  // The pixels the camera cannot tell from background (SegmentOptions' abstention rules): the
+  // mask (0 / 255) and, with `pyramid`, its pyramid, which the server takes as
+  // CameraFrame::abstain.
+  bool abstention = false;
 };
 
 class CameraNode {
@@ -38,7 +43,10 @@ class CameraNode {
   uint32_t height() const { return height_; }
   const std::vector<uint8_t>& probability() const { return probability_; }
   const std::vector<uint8_t>& silhouette() const { return silhouette_; }
+  const std::vector<uint8_t>& bnnProbability() const { return bnnProbability_; }
   const QuadtreePyramid& pyramid() const { return pyramid_; }
+  const std::vector<uint8_t>& abstention() const { return abstention_; }
+  const QuadtreePyramid& abstentionPyramid() const { return abstentionPyramid_; }
   // The model's bytes on the device (segment_params.h layout), read back.
   std::vector<uint8_t> model();
   FrameGraph& graph() { return *graph_; }
@@ -52,8 +60,8 @@ class CameraNode {
   std::unique_ptr<FrameGraph> graph_;
   ResourceHandle model_;
   QuadtreeLayout layout_;
-  QuadtreePyramid pyramid_;
-  std::vector<uint8_t> probability_, silhouette_, table_;
+  QuadtreePyramid pyramid_, abstentionPyramid_;
+  std::vector<uint8_t> probability_, silhouette_, bnnProbability_, abstention_, table_;
   const uint8_t* rgb_ = nullptr;
   const uint8_t* mask_ = nullptr;
   uint64_t frame_ = 0;

@@ -100,4 +100,31 @@ void main() {
   outWords[g] = outW;
   if (p.writeSilhouette != 0u) silWords[g] = silW;
 }
+#elif defined(KERNEL_ABSTAIN)
+layout(std430, binding = 0) readonly buffer Model { uint model[]; };
+layout(std430, binding = 1) readonly buffer Prob { uint probWords[]; };
+layout(std430, binding = 2) readonly buffer Sil { uint silWords[]; };
+layout(std430, binding = 3) writeonly buffer Out { uint outWords[]; };
+layout(push_constant) uniform P { SegmentAbstainParams p; };
+
+void main() {
+  const uint g = gl_GlobalInvocationID.x;
+  if (g >= p.groups) return;
+  const uint K = p.patterns;
+  const uint probW = probWords[g], silW = silWords[g];
+  uint outW = 0u;
+  for (uint j = 0u; j < 4u; ++j) {
+    if (4u * g + j >= p.pixels) continue;
+    SegPixel m;
+    for (uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
+      const bool used = k < K;
+      m.r[k] = used ? byteOf(model[(3u * k) * p.groups + g], j) : 0u;
+      m.g[k] = used ? byteOf(model[(3u * k + 1u) * p.groups + g], j) : 0u;
+      m.b[k] = used ? byteOf(model[(3u * k + 2u) * p.groups + g], j) : 0u;
+      m.w[k] = used ? (model[(3u * K + 2u * k) * p.groups + 2u * g + (j >> 1u)] >> (16u * (j & 1u))) & 0xffffu : 0u;
+    }
+    if (segAbstains(p, m, byteOf(probW, j), byteOf(silW, j) != 0u)) outW |= 255u << (8u * j);
+  }
+  outWords[g] = outW;
+}
 #endif

@@ -66,6 +66,18 @@ struct SegmentOptions {
   double hueToleranceDeg = 30;  // wide enough for highlights clipped towards yellow
   double saturationMin = 0.55;
   uint32_t valueMin = 40;
+  // Abstention (segment.abstain): a pixel the silhouette calls background is reported "cannot
+  // tell" where its final foreground probability (after the spatial network) is at least
+  // abstainProbability: its background patterns explain the colour only weakly (recently
+  // learned or changed, or grazed at the kernel's edge), or its neighbours are foreground; or
+  // where every channel of its strongest background pattern is below darkLevel (in the dark a
+  // person and the background are closer than the kernel width at the sensor's noise), or where
+  // two of its channels are at least clipLevel (a background at the sensor's full scale in two
+  // channels leaves one to tell colours apart, and a person's lit skin or shirt clips to the same
+  // two). None looks at where a person is. 1 / 0 / 256 turn a rule off.
+  double abstainProbability = 0.02;
+  uint32_t darkLevel = 64;
+  uint32_t clipLevel = 250;
 
   // Learning rates and start-up for a frame rate: background pixels adapt with a time constant of
   // 4 s, pixels judged foreground with one of 30 minutes (a new colour that stays, a person
@@ -82,6 +94,7 @@ double segmentModelBytesPerPixel(const SegmentOptions& options);
 // The parameter block for frame `frame` (0 = initialise) of a sequence.
 SegmentBnnParams segmentBnnParams(const SegmentOptions& options, uint32_t pixels, uint64_t frame,
                                   bool hasMask);
+SegmentAbstainParams segmentAbstainParams(const SegmentOptions& options, uint32_t pixels);
 // The spatial network's sigmoid: 256 bytes, table[mean] = 255 / (1 + exp(-gain (mean/255 - c))).
 std::vector<uint8_t> segmentSigmoidTable(const SegmentOptions& options);
 
@@ -92,16 +105,19 @@ void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const ui
                          const uint8_t* prevSilhouette, uint32_t* model, uint8_t* prob);
 void segmentSpatialReference(const SegmentSpatialParams& p, const uint8_t* in, const uint8_t* table,
                              uint8_t* out, uint8_t* silhouette);
+void segmentAbstainReference(const SegmentAbstainParams& p, const uint32_t* model, const uint8_t* probability,
+                             const uint8_t* silhouette, uint8_t* abstain);
 
 // The whole family's reference over a sequence, what the device pipelines are checked against:
-// the BNN, the spatial iterations and the silhouette, frame after frame, with the model held on
-// the host. Inputs are unpadded (width * height pixels).
+// the BNN, the spatial iterations, the silhouette and the abstention mask, frame after frame,
+// with the model held on the host. Inputs are unpadded (width * height pixels).
 class SegmentReference {
  public:
   SegmentReference(const SegmentOptions& options, uint32_t width, uint32_t height);
   void run(const uint8_t* rgb, const uint8_t* mask);  // mask may be null
   const std::vector<uint8_t>& probability() const { return probability_; }  // padded to groups
   const std::vector<uint8_t>& silhouette() const { return silhouette_; }    // padded to groups
+  const std::vector<uint8_t>& abstention() const { return abstention_; }    // padded to groups
   const std::vector<uint32_t>& model() const { return model_; }
   uint64_t framesSeen() const { return frame_; }
 
@@ -109,13 +125,15 @@ class SegmentReference {
   SegmentOptions options_;
   uint32_t width_, height_;
   std::vector<uint32_t> model_;
-  std::vector<uint8_t> rgb_, mask_, probability_, silhouette_, scratch_, table_;
+  std::vector<uint8_t> rgb_, mask_, probability_, silhouette_, abstention_, scratch_, table_;
   uint64_t frame_ = 0;
 };
 
 struct SegmentHandles {
-  ResourceHandle probability;  // final foreground probability
-  ResourceHandle silhouette;   // the history resource's version written this frame
+  ResourceHandle probability;     // final foreground probability
+  ResourceHandle silhouette;      // the history resource's version written this frame
+  ResourceHandle bnnProbability;  // the per-pixel network's probability, before the spatial one
+  ResourceHandle model;           // the model's version after this frame's update
 };
 
 // Adds the passes "<prefix>.bnn" and "<prefix>.spatial<i>" that segment `frame` (packed RGB,
@@ -127,5 +145,11 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
                                 uint32_t width, uint32_t height, ResourceHandle frame, ResourceHandle mask,
                                 ResourceHandle model, ResourceHandle table, ResourceHandle silhouette,
                                 const uint64_t* frameIndex);
+
+// Adds "<prefix>.abstain": the abstention mask (one byte per pixel, padded, 0 / 255) of a frame
+// from what the passes addSegmentPasses added wrote (the model's version after them, their
+// probability and silhouette).
+ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefix, const SegmentOptions& options,
+                                     uint32_t width, uint32_t height, const SegmentHandles& seg);
 
 }  // namespace hg

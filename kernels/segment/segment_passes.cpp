@@ -39,6 +39,9 @@ void SegmentOptions::validate() const {
   require(spatialCentre > 0 && spatialCentre < 1, "spatial centre must be in (0, 1)");
   require(hueToleranceDeg > 0 && hueToleranceDeg <= 75, "hue tolerance must be in (0, 75] degrees");
   require(saturationMin >= 0 && saturationMin < 1, "saturation threshold must be in [0, 1)");
+  require(abstainProbability > 0 && abstainProbability <= 1, "abstention probability must be in (0, 1]");
+  require(darkLevel <= 255, "dark level must be 0..255");
+  require(clipLevel >= 1 && clipLevel <= 256, "clip level must be 1..256");
   const int hx = 2 * robotColour[0] - robotColour[1] - robotColour[2];
   const int hy = robotColour[1] - robotColour[2];
   require(!robotHue || hx != 0 || hy != 0, "robot colour must have a hue (it is grey)");
@@ -83,6 +86,17 @@ SegmentBnnParams segmentBnnParams(const SegmentOptions& o, uint32_t pixels, uint
   return p;
 }
 
+SegmentAbstainParams segmentAbstainParams(const SegmentOptions& o, uint32_t pixels) {
+  SegmentAbstainParams p{};
+  p.pixels = pixels;
+  p.groups = segmentGroups(pixels);
+  p.patterns = o.patterns;
+  p.probMin = o.abstainProbability >= 1 ? 256u : std::clamp(uint32_t(std::ceil(o.abstainProbability * 255.0)), 1u, 255u);
+  p.darkMax = o.darkLevel;
+  p.clipMin = o.clipLevel;
+  return p;
+}
+
 std::vector<uint8_t> segmentSigmoidTable(const SegmentOptions& o) {
   std::vector<uint8_t> t(256);
   for (int v = 0; v < 256; ++v)
@@ -117,6 +131,7 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
                      segmentBnnParams(options, pixels, *frameIndex, hasMask));
       });
   prob = ResourceHandle{prob.id, prob.version + 1};
+  const ResourceHandle bnnProb = prob;
   const uint32_t passes = std::max(1u, options.spatialIterations);
   ResourceHandle silOut{silhouette.id, silhouette.version + 1};
   for (uint32_t it = 0; it < passes; ++it) {
@@ -146,7 +161,28 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
         });
     prob = out;
   }
-  return {prob, silOut};
+  return {prob, silOut, bnnProb, ResourceHandle{model.id, model.version + 1}};
+}
+
+ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefix, const SegmentOptions& options,
+                                     uint32_t width, uint32_t height, const SegmentHandles& seg) {
+  const uint32_t pixels = width * height;
+  const uint32_t groups = segmentGroups(pixels);
+  const Groups grid{groupsFor(groups, HG_SEGMENT_LOCAL_X), 1, 1};
+  const ResourceHandle out0 = graph.createTransient(prefix + ".abstention", size_t(groups) * 4);
+  const ResourceHandle out{out0.id, out0.version + 1};
+  const SegmentAbstainParams ap = segmentAbstainParams(options, pixels);
+  graph.addPass(
+      prefix + ".abstain",
+      [&](PassBuilder& b) {
+        b.read(seg.model);
+        b.read(seg.probability);
+        b.read(seg.silhouette);
+        b.write(out0);
+        b.kernel("segment.abstain");
+      },
+      [=](PassContext& ctx) { ctx.dispatch("segment.abstain", grid, {seg.model, seg.probability, seg.silhouette, out}, ap); });
+  return out;
 }
 
 }  // namespace hg

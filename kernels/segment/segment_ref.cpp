@@ -10,6 +10,7 @@
 #include "segment/segment_core.h"
 #include "segment/segment_fast.h"
 #if HG_HAVE_SPIRV
+#include "segment/segment_abstain.spv.h"
 #include "segment/segment_bnn.spv.h"
 #include "segment/segment_spatial.spv.h"
 #endif
@@ -76,6 +77,29 @@ void spatialInvocation(const SegmentSpatialParams& p, const uint8_t* in, const u
   }
 }
 
+// Invocation g of segment.abstain.
+void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* model, const uint8_t* prob, const uint8_t* sil,
+                       uint8_t* out, uint32_t g) {
+  if (g >= p.groups) return;
+  const size_t plane = size_t(p.groups) * 4;
+  const uint16_t* weights = reinterpret_cast<const uint16_t*>(model + 3 * size_t(p.patterns) * plane);
+  for (uint32_t j = 0; j < 4; ++j) {
+    const size_t i = size_t(g) * 4 + j;
+    if (i >= p.pixels) {
+      out[i] = 0;
+      continue;
+    }
+    SegPixel m{};
+    for (uint32_t k = 0; k < p.patterns; ++k) {
+      m.r[k] = model[(3 * k + 0) * plane + i];
+      m.g[k] = model[(3 * k + 1) * plane + i];
+      m.b[k] = model[(3 * k + 2) * plane + i];
+      m.w[k] = weights[k * plane + i];
+    }
+    out[i] = segAbstains(p, m, prob[i], sil[i] != 0) ? 255 : 0;
+  }
+}
+
 template <class F>
 void forEachInvocation1D(const CpuKernelArgs& a, F&& f) {
   for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
@@ -100,7 +124,21 @@ void spatialRef(const CpuKernelArgs& a) {
   });
 }
 
+void abstainRef(const CpuKernelArgs& a) {
+  const auto& p = a.param<SegmentAbstainParams>();
+  forEachInvocation1D(a, [&](uint32_t g) {
+    abstainInvocation(p, a.buffers[0].as<const uint8_t>(), a.buffers[1].as<const uint8_t>(),
+                      a.buffers[2].as<const uint8_t>(), a.buffers[3].as<uint8_t>(), g);
+  });
+}
+
 }  // namespace
+
+void segmentAbstainReference(const SegmentAbstainParams& p, const uint32_t* model, const uint8_t* probability,
+                             const uint8_t* silhouette, uint8_t* abstain) {
+  for (uint32_t g = 0; g < p.groups; ++g)
+    abstainInvocation(p, reinterpret_cast<const uint8_t*>(model), probability, silhouette, abstain, g);
+}
 
 void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask,
                          const uint8_t* prevSilhouette, uint32_t* model, uint8_t* prob) {
@@ -122,6 +160,7 @@ SegmentReference::SegmentReference(const SegmentOptions& options, uint32_t width
   mask_.assign(plane, 0);
   probability_.assign(plane, 0);
   silhouette_.assign(plane, 0);
+  abstention_.assign(plane, 0);
   scratch_.assign(plane, 0);
   table_ = segmentSigmoidTable(options_);
 }
@@ -145,6 +184,8 @@ void SegmentReference::run(const uint8_t* rgb, const uint8_t* mask) {
     segmentSpatialReference(sp, scratch_.data(), table_.data(), probability_.data(), silhouette_.data());
     if (it + 1 < passes) std::swap(scratch_, probability_);
   }
+  segmentAbstainReference(segmentAbstainParams(options_, pixels), model_.data(), probability_.data(), silhouette_.data(),
+                          abstention_.data());
   ++frame_;
 }
 
@@ -167,12 +208,21 @@ void registerSegmentKernels(KernelRegistry& r) {
   spatial.cpuReference = spatialRef;
   spatial.cpuFast = segmentSpatialFast;
   spatial.openclEntry = "segment_spatial";
+  KernelDesc abstain = bnn;
+  abstain.name = "segment.abstain";
+  abstain.bufferCount = 4;
+  abstain.paramBytes = sizeof(SegmentAbstainParams);
+  abstain.cpuReference = abstainRef;
+  abstain.cpuFast = nullptr;
+  abstain.openclEntry = "segment_abstain";
 #if HG_HAVE_SPIRV
   bnn.spirv = hg_spv_segment_bnn;
   spatial.spirv = hg_spv_segment_spatial;
+  abstain.spirv = hg_spv_segment_abstain;
 #endif
   r.add(std::move(bnn));
   r.add(std::move(spatial));
+  r.add(std::move(abstain));
 }
 
 }  // namespace
