@@ -36,6 +36,7 @@ target_link_libraries(hg_export PUBLIC hg_server octomap)
 
 # Ground truth and scoring: the people's capsule geometry, the octree against it.
 add_library(hg_evaluation STATIC
+  reconstruct/miss_analysis.cpp
   reconstruct/octree_accuracy.cpp
   synth/capsule.cpp)
 target_link_libraries(hg_evaluation PUBLIC hg_server)

@@ -13,6 +13,7 @@
 #include "host/occlusion/occlusion_pipeline.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octomap_export.h"
+#include "host/reconstruct/miss_analysis.h"
 #include "host/reconstruct/octree_accuracy.h"
 #include "host/reconstruct/octree_export.h"
 #include "host/segment/camera_node.h"
@@ -44,6 +45,22 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_option("--frames", a.frames, "Only the first N frames")->check(CLI::Range(1u, 10000000u));
   c->add_option("--preview-frame", a.previewFrame, "Frame of preview.png and octree.ply (default: the last)")->check(CLI::Range(0, 10000000));
   c->add_flag("--full-update", a.fullUpdate, "Check every node every frame (the baseline of the incremental update)");
+  c->add_flag("--explain-misses", a.explainMisses,
+              "For every ground-truth voxel that comes out free: the camera that freed it and why its pixels were "
+              "background (slower: reads back each camera's model on such frames)");
+  c->add_option("--abstain-probability", a.abstainProbability,
+                "A background pixel whose per-pixel foreground probability is at least this abstains (1: off)")
+      ->check(CLI::Range(0.004, 1.0));
+  c->add_option("--dark-level", a.darkLevel, "A background pixel with every channel below this abstains (0: off)")
+      ->check(CLI::Range(0u, 255u));
+  c->add_option("--free-votes", a.freeVotes,
+                "k: a node is free when k cameras see it all background, or all that see it when fewer do (1: the "
+                "paper's rule)")
+      ->check(CLI::Range(1u, 32u));
+  c->add_option("--clip-level", a.clipLevel,
+                "A background pixel learned against a background with two channels at or above this abstains (256: off)")
+      ->check(CLI::Range(1u, 256u));
+  c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
 }
@@ -82,6 +99,8 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const std::vector<Camera>& cams = d.cameras;
   const bool gtSil = a.silhouettes == "gt";
   if (gtSil && !ds.hasGroundTruth) throw InputError(dir + ": --silhouettes gt needs a dataset with ground truth (gt/)");
+  if (a.explainMisses && (gtSil || !ds.hasGroundTruth))
+    throw InputError("--explain-misses needs the camera nodes' silhouettes and a dataset with ground truth");
   const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
   const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames - 1;
   if (previewFrame >= frames) throw InputError("--preview-frame " + std::to_string(previewFrame) + " is past the last frame");
@@ -108,6 +127,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   wc.statics = std::make_shared<const StaticOcclusion>(StaticOcclusion::build(cams, d.obstacles(), scene.cell, staticDepth, threads));
   wc.depth = a.depth;
   wc.unknownDepth = a.unknownDepth;
+  wc.freeVotes = a.freeVotes;
   const double staticMs = msSince(t);
   Server server(*dev, wc);
 
@@ -117,6 +137,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   segOpt.setFrameRate(scene.fps);
   segOpt.trainingFrames = uint32_t(std::lround(scene.startup * scene.fps));
   segOpt.robotHue = true;
+  segOpt.abstainProbability = a.abstainProbability;
+  segOpt.darkLevel = a.darkLevel;
+  segOpt.clipLevel = a.clipLevel;
+  const bool abstain = !gtSil && !a.noAbstain;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;
   std::unique_ptr<OcclusionPipeline> cameraMasks;
@@ -125,16 +149,30 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                                                       MaskSource::Raster, /*pyramids=*/false);
     CameraNodeOutputs out;
     out.silhouette = true;
+    out.bnnProbability = a.explainMisses;
+    out.abstention = abstain;
     for (const auto& c : cams) nodes.push_back(std::make_unique<CameraNode>(*dev, c.width, c.height, segOpt, true, out));
   }
   std::vector<QuadtreePyramid> gtPyramids(nc);
+  // The same frames from ground-truth silhouettes, beside the camera nodes' run: what they leave
+  // unknown is what no segmentation could resolve (out of view, behind the arm or a static
+  // obstacle), so only the unknown volume beyond it counts as excess.
+  std::unique_ptr<Server> gtServer;
+  if (!gtSil && ds.hasGroundTruth) {
+    Workcell reference = wc;
+    reference.freeVotes = 1;
+    gtServer = std::make_unique<Server>(*dev, reference);
+  }
 
   json perFrame = json::array();
   double segMs = 0, maskMs = 0, serverMs = 0, levelsMs = 0, robotMs = 0, maxFn = 0, maxFnAll = 0, iouSum = 0, excessSum = 0;
   uint64_t visited = 0, kept = 0, submits = 0, extra = 0, indirect = 0;
-  uint32_t scored = 0;
+  uint32_t scored = 0, framesWithFn = 0;
+  std::vector<uint32_t> fnFrames;
+  MissTally misses;
   std::vector<RgbImage> previewImages(nc);
-  std::vector<std::vector<uint8_t>> previewSil(nc), previewOct(nc);
+  std::vector<std::vector<uint8_t>> previewSil(nc), previewOct(nc), previewAbstain(nc);
+  double abstainShareSum = 0, unknownExcessSum = 0, occupiedExcessSum = 0;
   size_t plyBoxes = 0;
   OctomapExport bt;
   std::printf("%6s %9s %9s %9s %9s %8s %9s %9s %9s %7s\n", "frame", "seg ms", "server ms", "levels ms", "visited", "kept",
@@ -151,16 +189,22 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     FrameInputs in;
     in.fullUpdate = a.fullUpdate;
     in.cameras.resize(nc);
+    FrameInputs gtIn;
+    gtIn.cameras.resize(nc);
+    double abstainedPixels = 0, allPixels = 0;
     for (size_t c = 0; c < nc; ++c) {
       const RgbImage img = readDatasetFrame(ds, uint32_t(c), f);
       const std::vector<uint8_t>* silMask;
       std::vector<uint8_t> grown;
-      if (gtSil) {
+      if (gtSil || gtServer) {
         grown = growMask(readGtMask(ds, uint32_t(c), f, "person"), cams[c].width, cams[c].height);
         t = Clock::now();
         const QuadtreeLayout layout(cams[c].width, cams[c].height);
         gtPyramids[c] = QuadtreePyramid(layout, quadtreeReference(layout, grown.data(), f ? gtPyramids[c].words().data() : nullptr));
-        seg += msSince(t);
+        if (gtSil) seg += msSince(t);
+        gtIn.cameras[c].silhouette = &gtPyramids[c];
+      }
+      if (gtSil) {
         in.cameras[c].silhouette = &gtPyramids[c];
         silMask = &grown;
       } else {
@@ -168,13 +212,20 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         nodes[c]->step(img.rgb.data(), cameraMasks->mask(c).data());
         seg += msSince(t);
         in.cameras[c].silhouette = &nodes[c]->pyramid();
+        if (abstain) {
+          in.cameras[c].abstain = &nodes[c]->abstentionPyramid();
+          const auto& m = nodes[c]->abstention();
+          abstainedPixels += double(std::count_if(m.begin(), m.end(), [](uint8_t v) { return v != 0; }));
+        }
         silMask = &nodes[c]->silhouette();
       }
-      in.cameras[c].captureTime = ds.joints[f].time;
-      in.cameras[c].q = q;
+      allPixels += double(cams[c].width) * cams[c].height;
+      in.cameras[c].captureTime = gtIn.cameras[c].captureTime = ds.joints[f].time;
+      in.cameras[c].q = gtIn.cameras[c].q = q;
       if (f == previewFrame) {
         previewImages[c] = img;
         previewSil[c] = *silMask;
+        if (abstain) previewAbstain[c] = nodes[c]->abstention();
       }
     }
     const std::shared_ptr<const Reconstruction> rec = server.step(in);
@@ -195,7 +246,15 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"leaves", st.leaves},
                 {"nodes", st.nodes},
                 {"occupied_m3", st.occupiedVolume},
-                {"unknown_m3", st.unknownVolume}};
+                {"unknown_m3", st.unknownVolume},
+                {"abstained_share", allPixels ? abstainedPixels / allPixels : 0.0}};
+    double unknownExcess = 0;
+    if (gtServer) {
+      const double gtUnknown = gtServer->step(gtIn)->stats().unknownVolume;
+      unknownExcess = std::max(0.0, st.unknownVolume - gtUnknown);
+      row["unknown_gt_m3"] = gtUnknown;
+      row["unknown_excess_m3"] = unknownExcess;
+    }
     double fn = -1, iou = -1;
     if (ds.hasGroundTruth) {
       const OctreeAccuracy acc = octreeAccuracy(rec->octree(), groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth));
@@ -204,12 +263,34 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       row["truth_m3"] = acc.truth * acc.voxelVolume;
       row["false_negative_m3"] = fn;
       row["iou"] = iou;
-      row["excess_m3"] = acc.excessVolume();
+      row["occupied_excess_m3"] = acc.excessVolume();
+      row["excess_m3"] = acc.excessVolume() + unknownExcess;
       maxFnAll = std::max(maxFnAll, fn);
       if (f >= segOpt.trainingFrames && acc.truth > 0) {
         maxFn = std::max(maxFn, fn);
+        if (acc.truthFree) {
+          ++framesWithFn;
+          fnFrames.push_back(f);
+        }
+        if (a.explainMisses && acc.truthFree) {
+          std::vector<std::vector<uint8_t>> person(nc), models(nc);
+          std::vector<RgbImage> imgs(nc);
+          std::vector<MissCameraView> views(nc);
+          for (size_t c = 0; c < nc; ++c) {
+            person[c] = readGtMask(ds, uint32_t(c), f, "person");
+            imgs[c] = readDatasetFrame(ds, uint32_t(c), f);
+            models[c] = nodes[c]->model();
+            views[c] = {&cams[c], imgs[c].rgb.data(), person[c].data(), nodes[c]->silhouette().data(),
+                        nodes[c]->bnnProbability().data(), cameraMasks->mask(c).data(), models[c].data(),
+                        segOpt.patterns};
+          }
+          misses.add(analyseMisses(rec->octree(), groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth), views));
+        }
         iouSum += iou;
-        excessSum += acc.excessVolume();
+        excessSum += acc.excessVolume() + unknownExcess;
+        occupiedExcessSum += acc.excessVolume();
+        unknownExcessSum += unknownExcess;
+        abstainShareSum += allPixels ? abstainedPixels / allPixels : 0.0;
         ++scored;
       }
     }
@@ -236,11 +317,14 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   }
   bar.finish();
 
-  // preview.png: every camera at the preview frame, silhouette red, the occupied octree's
-  // projection tinted blue.
+  // preview.png: every camera at the preview frame, silhouette red, abstentions yellow, the
+  // occupied octree's projection tinted blue.
   std::vector<SheetTile> tiles;
-  for (size_t c = 0; c < nc; ++c)
-    tiles.push_back({&previewImages[c], {{&previewOct[c], {40, 90, 255}, 0.35f, false}, {&previewSil[c], {255, 40, 40}, 0.5f, false}}});
+  for (size_t c = 0; c < nc; ++c) {
+    SheetTile tile{&previewImages[c], {{&previewOct[c], {40, 90, 255}, 0.35f, false}, {&previewSil[c], {255, 40, 40}, 0.5f, false}}};
+    if (!previewAbstain[c].empty()) tile.overlays.push_back({&previewAbstain[c], {255, 220, 0}, 0.45f, false});
+    tiles.push_back(std::move(tile));
+  }
   writePng((fs::path(a.out) / "preview.png").string(), contactSheet(tiles, 480));
 
   const double n = frames;
@@ -252,9 +336,37 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
               (segMs + maskMs) / n, (segMs + maskMs) / n / nc, serverMs / n, robotMs / n, levelsMs / n, visited / n, kept / n,
               submits / n);
   std::printf("  once: static occlusion octree depth %u in %.0f ms\n", staticDepth, staticMs);
-  if (scored)
-    std::printf("  accuracy after start-up (%u frames): false-negative volume max %.6f m^3, IoU mean %.3f, excess %.3f m^3\n",
-                scored, maxFn, iouSum / scored, excessSum / scored);
+  std::string fnRanges;
+  for (size_t i = 0; i < fnFrames.size(); ++i) {
+    size_t j = i;
+    while (j + 1 < fnFrames.size() && fnFrames[j + 1] == fnFrames[j] + 1) ++j;
+    fnRanges += (fnRanges.empty() ? "" : ",") + std::to_string(fnFrames[i]) +
+                (j > i ? "-" + std::to_string(fnFrames[j]) : "");
+    i = j;
+  }
+  if (scored) {
+    std::printf("  accuracy after start-up (%u frames): false-negative volume max %.6f m^3, IoU mean %.3f, excess %.3f m^3 "
+                "(occupied %.3f + unknown beyond ground-truth silhouettes' %.3f)\n",
+                scored, maxFn, iouSum / scored, excessSum / scored, occupiedExcessSum / scored, unknownExcessSum / scored);
+    if (abstain)
+      std::printf("  camera nodes abstained on %.2f %% of their pixels (rules: foreground probability >= %.3f, "
+                  "background's channels all < %u or two >= %u)\n",
+                  100.0 * abstainShareSum / scored, segOpt.abstainProbability, segOpt.darkLevel, segOpt.clipLevel);
+    std::printf("  frames with a false negative: %u of %u%s%s\n", framesWithFn, scored, fnRanges.empty() ? "" : ": ",
+                fnRanges.c_str());
+  }
+  json missJson = json::array();
+  if (a.explainMisses && misses.total()) {
+    std::printf("  where the false negatives come from (%llu voxel-frames over %llu frames):\n%s",
+                (unsigned long long)misses.total(), (unsigned long long)misses.frames, formatMissTable(misses, cams).c_str());
+    for (size_t k = 0; k < size_t(MissCause::Count); ++k)
+      for (size_t c = 0; c < misses.voxels.size(); ++c)
+        if (misses.voxels[c][k])
+          missJson.push_back({{"cause", missCauseName(MissCause(k))},
+                              {"camera", c < nc ? cams[c].name : std::string()},
+                              {"voxel_frames", misses.voxels[c][k]},
+                              {"litre_frames", misses.voxels[c][k] * misses.voxelVolume * 1e3}});
+  }
   std::printf("wrote %s/octree.bt (OctoMap, %.4f m, %zu nodes), octree.ply (%zu boxes), both of frame %u, and preview.png\n",
               a.out.c_str(), bt.resolution, bt.nodes, plyBoxes, previewFrame);
   writeReport(a.report, {{"dataset", dir},
@@ -262,6 +374,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                          {"device", deviceJson(dev->info())},
                          {"depth", a.depth},
                          {"unknown_depth", server.unknownDepth()},
+                         {"free_votes", a.freeVotes},
                          {"static_depth", staticDepth},
                          {"silhouettes", a.silhouettes},
                          {"frames", frames},
@@ -280,8 +393,19 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                           {{"scored_frames", scored},
                            {"max_false_negative_m3", maxFn},
                            {"max_false_negative_m3_all_frames", maxFnAll},
+                           {"frames_with_false_negative", framesWithFn},
+                           {"false_negative_frames", fnFrames},
                            {"mean_iou", scored ? iouSum / scored : 0.0},
-                           {"mean_excess_m3", scored ? excessSum / scored : 0.0}}},
+                           {"mean_excess_m3", scored ? excessSum / scored : 0.0},
+                           {"mean_occupied_excess_m3", scored ? occupiedExcessSum / scored : 0.0},
+                           {"mean_unknown_excess_m3", scored ? unknownExcessSum / scored : 0.0},
+                           {"mean_abstained_share", scored ? abstainShareSum / scored : 0.0}}},
+                         {"abstention",
+                          {{"enabled", abstain},
+                           {"probability", segOpt.abstainProbability},
+                           {"dark_level", segOpt.darkLevel},
+                           {"clip_level", segOpt.clipLevel}}},
+                         {"misses", missJson},
                          {"wall_s", msSince(wall) / 1000},
                          {"per_frame", perFrame}});
   // With ground-truth silhouettes a single freed occupied voxel breaks the safety property.

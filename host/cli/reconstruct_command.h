@@ -14,6 +14,14 @@ struct ReconstructArgs {
   uint32_t depth = 9, staticDepth = 0, frames = 0;
   int previewFrame = -1, unknownDepth = -1;
   bool fullUpdate = false;
+  bool explainMisses = false;
+  // The camera nodes' abstention rules (SegmentOptions); noAbstain: every camera vouches for all
+  // its background pixels (the paper's rule).
+  double abstainProbability = 0.02;
+  uint32_t darkLevel = 64;
+  uint32_t clipLevel = 250;
+  bool noAbstain = false;
+  uint32_t freeVotes = 1;
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& args);

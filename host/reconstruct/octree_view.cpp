@@ -12,15 +12,22 @@ Box3 OctreeView::box(uint32_t d, uint32_t x, uint32_t y, uint32_t z) const {
 
 OctState OctreeView::stateAt(const Eigen::Vector3d& p) const {
   if ((p.array() < root_.lo.array()).any() || (p.array() >= root_.hi.array()).any()) return OctState::Unknown;
+  return node(leafAt(p)).state;
+}
+
+uint32_t OctreeView::leafAt(const Eigen::Vector3d& p, Box3* box, uint32_t* depth) const {
   Box3 b = root_;
-  uint32_t n = 0;
+  uint32_t n = 0, d = 0;
   while (const uint32_t first = node(n).firstChild) {
     const Eigen::Vector3d mid = 0.5 * (b.lo + b.hi);
     const uint32_t k = (p.x() >= mid.x() ? 1 : 0) | (p.y() >= mid.y() ? 2 : 0) | (p.z() >= mid.z() ? 4 : 0);
     b = octant(b, k);
     n = first + k;
+    ++d;
   }
-  return node(n).state;
+  if (box) *box = b;
+  if (depth) *depth = d;
+  return n;
 }
 
 OctreeStats OctreeView::stats() const {

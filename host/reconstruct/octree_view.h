@@ -51,6 +51,10 @@ class OctreeView {
 
   // The state of the leaf holding point p (Unknown outside the cell).
   OctState stateAt(const Eigen::Vector3d& p) const;
+  // The leaf holding point p inside the cell: its node index, and its box and depth if asked.
+  uint32_t leafAt(const Eigen::Vector3d& p, Box3* box = nullptr, uint32_t* depth = nullptr) const;
+  // Node n's vote word (cameras 0..9's votes as octree_core.h keeps them).
+  uint32_t votes(uint32_t n) const { return tree_.empty() ? HG_OCT_VOTES_NONE : octreeNode(tree_, n).votes; }
   // Calls f(box, depth) for every occupied leaf, in pre-order.
   template <class F>
   void forEachOccupiedLeaf(F&& f) const {
