@@ -213,6 +213,17 @@ foreach(backend vulkan opencl)
     reconstruct --dataset ${HG_SYNTH_DIR} --depth 6 --silhouettes gt --backend ${backend} --frames 12
     --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-${backend})
 endforeach()
+# Safety with the camera nodes' own silhouettes: the whole default sequence at 240x136, through
+# segmentation, abstention and two free votes, frees no ground-truth occupied voxel on any frame
+# after start-up (the paper's rule, --free-votes 1 --no-abstain, frees up to 20 litres a frame).
+set(HG_SAFETY_DIR ${CMAKE_CURRENT_BINARY_DIR}/synth-safety)
+add_test(NAME cli.synth_safety COMMAND ${HG_EXPECT} 0 "wrote .*Mrays/s" -- $<TARGET_FILE:hullgraph>
+  synth --width 240 --height 136 --out ${HG_SAFETY_DIR})
+add_test(NAME cli.reconstruct_safety COMMAND ${HG_EXPECT} 0 "frames with a false negative: 0 of 76" --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_SAFETY_DIR} --depth 8 --fail-on-false-negative
+  --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-safety --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-safety.json)
+set_tests_properties(cli.synth_safety PROPERTIES FIXTURES_SETUP synth_safety LABELS "cli;safety")
+set_tests_properties(cli.reconstruct_safety PROPERTIES FIXTURES_REQUIRED synth_safety LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_gt cli.reconstruct_segment cli.reconstruct_vulkan cli.reconstruct_opencl
   PROPERTIES FIXTURES_REQUIRED synth_small LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
 set_tests_properties(cli.reconstruct_gt PROPERTIES FIXTURES_SETUP reconstruct_bt)

@@ -55,11 +55,16 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
       ->check(CLI::Range(0u, 255u));
   c->add_option("--free-votes", a.freeVotes,
                 "k: a node is free when k cameras see it all background, or all that see it when fewer do (1: the "
-                "paper's rule)")
+                "paper's rule; default 2)")
       ->check(CLI::Range(1u, 32u));
+  c->add_flag("--fail-on-false-negative", a.failOnFalseNegative,
+              "Exit 1 if any ground-truth occupied voxel comes out free after start-up (always so with --silhouettes gt)");
   c->add_option("--clip-level", a.clipLevel,
                 "A background pixel learned against a background with two channels at or above this abstains (256: off)")
       ->check(CLI::Range(1u, 256u));
+  c->add_option("--abstain-distance", a.abstainDistance,
+                "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
+      ->check(CLI::Range(0.0, 442.0));
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -140,6 +145,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   segOpt.abstainProbability = a.abstainProbability;
   segOpt.darkLevel = a.darkLevel;
   segOpt.clipLevel = a.clipLevel;
+  segOpt.abstainDistance = a.abstainDistance;
   const bool abstain = !gtSil && !a.noAbstain;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;
@@ -404,13 +410,18 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                           {{"enabled", abstain},
                            {"probability", segOpt.abstainProbability},
                            {"dark_level", segOpt.darkLevel},
-                           {"clip_level", segOpt.clipLevel}}},
+                           {"clip_level", segOpt.clipLevel},
+                           {"distance", segOpt.abstainDistance}}},
                          {"misses", missJson},
                          {"wall_s", msSince(wall) / 1000},
                          {"per_frame", perFrame}});
   // With ground-truth silhouettes a single freed occupied voxel breaks the safety property.
   if (gtSil && maxFnAll > 0) {
     std::fprintf(stderr, "reconstruct: an occupied voxel came out free with ground-truth silhouettes\n");
+    return 1;
+  }
+  if (a.failOnFalseNegative && framesWithFn > 0) {
+    std::fprintf(stderr, "reconstruct: occupied voxels came out free on %u frames after start-up\n", framesWithFn);
     return 1;
   }
   return 0;

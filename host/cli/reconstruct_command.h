@@ -16,12 +16,16 @@ struct ReconstructArgs {
   bool fullUpdate = false;
   bool explainMisses = false;
   // The camera nodes' abstention rules (SegmentOptions); noAbstain: every camera vouches for all
-  // its background pixels (the paper's rule).
+  // its background pixels (the paper's rule). The defaults, abstention on and two free votes,
+  // are the configuration that frees no ground-truth voxel on the default sequence
+  // (bench/README.md, "Silhouettes to trust"); --free-votes 1 --no-abstain is the paper's.
   double abstainProbability = 0.02;
   uint32_t darkLevel = 64;
   uint32_t clipLevel = 250;
+  double abstainDistance = 0;
   bool noAbstain = false;
-  uint32_t freeVotes = 1;
+  uint32_t freeVotes = 2;
+  bool failOnFalseNegative = false;
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& args);

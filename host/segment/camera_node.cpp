@@ -50,7 +50,7 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
     built = addQuadtreePasses(g, "quadtree", layout_, seg.silhouette, history);
   }
   if (outputs.abstention) {
-    abstain = addSegmentAbstainPass(g, "segment", options_, width, height, seg);
+    abstain = addSegmentAbstainPass(g, "segment", options_, width, height, frame, seg);
     if (outputs.pyramid) {
       const ResourceHandle history = g.createHistory("abstention pyramid", layout_.bytes());
       abstainBuilt = addQuadtreePasses(g, "abstention.quadtree", layout_, abstain, history);

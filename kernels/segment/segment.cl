@@ -87,11 +87,12 @@ kernel void segment_spatial(global const uint* inWords, global uint* outWords, g
 }
 
 __attribute__((reqd_work_group_size(HG_SEGMENT_LOCAL_X, 1, 1)))
-kernel void segment_abstain(global const uint* model, global const uint* probWords, global const uint* silWords,
-                            global uint* outWords, const SegmentAbstainParams p) {
+kernel void segment_abstain(global const uint* frameWords, global const uint* model, global const uint* probWords,
+                            global const uint* silWords, global uint* outWords, const SegmentAbstainParams p) {
   const uint g = get_global_id(0);
   if (g >= p.groups) return;
   const uint K = p.patterns;
+  const uint f[3] = {frameWords[3u * g], frameWords[3u * g + 1u], frameWords[3u * g + 2u]};
   const uint probW = probWords[g], silW = silWords[g];
   uint outW = 0u;
   for (uint j = 0u; j < 4u; ++j) {
@@ -104,7 +105,11 @@ kernel void segment_abstain(global const uint* model, global const uint* probWor
       m.b[k] = used ? byteOf(model[(3u * k + 2u) * p.groups + g], j) : 0u;
       m.w[k] = used ? (model[(3u * K + 2u * k) * p.groups + 2u * g + (j >> 1u)] >> (16u * (j & 1u))) & 0xffffu : 0u;
     }
-    if (segAbstains(p, m, byteOf(probW, j), byteOf(silW, j) != 0u)) outW |= 255u << (8u * j);
+    const uint n = 3u * j;
+    const uint r = byteOf(f[n >> 2u], n & 3u);
+    const uint gr = byteOf(f[(n + 1u) >> 2u], (n + 1u) & 3u);
+    const uint b = byteOf(f[(n + 2u) >> 2u], (n + 2u) & 3u);
+    if (segAbstains(p, m, r, gr, b, byteOf(probW, j), byteOf(silW, j) != 0u)) outW |= 255u << (8u * j);
   }
   outWords[g] = outW;
 }

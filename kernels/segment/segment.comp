@@ -101,16 +101,18 @@ void main() {
   if (p.writeSilhouette != 0u) silWords[g] = silW;
 }
 #elif defined(KERNEL_ABSTAIN)
-layout(std430, binding = 0) readonly buffer Model { uint model[]; };
-layout(std430, binding = 1) readonly buffer Prob { uint probWords[]; };
-layout(std430, binding = 2) readonly buffer Sil { uint silWords[]; };
-layout(std430, binding = 3) writeonly buffer Out { uint outWords[]; };
+layout(std430, binding = 0) readonly buffer Frame { uint frameWords[]; };
+layout(std430, binding = 1) readonly buffer Model { uint model[]; };
+layout(std430, binding = 2) readonly buffer Prob { uint probWords[]; };
+layout(std430, binding = 3) readonly buffer Sil { uint silWords[]; };
+layout(std430, binding = 4) writeonly buffer Out { uint outWords[]; };
 layout(push_constant) uniform P { SegmentAbstainParams p; };
 
 void main() {
   const uint g = gl_GlobalInvocationID.x;
   if (g >= p.groups) return;
   const uint K = p.patterns;
+  const uint f[3] = uint[3](frameWords[3u * g], frameWords[3u * g + 1u], frameWords[3u * g + 2u]);
   const uint probW = probWords[g], silW = silWords[g];
   uint outW = 0u;
   for (uint j = 0u; j < 4u; ++j) {
@@ -123,7 +125,11 @@ void main() {
       m.b[k] = used ? byteOf(model[(3u * k + 2u) * p.groups + g], j) : 0u;
       m.w[k] = used ? (model[(3u * K + 2u * k) * p.groups + 2u * g + (j >> 1u)] >> (16u * (j & 1u))) & 0xffffu : 0u;
     }
-    if (segAbstains(p, m, byteOf(probW, j), byteOf(silW, j) != 0u)) outW |= 255u << (8u * j);
+    const uint n = 3u * j;
+    const uint r = byteOf(f[n >> 2u], n & 3u);
+    const uint gr = byteOf(f[(n + 1u) >> 2u], (n + 1u) & 3u);
+    const uint b = byteOf(f[(n + 2u) >> 2u], (n + 2u) & 3u);
+    if (segAbstains(p, m, r, gr, b, byteOf(probW, j), byteOf(silW, j) != 0u)) outW |= 255u << (8u * j);
   }
   outWords[g] = outW;
 }

@@ -75,9 +75,13 @@ struct SegmentOptions {
   // two of its channels are at least clipLevel (a background at the sensor's full scale in two
   // channels leaves one to tell colours apart, and a person's lit skin or shirt clips to the same
   // two). None looks at where a person is. 1 / 0 / 256 turn a rule off.
+  // And where the pixel is farther than abstainDistance levels (RGB) from every pattern held with
+  // a weight of at least 1/4: background by the kernel's wide reach only, as a person of a
+  // similar colour is (0: off).
   double abstainProbability = 0.02;
   uint32_t darkLevel = 64;
   uint32_t clipLevel = 250;
+  double abstainDistance = 0;
 
   // Learning rates and start-up for a frame rate: background pixels adapt with a time constant of
   // 4 s, pixels judged foreground with one of 30 minutes (a new colour that stays, a person
@@ -105,8 +109,8 @@ void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const ui
                          const uint8_t* prevSilhouette, uint32_t* model, uint8_t* prob);
 void segmentSpatialReference(const SegmentSpatialParams& p, const uint8_t* in, const uint8_t* table,
                              uint8_t* out, uint8_t* silhouette);
-void segmentAbstainReference(const SegmentAbstainParams& p, const uint32_t* model, const uint8_t* probability,
-                             const uint8_t* silhouette, uint8_t* abstain);
+void segmentAbstainReference(const SegmentAbstainParams& p, const uint8_t* rgb, const uint32_t* model,
+                             const uint8_t* probability, const uint8_t* silhouette, uint8_t* abstain);
 
 // The whole family's reference over a sequence, what the device pipelines are checked against:
 // the BNN, the spatial iterations, the silhouette and the abstention mask, frame after frame,
@@ -147,9 +151,9 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
                                 const uint64_t* frameIndex);
 
 // Adds "<prefix>.abstain": the abstention mask (one byte per pixel, padded, 0 / 255) of a frame
-// from what the passes addSegmentPasses added wrote (the model's version after them, their
-// probability and silhouette).
+// from `frame` and what the passes addSegmentPasses added wrote (the model's version after them,
+// their probability and silhouette).
 ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefix, const SegmentOptions& options,
-                                     uint32_t width, uint32_t height, const SegmentHandles& seg);
+                                     uint32_t width, uint32_t height, ResourceHandle frame, const SegmentHandles& seg);
 
 }  // namespace hg

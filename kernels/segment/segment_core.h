@@ -145,24 +145,34 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
 }
 
 // Whether a pixel abstains (segment_params.h, segment.abstain): background by the silhouette but
-// not confidently so after the spatial network, or learned against a background at either end
-// of the sensor's range (dark, or clipped in two channels, which leaves one to tell colours
-// apart: a person's lit skin clips to the same two). The strongest pattern moves 1/2^followShift
-// of the way a frame, so these tests do not flicker with the sensor's noise as tests of the
-// input pixel would.
-HG_FN bool segAbstains(SegmentAbstainParams p, SegPixel m, hg_uint prob, bool silhouette) {
+// not confidently so after the spatial network; matched only loosely (no pattern the model holds
+// with weight lies within the tight radius: a person of a similar colour looks like that); or
+// learned against a background at either end of the sensor's range (dark, or clipped in two
+// channels, which leaves one to tell colours apart: a person's lit skin clips to the same two).
+// The patterns move 1/2^followShift of the way a frame, so the range tests do not flicker with
+// the sensor's noise as tests of the input pixel would.
+HG_FN bool segAbstains(SegmentAbstainParams p, SegPixel m, hg_uint r, hg_uint g, hg_uint b, hg_uint prob,
+                       bool silhouette) {
   if (silhouette) return false;
   if (prob >= p.probMin) return true;
   hg_uint strongest = 0u;
   hg_uint hi = 0u;
   hg_uint clipped = 0u;
+  hg_uint nearest = 0xFFFFFFFFu;
   for (hg_uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
-    if (k < p.patterns && m.w[k] > strongest) {
-      strongest = m.w[k];
-      hi = segMax(m.r[k], segMax(m.g[k], m.b[k]));
-      clipped = (m.r[k] >= p.clipMin ? 1u : 0u) + (m.g[k] >= p.clipMin ? 1u : 0u) + (m.b[k] >= p.clipMin ? 1u : 0u);
+    if (k < p.patterns) {
+      if (m.w[k] >= p.weightMin) {
+        const hg_uint dr = segAbsDiff(r, m.r[k]), dg = segAbsDiff(g, m.g[k]), db = segAbsDiff(b, m.b[k]);
+        nearest = segMin(nearest, dr * dr + dg * dg + db * db);
+      }
+      if (m.w[k] > strongest) {
+        strongest = m.w[k];
+        hi = segMax(m.r[k], segMax(m.g[k], m.b[k]));
+        clipped = (m.r[k] >= p.clipMin ? 1u : 0u) + (m.g[k] >= p.clipMin ? 1u : 0u) + (m.b[k] >= p.clipMin ? 1u : 0u);
+      }
     }
   }
+  if (p.looseMin2 != 0xFFFFFFFFu && nearest > p.looseMin2) return true;
   return strongest != 0u && (hi < p.darkMax || clipped >= 2u);
 }
 

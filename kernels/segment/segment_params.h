@@ -62,21 +62,23 @@ HG_STRUCT(SegmentSpatialParams) {
   hg_uint pad1;
 };
 
-// segment.abstain: buffers 0 model (after this frame's update), 1 the final foreground
-// probability, 2 silhouette, 3 abstention mask out (0 / 255). One invocation per group of four
+// segment.abstain: buffers 0 frame, 1 model (after this frame's update), 2 the final foreground
+// probability, 3 silhouette, 4 abstention mask out (0 / 255). One invocation per group of four
 // pixels. A pixel the silhouette calls background abstains (the camera cannot tell it from
-// background) where the final probability is at least probMin, or where every channel of the
-// model's strongest background pattern is below darkMax, or two of them at least clipMin
-// (segment.h states the rule and why it is conservative).
+// background) where the final probability is at least probMin; where the pixel is farther than
+// sqrt(looseMin2) levels from every pattern the model holds with weight (background by the wide
+// kernel only); or where every channel of the model's strongest background pattern is below
+// darkMax, or two of them at least clipMin (segment.h states the rules and why they are
+// conservative).
 HG_STRUCT(SegmentAbstainParams) {
   hg_uint pixels;
   hg_uint groups;
   hg_uint patterns;
-  hg_uint probMin;  // of 255; 256: the rule is off
-  hg_uint darkMax;  // 0: the rule is off
-  hg_uint clipMin;  // 256: the rule is off
-  hg_uint pad1;
-  hg_uint pad2;
+  hg_uint probMin;    // of 255; 256: the rule is off
+  hg_uint darkMax;    // 0: the rule is off
+  hg_uint clipMin;    // 256: the rule is off
+  hg_uint looseMin2;  // squared RGB distance; 0xFFFFFFFF: the rule is off
+  hg_uint weightMin;  // patterns below this weight (of 65535) do not vouch for a colour
 };
 
 #endif

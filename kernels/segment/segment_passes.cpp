@@ -42,6 +42,7 @@ void SegmentOptions::validate() const {
   require(abstainProbability > 0 && abstainProbability <= 1, "abstention probability must be in (0, 1]");
   require(darkLevel <= 255, "dark level must be 0..255");
   require(clipLevel >= 1 && clipLevel <= 256, "clip level must be 1..256");
+  require(abstainDistance >= 0 && abstainDistance <= 442, "abstention distance must be in [0, 442] levels");
   const int hx = 2 * robotColour[0] - robotColour[1] - robotColour[2];
   const int hy = robotColour[1] - robotColour[2];
   require(!robotHue || hx != 0 || hy != 0, "robot colour must have a hue (it is grey)");
@@ -94,6 +95,8 @@ SegmentAbstainParams segmentAbstainParams(const SegmentOptions& o, uint32_t pixe
   p.probMin = o.abstainProbability >= 1 ? 256u : std::clamp(uint32_t(std::ceil(o.abstainProbability * 255.0)), 1u, 255u);
   p.darkMax = o.darkLevel;
   p.clipMin = o.clipLevel;
+  p.looseMin2 = o.abstainDistance > 0 ? uint32_t(std::floor(o.abstainDistance * o.abstainDistance)) : 0xFFFFFFFFu;
+  p.weightMin = 65535 / 4;
   return p;
 }
 
@@ -165,7 +168,7 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
 }
 
 ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefix, const SegmentOptions& options,
-                                     uint32_t width, uint32_t height, const SegmentHandles& seg) {
+                                     uint32_t width, uint32_t height, ResourceHandle frame, const SegmentHandles& seg) {
   const uint32_t pixels = width * height;
   const uint32_t groups = segmentGroups(pixels);
   const Groups grid{groupsFor(groups, HG_SEGMENT_LOCAL_X), 1, 1};
@@ -175,13 +178,14 @@ ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefi
   graph.addPass(
       prefix + ".abstain",
       [&](PassBuilder& b) {
+        b.read(frame);
         b.read(seg.model);
         b.read(seg.probability);
         b.read(seg.silhouette);
         b.write(out0);
         b.kernel("segment.abstain");
       },
-      [=](PassContext& ctx) { ctx.dispatch("segment.abstain", grid, {seg.model, seg.probability, seg.silhouette, out}, ap); });
+      [=](PassContext& ctx) { ctx.dispatch("segment.abstain", grid, {frame, seg.model, seg.probability, seg.silhouette, out}, ap); });
   return out;
 }
 

@@ -78,8 +78,8 @@ void spatialInvocation(const SegmentSpatialParams& p, const uint8_t* in, const u
 }
 
 // Invocation g of segment.abstain.
-void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* model, const uint8_t* prob, const uint8_t* sil,
-                       uint8_t* out, uint32_t g) {
+void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model, const uint8_t* prob,
+                       const uint8_t* sil, uint8_t* out, uint32_t g) {
   if (g >= p.groups) return;
   const size_t plane = size_t(p.groups) * 4;
   const uint16_t* weights = reinterpret_cast<const uint16_t*>(model + 3 * size_t(p.patterns) * plane);
@@ -96,7 +96,7 @@ void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* model, cons
       m.b[k] = model[(3 * k + 2) * plane + i];
       m.w[k] = weights[k * plane + i];
     }
-    out[i] = segAbstains(p, m, prob[i], sil[i] != 0) ? 255 : 0;
+    out[i] = segAbstains(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], prob[i], sil[i] != 0) ? 255 : 0;
   }
 }
 
@@ -128,16 +128,16 @@ void abstainRef(const CpuKernelArgs& a) {
   const auto& p = a.param<SegmentAbstainParams>();
   forEachInvocation1D(a, [&](uint32_t g) {
     abstainInvocation(p, a.buffers[0].as<const uint8_t>(), a.buffers[1].as<const uint8_t>(),
-                      a.buffers[2].as<const uint8_t>(), a.buffers[3].as<uint8_t>(), g);
+                      a.buffers[2].as<const uint8_t>(), a.buffers[3].as<const uint8_t>(), a.buffers[4].as<uint8_t>(), g);
   });
 }
 
 }  // namespace
 
-void segmentAbstainReference(const SegmentAbstainParams& p, const uint32_t* model, const uint8_t* probability,
-                             const uint8_t* silhouette, uint8_t* abstain) {
+void segmentAbstainReference(const SegmentAbstainParams& p, const uint8_t* rgb, const uint32_t* model,
+                             const uint8_t* probability, const uint8_t* silhouette, uint8_t* abstain) {
   for (uint32_t g = 0; g < p.groups; ++g)
-    abstainInvocation(p, reinterpret_cast<const uint8_t*>(model), probability, silhouette, abstain, g);
+    abstainInvocation(p, rgb, reinterpret_cast<const uint8_t*>(model), probability, silhouette, abstain, g);
 }
 
 void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask,
@@ -184,8 +184,8 @@ void SegmentReference::run(const uint8_t* rgb, const uint8_t* mask) {
     segmentSpatialReference(sp, scratch_.data(), table_.data(), probability_.data(), silhouette_.data());
     if (it + 1 < passes) std::swap(scratch_, probability_);
   }
-  segmentAbstainReference(segmentAbstainParams(options_, pixels), model_.data(), probability_.data(), silhouette_.data(),
-                          abstention_.data());
+  segmentAbstainReference(segmentAbstainParams(options_, pixels), rgb_.data(), model_.data(), probability_.data(),
+                          silhouette_.data(), abstention_.data());
   ++frame_;
 }
 
@@ -210,7 +210,7 @@ void registerSegmentKernels(KernelRegistry& r) {
   spatial.openclEntry = "segment_spatial";
   KernelDesc abstain = bnn;
   abstain.name = "segment.abstain";
-  abstain.bufferCount = 4;
+  abstain.bufferCount = 5;
   abstain.paramBytes = sizeof(SegmentAbstainParams);
   abstain.cpuReference = abstainRef;
   abstain.cpuFast = nullptr;
