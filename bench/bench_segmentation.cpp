@@ -90,8 +90,9 @@ void BM_MemcpySegment(benchmark::State& state) {
 BENCHMARK(BM_MemcpySegment)->Name("memcpy_segment/1920x1080")->Unit(benchmark::kMillisecond);
 
 // The whole camera node per frame: upload of the frame and robot mask, BNN, two spatial
-// iterations, binarization, the silhouette's quadtree, download of the pyramid.
-void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads) {
+// iterations, binarization, the silhouette's quadtree, download of the pyramid; with `abstain`
+// also the abstention mask and its pyramid (what reconstruct's camera nodes send by default).
+void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads, bool abstain) {
   Device* dev = bench::deviceOrSkip(kind, state, threads);
   if (!dev) return;
   const Frames& f = frames();
@@ -100,10 +101,11 @@ void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads) 
   opt.setFrameRate(8);
   CameraNodeOutputs out;
   out.silhouette = false;
+  out.abstention = abstain;
   CameraNode node(*dev, kW, kH, opt, true, out);
   for (uint32_t i = 0; i < opt.trainingFrames + 4; ++i) node.step(f.rgb[i % 8].data(), f.robot[i % 8].data());
   size_t i = 0;
-  double deviceMs = 0, bnnMs = 0, spatialMs = 0;
+  double deviceMs = 0, bnnMs = 0, spatialMs = 0, abstainMs = 0;
   for (auto _ : state) {
     node.step(f.rgb[i % 8].data(), f.robot[i % 8].data());
     ++i;
@@ -111,12 +113,14 @@ void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads) 
       deviceMs += t.gpuNs * 1e-6;
       if (t.name == "segment.bnn") bnnMs += t.gpuNs * 1e-6;
       if (t.name.rfind("segment.spatial", 0) == 0) spatialMs += t.gpuNs * 1e-6;
+      if (t.name == "segment.abstain" || t.name.rfind("abstention.", 0) == 0) abstainMs += t.gpuNs * 1e-6;
     }
   }
   const double n = double(std::max<size_t>(i, 1));
   state.counters["device_ms"] = deviceMs / n;
   state.counters["bnn_ms"] = bnnMs / n;
   state.counters["spatial_ms"] = spatialMs / n;
+  if (abstain) state.counters["abstain_ms"] = abstainMs / n;
   state.counters["fps"] = benchmark::Counter(double(i), benchmark::Counter::kIsRate);
   state.SetItemsProcessed(int64_t(state.iterations()));
 }
@@ -124,12 +128,12 @@ void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads) 
 }  // namespace
 
 void registerSegmentBenchmarks(BackendKind k, unsigned cpuThreads) {
-  char name[96];
-  std::snprintf(name, sizeof name, "segment_camera_node/%s%s/1920x1080", std::string(backendName(k)).c_str(),
-                cpuThreads == 1 ? "-1thread" : "");
-  benchmark::RegisterBenchmark(name, BM_CameraNode, k, cpuThreads)
-      ->Unit(benchmark::kMillisecond)
-      ->UseRealTime();
+  for (bool abstain : {false, true}) {
+    char name[96];
+    std::snprintf(name, sizeof name, "segment_camera_node%s/%s%s/1920x1080", abstain ? "_abstain" : "",
+                  std::string(backendName(k)).c_str(), cpuThreads == 1 ? "-1thread" : "");
+    benchmark::RegisterBenchmark(name, BM_CameraNode, k, cpuThreads, abstain)->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
 }
 
 }  // namespace hg

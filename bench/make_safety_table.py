@@ -17,6 +17,8 @@ for path in sys.argv[1:]:
             rules.append(f"dark<{ab['dark_level']}")
         if ab.get("clip_level", 256) < 256:
             rules.append(f"clip≥{ab['clip_level']}")
+        if ab.get("distance", 0) > 0:
+            rules.append(f"dist>{ab['distance']:g}")
         rules = ", ".join(rules)
     else:
         rules = "none"

@@ -7,12 +7,19 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "segment/segment_core.h"
 #include "segment/segment_params.h"
 #if defined(__x86_64__)
 #include <immintrin.h>
+#endif
+
+#if defined(__x86_64__)
+#define HG_SEG_VECTOR __attribute__((target_clones("avx2", "default")))
+#else
+#define HG_SEG_VECTOR
 #endif
 
 namespace hg {
@@ -339,6 +346,73 @@ void segmentSpatialFast(const CpuKernelArgs& a) {
     out[i] = 0;
     if (p.writeSilhouette) sil[i] = 0;
   }
+}
+
+// segment.abstain over pixels [i0, i1): segAbstains written branch-free over whole planes, so that
+// the compiler vectorises it (the reference gathers each pixel's patterns into a struct first).
+// Loose: the tight-match rule is on (it reads the frame; the others read only the model).
+template <uint32_t K, bool Loose>
+HG_SEG_VECTOR void abstainRange(const SegmentAbstainParams& p, const uint8_t* __restrict rgb, const uint8_t* model,
+                                const uint8_t* __restrict prob, const uint8_t* __restrict sil,
+                                uint8_t* __restrict out, size_t i0, size_t i1) {
+  const size_t plane = size_t(p.groups) * 4;
+  const uint8_t* __restrict col[K][3];
+  const uint16_t* __restrict wt[K];
+  for (uint32_t k = 0; k < K; ++k) {
+    for (uint32_t c = 0; c < 3; ++c) col[k][c] = model + (3 * k + c) * plane;
+    wt[k] = reinterpret_cast<const uint16_t*>(model + 3 * size_t(K) * plane) + k * plane;
+  }
+  const uint32_t probMin = p.probMin, darkMax = p.darkMax, clipMin = p.clipMin, loose = p.looseMin2,
+                 weightMin = p.weightMin;
+  for (size_t i = i0; i < i1; ++i) {
+    const uint32_t x0 = Loose ? rgb[3 * i] : 0, x1 = Loose ? rgb[3 * i + 1] : 0, x2 = Loose ? rgb[3 * i + 2] : 0;
+    uint32_t strongest = 0, hi = 0, clipped = 0, nearest = 0xFFFFFFFFu;
+#pragma GCC unroll 4
+    for (uint32_t k = 0; k < K; ++k) {
+      const uint32_t w = wt[k][i];
+      const uint32_t v0 = col[k][0][i], v1 = col[k][1][i], v2 = col[k][2][i];
+      const uint32_t d0 = v0 > x0 ? v0 - x0 : x0 - v0, d1 = v1 > x1 ? v1 - x1 : x1 - v1, d2 = v2 > x2 ? v2 - x2 : x2 - v2;
+      const uint32_t dd = d0 * d0 + d1 * d1 + d2 * d2;
+      const uint32_t mx = std::max(v0, std::max(v1, v2));
+      const uint32_t cl = (v0 >= clipMin ? 1u : 0u) + (v1 >= clipMin ? 1u : 0u) + (v2 >= clipMin ? 1u : 0u);
+      const uint32_t cand = w >= weightMin ? dd : 0xFFFFFFFFu;
+      nearest = std::min(nearest, cand);
+      const bool stronger = w > strongest;
+      strongest = stronger ? w : strongest;
+      hi = stronger ? mx : hi;
+      clipped = stronger ? cl : clipped;
+    }
+    const bool range = strongest != 0 && (hi < darkMax || clipped >= 2);
+    const bool unsure = prob[i] >= probMin || (Loose && nearest > loose) || range;
+    out[i] = sil[i] == 0 && unsure ? 255 : 0;
+  }
+}
+
+void segmentAbstainFast(const CpuKernelArgs& a) {
+  const auto& p = a.param<SegmentAbstainParams>();
+  const size_t per = size_t(a.localSize[0]) * 4;
+  const size_t i0 = size_t(a.groupBegin) * per;
+  const size_t end = std::min(size_t(a.groupEnd) * per, size_t(p.groups) * 4);
+  const size_t i1 = std::max(i0, std::min<size_t>(end, p.pixels));
+  const uint8_t* rgb = a.buffers[0].as<const uint8_t>();
+  const uint8_t* model = a.buffers[1].as<const uint8_t>();
+  const uint8_t* prob = a.buffers[2].as<const uint8_t>();
+  const uint8_t* sil = a.buffers[3].as<const uint8_t>();
+  uint8_t* out = a.buffers[4].as<uint8_t>();
+  const bool loose = p.looseMin2 != 0xFFFFFFFFu;
+  auto run = [&](auto k) {
+    if (loose)
+      abstainRange<decltype(k)::value, true>(p, rgb, model, prob, sil, out, i0, i1);
+    else
+      abstainRange<decltype(k)::value, false>(p, rgb, model, prob, sil, out, i0, i1);
+  };
+  switch (p.patterns) {
+    case 1: run(std::integral_constant<uint32_t, 1>{}); break;
+    case 2: run(std::integral_constant<uint32_t, 2>{}); break;
+    case 3: run(std::integral_constant<uint32_t, 3>{}); break;
+    default: run(std::integral_constant<uint32_t, 4>{}); break;
+  }
+  for (size_t i = i1; i < end; ++i) out[i] = 0;
 }
 
 }  // namespace hg

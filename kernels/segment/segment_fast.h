@@ -8,5 +8,6 @@ namespace hg {
 
 void segmentBnnFast(const CpuKernelArgs& a);
 void segmentSpatialFast(const CpuKernelArgs& a);
+void segmentAbstainFast(const CpuKernelArgs& a);
 
 }  // namespace hg

@@ -213,7 +213,7 @@ void registerSegmentKernels(KernelRegistry& r) {
   abstain.bufferCount = 5;
   abstain.paramBytes = sizeof(SegmentAbstainParams);
   abstain.cpuReference = abstainRef;
-  abstain.cpuFast = nullptr;
+  abstain.cpuFast = segmentAbstainFast;
   abstain.openclEntry = "segment_abstain";
 #if HG_HAVE_SPIRV
   bnn.spirv = hg_spv_segment_bnn;
