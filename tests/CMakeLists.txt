@@ -196,6 +196,8 @@ target_link_libraries(test_server PRIVATE hg_server)
 add_test(NAME server.link_line COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/links_none_of.sh
   $<TARGET_FILE:test_server> libhg_engine "opencv|embree")
 set_tests_properties(server.link_line PROPERTIES LABELS "unit")
+hg_test(test_octree_votes unit test_octree_votes.cpp)
+target_link_libraries(test_octree_votes PRIVATE hg_server hg_backends)
 hg_test(test_reconstruct unit test_reconstruct.cpp)
 target_link_libraries(test_reconstruct PRIVATE hg_host)
 
