@@ -49,7 +49,7 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
               "For every ground-truth voxel that comes out free: the camera that freed it and why its pixels were "
               "background (slower: reads back each camera's model on such frames)");
   c->add_option("--abstain-probability", a.abstainProbability,
-                "A background pixel whose per-pixel foreground probability is at least this abstains (1: off)")
+                "A background pixel whose final foreground probability (after the spatial network) is at least this abstains (1: off)")
       ->check(CLI::Range(0.004, 1.0));
   c->add_option("--dark-level", a.darkLevel, "A background pixel with every channel below this abstains (0: off)")
       ->check(CLI::Range(0u, 255u));

@@ -443,7 +443,6 @@ HG_FN hg_uint octSplitVotes(hg_uint votes) {
   return votes;
 }
 
-// The node's new state from the votes (octree.h states the rules).
 // Whether the votes so far free the node: k free votes, or all of the cameras that judged it
 // when fewer than k did (k = 1: one free vote, the paper's rule). Votes are taken in camera order
 // until this holds, so every backend and the full re-evaluation stop at the same camera.
@@ -453,6 +452,7 @@ HG_FN bool octFreed(OctreeLevelParams p, OctVotes a) {
 
 HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a) { return a.free >= p.freeVotes; }
 
+// The node's new state from the votes (octree.h states the rules).
 HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
   if (octFreed(p, a)) return HG_OCT_FREE;
   bool split = p.depth < p.maxDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
