@@ -14,6 +14,10 @@
 // 2. segment.spatial, the spatial-coherence network: a neighbourhood layer over the first
 //    network's foreground probabilities (3x3 weights 1 2 1 / 2 4 2 / 1 2 1) with a sigmoid
 //    output, one or more iterations, the last also binarizing to the silhouette.
+// 3. segment.abstain (optional, CameraNodeOutputs::abstention): the background pixels the camera
+//    cannot vouch for, by rules on the model and the pixel alone (SegmentOptions states them).
+//    They never vote free in the octree, so a rule can only make the reconstruction more
+//    conservative: it turns "background" into "no judgement", never "foreground" into anything.
 //
 // Taken from Culibrk's BNN (structure as in the TNN paper's abstract and the authors' later GPU
 // paper: per-pixel stored feature patterns, Parzen estimate, two summation neurons and an output
