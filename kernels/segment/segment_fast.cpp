@@ -16,12 +16,6 @@
 #include <immintrin.h>
 #endif
 
-#if defined(__x86_64__)
-#define HG_SEG_VECTOR __attribute__((target_clones("avx2", "default")))
-#else
-#define HG_SEG_VECTOR
-#endif
-
 namespace hg {
 namespace {
 
@@ -351,8 +345,10 @@ void segmentSpatialFast(const CpuKernelArgs& a) {
 // segment.abstain over pixels [i0, i1): segAbstains written branch-free over whole planes, so that
 // the compiler vectorises it (the reference gathers each pixel's patterns into a struct first).
 // Loose: the tight-match rule is on (it reads the frame; the others read only the model).
+// Inlined into an AVX2 and a plain instantiation below (GCC's and clang's target attributes; clang
+// has no target_clones on templates).
 template <uint32_t K, bool Loose>
-HG_SEG_VECTOR void abstainRange(const SegmentAbstainParams& p, const uint8_t* __restrict rgb, const uint8_t* model,
+__attribute__((always_inline)) inline void abstainRange(const SegmentAbstainParams& p, const uint8_t* __restrict rgb, const uint8_t* model,
                                 const uint8_t* __restrict prob, const uint8_t* __restrict sil,
                                 uint8_t* __restrict out, size_t i0, size_t i1) {
   const size_t plane = size_t(p.groups) * 4;
@@ -388,6 +384,21 @@ HG_SEG_VECTOR void abstainRange(const SegmentAbstainParams& p, const uint8_t* __
   }
 }
 
+template <uint32_t K, bool Loose>
+void abstainPlain(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model, const uint8_t* prob,
+                  const uint8_t* sil, uint8_t* out, size_t i0, size_t i1) {
+  abstainRange<K, Loose>(p, rgb, model, prob, sil, out, i0, i1);
+}
+
+#if defined(__x86_64__)
+template <uint32_t K, bool Loose>
+__attribute__((target("avx2"))) void abstainAvx2(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model,
+                                                 const uint8_t* prob, const uint8_t* sil, uint8_t* out, size_t i0,
+                                                 size_t i1) {
+  abstainRange<K, Loose>(p, rgb, model, prob, sil, out, i0, i1);
+}
+#endif
+
 void segmentAbstainFast(const CpuKernelArgs& a) {
   const auto& p = a.param<SegmentAbstainParams>();
   const size_t per = size_t(a.localSize[0]) * 4;
@@ -399,12 +410,21 @@ void segmentAbstainFast(const CpuKernelArgs& a) {
   const uint8_t* prob = a.buffers[2].as<const uint8_t>();
   const uint8_t* sil = a.buffers[3].as<const uint8_t>();
   uint8_t* out = a.buffers[4].as<uint8_t>();
+#if defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+#else
+  constexpr bool avx2 = false;
+#endif
   const bool loose = p.looseMin2 != 0xFFFFFFFFu;
   auto run = [&](auto k) {
-    if (loose)
-      abstainRange<decltype(k)::value, true>(p, rgb, model, prob, sil, out, i0, i1);
-    else
-      abstainRange<decltype(k)::value, false>(p, rgb, model, prob, sil, out, i0, i1);
+    constexpr uint32_t K = decltype(k)::value;
+#if defined(__x86_64__)
+    if (avx2) {
+      (loose ? abstainAvx2<K, true> : abstainAvx2<K, false>)(p, rgb, model, prob, sil, out, i0, i1);
+      return;
+    }
+#endif
+    (loose ? abstainPlain<K, true> : abstainPlain<K, false>)(p, rgb, model, prob, sil, out, i0, i1);
   };
   switch (p.patterns) {
     case 1: run(std::integral_constant<uint32_t, 1>{}); break;
