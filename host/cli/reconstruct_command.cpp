@@ -263,7 +263,8 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     }
     double fn = -1, iou = -1;
     if (ds.hasGroundTruth) {
-      const OctreeAccuracy acc = octreeAccuracy(rec->octree(), groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth));
+      const OccupancyGrid truth = groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth);
+      const OctreeAccuracy acc = octreeAccuracy(rec->octree(), truth);
       fn = acc.falseNegativeVolume();
       iou = acc.iou();
       row["truth_m3"] = acc.truth * acc.voxelVolume;
@@ -290,7 +291,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                         nodes[c]->bnnProbability().data(), cameraMasks->mask(c).data(), models[c].data(),
                         segOpt.patterns};
           }
-          misses.add(analyseMisses(rec->octree(), groundTruthOccupancy(scene.capsulesAt(f), scene.cell, 1u << a.depth), views));
+          misses.add(analyseMisses(rec->octree(), truth, views));
         }
         iouSum += iou;
         excessSum += acc.excessVolume() + unknownExcess;

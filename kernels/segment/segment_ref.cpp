@@ -18,6 +18,19 @@
 namespace hg {
 namespace {
 
+// Pixel i's patterns from the model's planes (segment_params.h layout).
+SegPixel loadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t i) {
+  const uint16_t* weights = reinterpret_cast<const uint16_t*>(model + 3 * size_t(patterns) * plane);
+  SegPixel m{};
+  for (uint32_t k = 0; k < patterns; ++k) {
+    m.r[k] = model[(3 * k + 0) * plane + i];
+    m.g[k] = model[(3 * k + 1) * plane + i];
+    m.b[k] = model[(3 * k + 2) * plane + i];
+    m.w[k] = weights[k * plane + i];
+  }
+  return m;
+}
+
 // Invocation g of segment.bnn: pixels 4g .. 4g+3.
 void bnnInvocation(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask, const uint8_t* prev,
                    uint8_t* model, uint8_t* prob, uint32_t g) {
@@ -30,13 +43,7 @@ void bnnInvocation(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t*
       prob[i] = 0;
       continue;
     }
-    SegPixel m{};
-    for (uint32_t k = 0; k < p.patterns; ++k) {
-      m.r[k] = model[(3 * k + 0) * plane + i];
-      m.g[k] = model[(3 * k + 1) * plane + i];
-      m.b[k] = model[(3 * k + 2) * plane + i];
-      m.w[k] = weights[k * plane + i];
-    }
+    const SegPixel m = loadPixel(model, plane, p.patterns, i);
     const bool robot = p.hasMask != 0 && mask[i] != 0;
     const bool prevFg = p.hasPrevious != 0 && prev[i] != 0;
     const SegResult res = segmentPixel(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], robot, prevFg);
@@ -82,20 +89,13 @@ void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* rgb, const 
                        const uint8_t* sil, uint8_t* out, uint32_t g) {
   if (g >= p.groups) return;
   const size_t plane = size_t(p.groups) * 4;
-  const uint16_t* weights = reinterpret_cast<const uint16_t*>(model + 3 * size_t(p.patterns) * plane);
   for (uint32_t j = 0; j < 4; ++j) {
     const size_t i = size_t(g) * 4 + j;
     if (i >= p.pixels) {
       out[i] = 0;
       continue;
     }
-    SegPixel m{};
-    for (uint32_t k = 0; k < p.patterns; ++k) {
-      m.r[k] = model[(3 * k + 0) * plane + i];
-      m.g[k] = model[(3 * k + 1) * plane + i];
-      m.b[k] = model[(3 * k + 2) * plane + i];
-      m.w[k] = weights[k * plane + i];
-    }
+    const SegPixel m = loadPixel(model, plane, p.patterns, i);
     out[i] = segAbstains(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], prob[i], sil[i] != 0) ? 255 : 0;
   }
 }
