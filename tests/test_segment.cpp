@@ -195,6 +195,46 @@ TEST(SegmentBehaviour, SpatialNetworkFillsHolesAndRemovesSpecks) {
     if (inBox(i, 10, 6, 22, 18)) { EXPECT_NE(sil[i], 0) << i; }
 }
 
+// A step in the light (the whole view to 60 %, a lamp switched off): without compensation the
+// background turns foreground and stays so (pixels judged foreground learn at the slow rate);
+// with it the next frame is background again, a person entering later (covering under half of
+// each tile: a tile's median is robust to that much, not more, which is one reason compensation
+// is off by default) is still found whole, and the range rules judge the patterns as the sensor
+// now sees them.
+TEST(SegmentBehaviour, GainCompensationHoldsTheBackgroundThroughALightStep) {
+  auto run = [](uint32_t tile) {
+    SegmentOptions o = options30fps();
+    o.gainTile = tile;
+    o.darkLevel = 80;  // the dimmed background's brightest channel stays below this, the lit one's not
+    SegmentReference ref(o, W, H);
+    struct Out {
+      size_t fgAfterStep = 0, personMissed = 0, abstainLit = 0, abstainDim = 0;
+    } out;
+    for (uint32_t f = 0; f < 200; ++f) {
+      const double gain = f < 90 ? 1.0 : 0.6;
+      Frame fr = background(f, gain);
+      for (uint32_t i = 0; i < N; ++i)
+        if (f >= 150 && inBox(i, 13, 4, 17, 22)) fr.set(i, 230, 40, 40);
+      ref.run(fr.rgb.data(), nullptr);
+      if (f == 89) out.abstainLit = count(ref.abstention());
+      if (f >= 92 && f < 150) out.fgAfterStep = std::max(out.fgAfterStep, count(ref.silhouette()));
+      if (f == 149) out.abstainDim = count(ref.abstention());
+      size_t missed = 0;
+      for (uint32_t i = 0; i < N; ++i) missed += f >= 152 && inBox(i, 13, 4, 17, 22) && ref.silhouette()[i] == 0;
+      out.personMissed = std::max(out.personMissed, missed);
+    }
+    return out;
+  };
+  const auto off = run(0), on = run(8);
+  EXPECT_GT(off.fgAfterStep, N / 2) << "the step should defeat the uncompensated model";
+  EXPECT_LE(on.fgAfterStep, N / 50);
+  EXPECT_LE(on.personMissed, 4u);  // at most the corners the spatial network rounds off
+  EXPECT_EQ(off.personMissed, 0u);
+  // Dark by the sensor's reading after the step: the dimmed patterns' pixels abstain.
+  EXPECT_LT(on.abstainLit, N / 4);
+  EXPECT_GT(on.abstainDim, on.abstainLit + N / 8);
+}
+
 TEST(SegmentOptionsTest, BadOptionsAreInputErrors) {
   auto bad = [](auto change) {
     SegmentOptions o;
@@ -206,6 +246,9 @@ TEST(SegmentOptionsTest, BadOptionsAreInputErrors) {
   bad([](SegmentOptions& o) { o.sigma = 1; });
   bad([](SegmentOptions& o) { o.betaSlow = 0; });
   bad([](SegmentOptions& o) { o.spatialIterations = 9; });
+  bad([](SegmentOptions& o) { o.gainTile = 48; });
+  bad([](SegmentOptions& o) { o.gainTile = 4; });
+  bad([](SegmentOptions& o) { o.gainTile = 256; });
   bad([](SegmentOptions& o) { o.robotHue = true, o.robotColour = {100, 100, 100}; });
   SegmentOptions o;
   EXPECT_THROW(o.setFrameRate(0), InputError);

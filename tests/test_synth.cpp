@@ -208,6 +208,9 @@ TEST(Scene, RejectsBadDescriptions) {
   expectSceneError("{" + robot + ", " + cams + R"(, "people": [{"path": [{"t": 1, "pos": [0,0]}, {"t": 0, "pos": [1,1]}]}]})",
                    "times must increase");
   expectSceneError("{" + robot + R"(, "cameras": {"ring": {"count": 2, "hfov_deg": 200}}})", "field of view");
+  expectSceneError("{" + robot + ", " + cams + R"(, "lighting": {"lamp_off": [[2, 1]]}})", "$.lighting.lamp_off[0]");
+  expectSceneError("{" + robot + ", " + cams + R"(, "lighting": {"lamp_off": [3]}})", "$.lighting.lamp_off[0]");
+  expectSceneError("{" + robot + ", " + cams + R"(, "lighting": {"lamp_off": 3}})", "$.lighting.lamp_off");
 }
 
 TEST(Scene, ObstaclesFromObj) {
@@ -340,6 +343,28 @@ TEST_F(Render, DeterministicWhateverTheThreadCount) {
   // Noise and drift do change from frame to frame.
   one.setFrame(kFrame + 1);
   EXPECT_NE(one.render(0).rgb.rgb, images_[0].rgb.rgb);
+}
+
+TEST_F(Render, LampSwitchedOffLeavesAmbientLightAndTheSameGeometry) {
+  Scene dark = *scene_;
+  dark.light.offIntervals = {{scene_->time(kFrame) - 0.5, scene_->time(kFrame) + 0.5}};
+  ASSERT_FALSE(dark.light.lampOn(scene_->time(kFrame)));
+  ASSERT_TRUE(dark.light.lampOn(scene_->time(kFrame) + 0.5));  // [from, to)
+  WorkcellRenderer r(dark, 2);
+  r.setFrame(kFrame);
+  const CameraImage off = r.render(0);
+  const CameraImage& on = images_[0];
+  EXPECT_EQ(off.person, on.person);
+  EXPECT_EQ(off.depthMm, on.depthMm);
+  // Every pixel is at most as bright as with the lamp on (up to the sensor's noise), and the
+  // lamp-lit ones, most of the view, lose much of their light.
+  size_t darker = 0;
+  const size_t n = off.rgb.rgb.size();
+  for (size_t i = 0; i < n; ++i) {
+    EXPECT_LE(int(off.rgb.rgb[i]), int(on.rgb.rgb[i]) + 12) << "byte " << i;
+    if (int(off.rgb.rgb[i]) * 2 < int(on.rgb.rgb[i])) ++darker;
+  }
+  EXPECT_GT(darker, n / 4);
 }
 
 // ---------------------------------------------------------------- dataset output

@@ -65,6 +65,9 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_option("--abstain-distance", a.abstainDistance,
                 "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
       ->check(CLI::Range(0.0, 442.0));
+  c->add_option("--gain-tile", a.gainTile,
+                "Camera nodes' gain compensation: tile side in pixels, a power of two in [8, 128] (0: off, the default; experimental: see bench/README.md)")
+      ->check(CLI::IsMember({0u, 8u, 16u, 32u, 64u, 128u}));
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -146,6 +149,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   segOpt.darkLevel = a.darkLevel;
   segOpt.clipLevel = a.clipLevel;
   segOpt.abstainDistance = a.abstainDistance;
+  segOpt.gainTile = a.gainTile;
   const bool abstain = !gtSil && !a.noAbstain;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;
@@ -156,6 +160,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     CameraNodeOutputs out;
     out.silhouette = true;
     out.bnnProbability = a.explainMisses;
+    out.frame = a.explainMisses;  // the misses are explained against the frame the model saw
     out.abstention = abstain;
     for (const auto& c : cams) nodes.push_back(std::make_unique<CameraNode>(*dev, c.width, c.height, segOpt, true, out));
   }
@@ -281,13 +286,11 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         }
         if (a.explainMisses && acc.truthFree) {
           std::vector<std::vector<uint8_t>> person(nc), models(nc);
-          std::vector<RgbImage> imgs(nc);
           std::vector<MissCameraView> views(nc);
           for (size_t c = 0; c < nc; ++c) {
             person[c] = readGtMask(ds, uint32_t(c), f, "person");
-            imgs[c] = readDatasetFrame(ds, uint32_t(c), f);
             models[c] = nodes[c]->model();
-            views[c] = {&cams[c], imgs[c].rgb.data(), person[c].data(), nodes[c]->silhouette().data(),
+            views[c] = {&cams[c], nodes[c]->frame().data(), person[c].data(), nodes[c]->silhouette().data(),
                         nodes[c]->bnnProbability().data(), cameraMasks->mask(c).data(), models[c].data(),
                         segOpt.patterns};
           }
@@ -413,6 +416,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"dark_level", segOpt.darkLevel},
                            {"clip_level", segOpt.clipLevel},
                            {"distance", segOpt.abstainDistance}}},
+                         {"gain_tile", segOpt.gainTile},
                          {"misses", missJson},
                          {"wall_s", msSince(wall) / 1000},
                          {"per_frame", perFrame}});

@@ -24,6 +24,7 @@ struct ReconstructArgs {
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
   bool noAbstain = false;
+  uint32_t gainTile = 0;  // SegmentOptions::gainTile (experimental, bench/README.md)
   uint32_t freeVotes = 2;
   bool failOnFalseNegative = false;
 };

@@ -1,6 +1,6 @@
 // Conformance cases of the segment family: a short sequence through the device's camera-node
 // graph (BNN, spatial network, binarization) against SegmentReference, frame after frame:
-// probabilities, silhouettes, abstention masks and the learned model, bit for bit.
+// probabilities, silhouettes, abstention masks, gain corrections and the learned model, bit for bit.
 #include <random>
 
 #include "host/conformance/conformance_cases.h"
@@ -11,7 +11,7 @@ namespace hg {
 
 namespace {
 
-enum class SegPattern { Noise, Scene, Flat, Full };
+enum class SegPattern { Noise, Scene, Flat, Full, Light };
 
 const char* segPatternName(SegPattern p) {
   switch (p) {
@@ -19,6 +19,7 @@ const char* segPatternName(SegPattern p) {
     case SegPattern::Scene: return "scene";
     case SegPattern::Flat: return "flat";
     case SegPattern::Full: return "full";
+    case SegPattern::Light: return "light";
   }
   return "?";
 }
@@ -35,6 +36,8 @@ void makeFrame(SegPattern pattern, uint32_t w, uint32_t h, uint32_t f, std::vect
   const int rx0 = int(w / 2) - int(f * w / 20), rx1 = rx0 + int(w / 4) + 1;  // the robot moving left
   const int ry0 = int(h / 3), ry1 = ry0 + int(h / 3) + 1;
   const double gain = 1.0 + 0.02 * std::sin(0.7 * f);  // lighting drift
+  // Light: from frame 5 the left part of the image darkens to 55 % and the right brightens to
+  // 125 % (a lamp switched, with a soft edge between), so compensation has work in every tile.
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
@@ -54,6 +57,16 @@ void makeFrame(SegPattern pattern, uint32_t w, uint32_t h, uint32_t f, std::vect
           break;
         }
         case SegPattern::Flat: put(90, 120, 100); break;
+        case SegPattern::Light: {
+          const double t = std::clamp((double(x) - 0.4 * w) / (0.2 * w + 1), 0.0, 1.0);
+          const double k = f < 5 ? 1.0 : 0.55 + 0.7 * t;
+          const bool person = f >= 3 && int(x) >= fx0 && int(x) < fx1 && int(y) >= fy0 && int(y) < fy1;
+          if (person)
+            put(200, 60, 40);
+          else
+            put(int((b % 200 + 30) * k), int(((b >> 8) % 200 + 30) * k), int(((b >> 16) % 200 + 30) * k));
+          break;
+        }
         case SegPattern::Full: f < 3 ? put(90, 120, 100) : put(200, 40, 180); break;
         case SegPattern::Scene: {
           const int xi = int(x), yi = int(y);
@@ -102,6 +115,14 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
       if (node.abstention()[i] != ref.abstention()[i])
         return at + describeByte("abstention", i, w, node.abstention()[i], ref.abstention()[i]);
     }
+    const std::vector<uint32_t> gains = node.gains();
+    if (gains != ref.gains()) {
+      for (size_t i = 0; i < gains.size(); ++i)
+        if (gains[i] != ref.gains()[i])
+          return at + "gain word " + std::to_string(i) + ": got " + std::to_string(gains[i]) + " expected " +
+                 std::to_string(ref.gains()[i]);
+      return at + "gain buffer sizes differ";
+    }
   }
   const std::vector<uint8_t> got = node.model();
   const auto* want = reinterpret_cast<const uint8_t*>(ref.model().data());
@@ -123,6 +144,7 @@ void addSegmentCases(const AddCase& add) {
   SegmentOptions standard;
   standard.robotHue = true;
   standard.trainingFrames = 3;
+  standard.gainTile = 64;
   SegmentOptions single = standard;
   single.patterns = 1;
   single.spatialIterations = 0;
@@ -138,8 +160,11 @@ void addSegmentCases(const AddCase& add) {
   four.clipLevel = 180;
   single.abstainProbability = 1;
   single.darkLevel = 0;
+  single.gainTile = 0;
+  four.gainTile = 8;  // several tiles even on the small images
   const Mode modes[] = {{"K3 spatial2", standard}, {"K1 no-spatial", single}, {"K4 spatial1 sigma3", four}};
-  const SegPattern patterns[] = {SegPattern::Scene, SegPattern::Noise, SegPattern::Flat, SegPattern::Full};
+  const SegPattern patterns[] = {SegPattern::Scene, SegPattern::Noise, SegPattern::Flat, SegPattern::Full,
+                                 SegPattern::Light};
   for (auto [w, h] : sizes)
     for (SegPattern p : patterns)
       for (const Mode& m : modes) {

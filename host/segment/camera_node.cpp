@@ -19,6 +19,7 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
   if (outputs.silhouette) silhouette_.resize(pixels);
   if (outputs.bnnProbability) bnnProbability_.resize(pixels);
   if (outputs.abstention) abstention_.resize(pixels);
+  if (outputs.frame) frameSeen_.resize(size_t(pixels) * 3);
   if (outputs.abstention && outputs.pyramid) abstentionPyramid_ = pyramid_;
 
   graph_ = std::make_unique<FrameGraph>(device_);
@@ -44,13 +45,14 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
       });
   const SegmentHandles seg =
       addSegmentPasses(g, "segment", options_, width, height, frame, mask, model_, table, silhouette, &frame_);
+  gains_ = seg.gains;
   ResourceHandle built, abstain, abstainBuilt;
   if (outputs.pyramid) {
     const ResourceHandle history = g.createHistory("silhouette pyramid", layout_.bytes());
     built = addQuadtreePasses(g, "quadtree", layout_, seg.silhouette, history);
   }
   if (outputs.abstention) {
-    abstain = addSegmentAbstainPass(g, "segment", options_, width, height, frame, seg);
+    abstain = addSegmentAbstainPass(g, "segment", options_, width, height, seg);
     if (outputs.pyramid) {
       const ResourceHandle history = g.createHistory("abstention pyramid", layout_.bytes());
       abstainBuilt = addQuadtreePasses(g, "abstention.quadtree", layout_, abstain, history);
@@ -65,6 +67,7 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
         if (outputs.pyramid) b.read(built, AccessTransferRead);
         if (outputs.abstention) b.read(abstain, AccessTransferRead);
         if (abstainBuilt.valid()) b.read(abstainBuilt, AccessTransferRead);
+        if (outputs.frame) b.read(seg.frame, AccessTransferRead);
         b.sideEffect();
       },
       [this, seg, built, abstain, abstainBuilt, pixels, outputs](PassContext& ctx) {
@@ -74,6 +77,7 @@ CameraNode::CameraNode(Device& device, uint32_t width, uint32_t height, SegmentO
         if (outputs.pyramid) ctx.download(built, pyramid_.words().data(), layout_.bytes());
         if (outputs.abstention) ctx.download(abstain, abstention_.data(), pixels);
         if (abstainBuilt.valid()) ctx.download(abstainBuilt, abstentionPyramid_.words().data(), layout_.bytes());
+        if (outputs.frame) ctx.download(seg.frame, frameSeen_.data(), frameSeen_.size());
       });
   g.compile();
 }
@@ -90,6 +94,14 @@ std::vector<uint8_t> CameraNode::model() {
   Buffer& b = graph_->persistentBuffer(model_);
   std::vector<uint8_t> out(b.size());
   device_.download(b, 0, out.data(), out.size());
+  return out;
+}
+
+std::vector<uint32_t> CameraNode::gains() {
+  if (!gains_.valid()) return {};
+  Buffer& b = graph_->persistentBuffer(gains_);
+  std::vector<uint32_t> out(b.size() / 4);
+  device_.download(b, 0, out.data(), b.size());
   return out;
 }
 

@@ -24,6 +24,9 @@ struct CameraNodeOutputs {
   // mask (0 / 255) and, with `pyramid`, its pyramid, which the server takes as
   // CameraFrame::abstain.
   bool abstention = false;
+  // The frame as the networks saw it, after gain compensation (diagnostics; with compensation off,
+  // the input).
+  bool frame = false;
 };
 
 class CameraNode {
@@ -46,9 +49,13 @@ class CameraNode {
   const std::vector<uint8_t>& bnnProbability() const { return bnnProbability_; }
   const QuadtreePyramid& pyramid() const { return pyramid_; }
   const std::vector<uint8_t>& abstention() const { return abstention_; }
+  const std::vector<uint8_t>& frame() const { return frameSeen_; }  // packed RGB
   const QuadtreePyramid& abstentionPyramid() const { return abstentionPyramid_; }
   // The model's bytes on the device (segment_params.h layout), read back.
   std::vector<uint8_t> model();
+  // The gain corrections of the last frame (segment_params.h, HG_SEGMENT_GAIN_WORDS per tile),
+  // read back; empty without compensation.
+  std::vector<uint32_t> gains();
   FrameGraph& graph() { return *graph_; }
   const SegmentOptions& options() const { return options_; }
 
@@ -58,10 +65,10 @@ class CameraNode {
   SegmentOptions options_;
   bool robotMask_;
   std::unique_ptr<FrameGraph> graph_;
-  ResourceHandle model_;
+  ResourceHandle model_, gains_;
   QuadtreeLayout layout_;
   QuadtreePyramid pyramid_, abstentionPyramid_;
-  std::vector<uint8_t> probability_, silhouette_, bnnProbability_, abstention_, table_;
+  std::vector<uint8_t> probability_, silhouette_, bnnProbability_, abstention_, frameSeen_, table_;
   const uint8_t* rgb_ = nullptr;
   const uint8_t* mask_ = nullptr;
   uint64_t frame_ = 0;

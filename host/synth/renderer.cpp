@@ -240,7 +240,7 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
   // Slow drifts: the lamp's brightness, the ambient light's warmth, and each camera's
   // per-channel gain (auto white balance wandering), all smooth in time.
   const double t = s.time(I.frame);
-  const double lampGain = s.light.intensity * (1 + s.light.drift * std::sin(2 * M_PI * t / s.light.driftPeriod));
+  const double lampGain = s.light.lampOn(t) ? s.light.intensity * (1 + s.light.drift * std::sin(2 * M_PI * t / s.light.driftPeriod)) : 0.0;
   const double warm = 0.5 * s.light.drift * std::sin(2 * M_PI * t / (1.7 * s.light.driftPeriod) + 1.0);
   const Eigen::Vector3f ambient = float(s.light.ambient) * Eigen::Vector3f(float(1 + warm), 1.0f, float(1 - warm));
   const Eigen::Vector3f lamp = float(lampGain) * Eigen::Vector3f(1.0f, 0.97f, 0.92f);

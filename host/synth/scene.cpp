@@ -423,6 +423,17 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
     s.light.ambient = r.number(*l, "$.lighting", "ambient", s.light.ambient);
     s.light.drift = r.number(*l, "$.lighting", "drift", s.light.drift);
     s.light.driftPeriod = r.positive(*l, "$.lighting", "drift_period_s", s.light.driftPeriod);
+    if (const json* off = r.find(*l, "$.lighting", "lamp_off")) {
+      if (!off->is_array()) r.fail("$.lighting.lamp_off", "expected an array of [from, to] intervals in seconds");
+      for (size_t i = 0; i < off->size(); ++i) {
+        const std::string ip = "$.lighting.lamp_off[" + std::to_string(i) + "]";
+        const json& iv = (*off)[i];
+        if (!iv.is_array() || iv.size() != 2) r.fail(ip, "expected [from, to] in seconds");
+        const double from = r.number(iv[0], ip + "[0]"), to = r.number(iv[1], ip + "[1]");
+        if (!(to > from)) r.fail(ip, "the interval must end after it starts");
+        s.light.offIntervals.emplace_back(from, to);
+      }
+    }
   }
   if (const json* n = r.find(j, "$", "sensor")) {
     s.sensor.noiseSigma = r.number(*n, "$.sensor", "noise_sigma", s.sensor.noiseSigma);

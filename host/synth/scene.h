@@ -40,6 +40,14 @@ struct Lighting {
   double ambient = 0.35;
   double drift = 0.15;         // relative amplitude of the slow brightness drift
   double driftPeriod = 40.0;   // seconds
+  // Intervals [from, to) in seconds in which the lamp is switched off (ambient light only): the
+  // step change a person switching the cell's light makes, which no learning rate follows.
+  std::vector<std::pair<double, double>> offIntervals;
+  bool lampOn(double t) const {
+    for (const auto& [from, to] : offIntervals)
+      if (t >= from && t < to) return false;
+    return true;
+  }
 };
 
 struct SensorModel {

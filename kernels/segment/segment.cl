@@ -86,9 +86,18 @@ kernel void segment_spatial(global const uint* inWords, global uint* outWords, g
   if (p.writeSilhouette != 0u) silWords[g] = silW;
 }
 
+// Pixel (x, y)'s correction in channel ch from segment.gain's tile grid.
+inline uint correctionAt(global const uint* gains, uint shift, uint tilesX, uint tilesY, uint x, uint y, uint ch) {
+  const SegGainAxis ax = segGainAxis(x, shift, tilesX), ay = segGainAxis(y, shift, tilesY);
+  const uint W = HG_SEGMENT_GAIN_WORDS;
+  return segGainMix(ax, ay, shift, gains[(ay.t0 * tilesX + ax.t0) * W + ch], gains[(ay.t0 * tilesX + ax.t1) * W + ch],
+                    gains[(ay.t1 * tilesX + ax.t0) * W + ch], gains[(ay.t1 * tilesX + ax.t1) * W + ch]);
+}
+
 __attribute__((reqd_work_group_size(HG_SEGMENT_LOCAL_X, 1, 1)))
 kernel void segment_abstain(global const uint* frameWords, global const uint* model, global const uint* probWords,
-                            global const uint* silWords, global uint* outWords, const SegmentAbstainParams p) {
+                            global const uint* silWords, global uint* outWords, global const uint* gains,
+                            const SegmentAbstainParams p) {
   const uint g = get_global_id(0);
   if (g >= p.groups) return;
   const uint K = p.patterns;
@@ -109,7 +118,110 @@ kernel void segment_abstain(global const uint* frameWords, global const uint* mo
     const uint r = byteOf(f[n >> 2u], n & 3u);
     const uint gr = byteOf(f[(n + 1u) >> 2u], (n + 1u) & 3u);
     const uint b = byteOf(f[(n + 2u) >> 2u], (n + 2u) & 3u);
-    if (segAbstains(p, m, r, gr, b, byteOf(probW, j), byteOf(silW, j) != 0u)) outW |= 255u << (8u * j);
+    const uint i = 4u * g + j, x = i % p.width, y = i / p.width;
+    uint c[3] = {HG_SEGMENT_GAIN_ONE, HG_SEGMENT_GAIN_ONE, HG_SEGMENT_GAIN_ONE};
+    if (p.tileShift != 0u)
+      for (uint ch = 0u; ch < 3u; ++ch) c[ch] = correctionAt(gains, p.tileShift, p.tilesX, p.tilesY, x, y, ch);
+    if (segAbstains(p, m, r, gr, b, byteOf(probW, j), byteOf(silW, j) != 0u, c[0], c[1], c[2]))
+      outW |= 255u << (8u * j);
   }
   outWords[g] = outW;
+}
+
+inline uint frameByte(global const uint* frameWords, uint n) { return byteOf(frameWords[n >> 2u], n & 3u); }
+
+// Pixel i's sample for its tile, and the bin of its brightness ratio.
+inline SegGainSample sampleAt(global const uint* frameWords, global const uint* maskWords, global const uint* prevWords,
+                              global const uint* model, const SegmentGainParams* p, uint i, uint* bin) {
+  const uint K = p->patterns;
+  SegPixel m;
+  for (uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
+    const bool used = k < K;
+    m.r[k] = used ? byteOf(model[(3u * k) * p->groups + (i >> 2u)], i & 3u) : 0u;
+    m.g[k] = used ? byteOf(model[(3u * k + 1u) * p->groups + (i >> 2u)], i & 3u) : 0u;
+    m.b[k] = used ? byteOf(model[(3u * k + 2u) * p->groups + (i >> 2u)], i & 3u) : 0u;
+    m.w[k] = used ? (model[(3u * K + 2u * k) * p->groups + (i >> 1u)] >> (16u * (i & 1u))) & 0xffffu : 0u;
+  }
+  const uint r = frameByte(frameWords, 3u * i), gr = frameByte(frameWords, 3u * i + 1u),
+             b = frameByte(frameWords, 3u * i + 2u);
+  const bool robot = p->hasMask != 0u && byteOf(maskWords[i >> 2u], i & 3u) != 0u;
+  const bool prevFg = p->hasPrevious != 0u && byteOf(prevWords[i >> 2u], i & 3u) != 0u;
+  const SegGainSample s = segGainSample(*p, m, r, gr, b, robot, prevFg);
+  *bin = segGainBin(r + gr + b, s.r + s.g + s.b);
+  return s;
+}
+
+__attribute__((reqd_work_group_size(HG_SEGMENT_LOCAL_X, 1, 1)))
+kernel void segment_gain(global const uint* frameWords, global const uint* maskWords, global const uint* prevWords,
+                         global const uint* model, global uint* gains, const SegmentGainParams p) {
+  const uint t = get_global_id(0);
+  if (t >= p.tilesX * p.tilesY) return;
+  const uint o = t * HG_SEGMENT_GAIN_WORDS;
+  if (p.firstFrame != 0u) {
+    gains[o] = HG_SEGMENT_GAIN_ONE;
+    gains[o + 1u] = HG_SEGMENT_GAIN_ONE;
+    gains[o + 2u] = HG_SEGMENT_GAIN_ONE;
+    gains[o + 3u] = 0u;
+    return;
+  }
+  const uint T = 1u << p.tileShift, step = 1u << p.sampleShift;
+  const uint x0 = (t % p.tilesX) * T, y0 = (t / p.tilesX) * T;
+  const uint x1 = min(p.width, x0 + T), y1 = min(p.height, y0 + T);
+  SegGainHist h;
+  for (uint i = 0u; i < HG_SEGMENT_GAIN_BINS; ++i) h.n[i] = 0u;
+  uint count = 0u;
+  for (uint y = y0; y < y1; y += step)
+    for (uint x = x0; x < x1; x += step) {
+      uint bin;
+      const SegGainSample s = sampleAt(frameWords, maskWords, prevWords, model, &p, y * p.width + x, &bin);
+      if (s.ok != 0u) {
+        h.n[bin] += 1u;
+        count += 1u;
+      }
+    }
+  gains[o + 3u] = 0u;
+  if (count < p.countMin) return;
+  const uint med = segGainMedian(h, count);
+  uint n = 0u, sm0 = 0u, sm1 = 0u, sm2 = 0u, sr0 = 0u, sr1 = 0u, sr2 = 0u;
+  for (uint y = y0; y < y1; y += step)
+    for (uint x = x0; x < x1; x += step) {
+      const uint i = y * p.width + x;
+      uint bin;
+      const SegGainSample s = sampleAt(frameWords, maskWords, prevWords, model, &p, i, &bin);
+      if (s.ok == 0u || bin + 1u < med || bin > med + 1u) continue;
+      n += 1u;
+      sm0 += s.r;
+      sm1 += s.g;
+      sm2 += s.b;
+      sr0 += frameByte(frameWords, 3u * i);
+      sr1 += frameByte(frameWords, 3u * i + 1u);
+      sr2 += frameByte(frameWords, 3u * i + 2u);
+    }
+  const uint lumRaw = sr0 + sr1 + sr2;
+  if (lumRaw < 24u * n || 4u * n < 3u * count) return;
+  const uint lum = segGainCorrection(sm0 + sm1 + sm2, lumRaw, 3u * n, HG_SEGMENT_GAIN_ONE);
+  gains[o] = segGainCorrection(sm0, sr0, n, lum);
+  gains[o + 1u] = segGainCorrection(sm1, sr1, n, lum);
+  gains[o + 2u] = segGainCorrection(sm2, sr2, n, lum);
+  gains[o + 3u] = n;
+}
+
+__attribute__((reqd_work_group_size(HG_SEGMENT_LOCAL_X, 1, 1)))
+kernel void segment_compensate(global const uint* frameWords, global const uint* gains, global uint* outWords,
+                               const SegmentGainParams p) {
+  const uint g = get_global_id(0);
+  if (g >= p.groups) return;
+  uint o[3] = {0u, 0u, 0u};
+  for (uint j = 0u; j < 4u; ++j) {
+    const uint i = 4u * g + j;
+    if (i >= p.pixels) continue;
+    for (uint ch = 0u; ch < 3u; ++ch) {
+      const uint c = correctionAt(gains, p.tileShift, p.tilesX, p.tilesY, i % p.width, i / p.width, ch);
+      const uint n = 3u * j + ch;
+      o[n >> 2u] |= segCompensate(byteOf(frameWords[3u * g + (n >> 2u)], n & 3u), c) << (8u * (n & 3u));
+    }
+  }
+  outWords[3u * g] = o[0];
+  outWords[3u * g + 1u] = o[1];
+  outWords[3u * g + 2u] = o[2];
 }

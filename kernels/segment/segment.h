@@ -14,6 +14,12 @@
 // 2. segment.spatial, the spatial-coherence network: a neighbourhood layer over the first
 //    network's foreground probabilities (3x3 weights 1 2 1 / 2 4 2 / 1 2 1) with a sigmoid
 //    output, one or more iterations, the last also binarizing to the silhouette.
+// 0. segment.gain and segment.compensate (SegmentOptions::gainTile): before the networks see the
+//    frame, a smooth per-channel gain field estimated from the pixels the model is sure are
+//    background is divided out (segment_params.h), so a light that changes faster than the
+//    background learns (a lamp drifting or switched, auto-exposure) leaves the background
+//    background; the networks learn and judge in the compensated frame. Experimental, off by
+//    default (SegmentOptions::gainTile says why).
 // 3. segment.abstain (optional, CameraNodeOutputs::abstention): the background pixels the camera
 //    cannot vouch for, by rules on the model and the pixel alone (SegmentOptions states them).
 //    They never vote free in the octree, so a rule can only make the reconstruction more
@@ -86,6 +92,12 @@ struct SegmentOptions {
   uint32_t darkLevel = 64;
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
+  // Gain compensation (segment.gain, segment.compensate): tiles of gainTile pixels a side (a power
+  // of two, 8..128; 0: off). Smaller tiles follow regional changes (a lamp's falloff and shadows)
+  // more closely; each tile needs enough background in view for its median. Off by default: as
+  // measured (bench/README.md, "Changing light") the tile field co-adapts with the model and
+  // moving shadows capture tiles, so it costs precision in steady light and is not yet safe.
+  uint32_t gainTile = 0;
 
   // Learning rates and start-up for a frame rate: background pixels adapt with a time constant of
   // 4 s, pixels judged foreground with one of 30 minutes (a new colour that stays, a person
@@ -102,7 +114,10 @@ double segmentModelBytesPerPixel(const SegmentOptions& options);
 // The parameter block for frame `frame` (0 = initialise) of a sequence.
 SegmentBnnParams segmentBnnParams(const SegmentOptions& options, uint32_t pixels, uint64_t frame,
                                   bool hasMask);
-SegmentAbstainParams segmentAbstainParams(const SegmentOptions& options, uint32_t pixels);
+SegmentAbstainParams segmentAbstainParams(const SegmentOptions& options, uint32_t width, uint32_t height);
+// segment.gain's and segment.compensate's block; tilesX * tilesY tiles of HG_SEGMENT_GAIN_WORDS.
+SegmentGainParams segmentGainParams(const SegmentOptions& options, uint32_t width, uint32_t height, uint64_t frame,
+                                    bool hasMask);
 // The spatial network's sigmoid: 256 bytes, table[mean] = 255 / (1 + exp(-gain (mean/255 - c))).
 std::vector<uint8_t> segmentSigmoidTable(const SegmentOptions& options);
 
@@ -113,8 +128,13 @@ void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const ui
                          const uint8_t* prevSilhouette, uint32_t* model, uint8_t* prob);
 void segmentSpatialReference(const SegmentSpatialParams& p, const uint8_t* in, const uint8_t* table,
                              uint8_t* out, uint8_t* silhouette);
+// gains may be null when p.tileShift is 0.
 void segmentAbstainReference(const SegmentAbstainParams& p, const uint8_t* rgb, const uint32_t* model,
-                             const uint8_t* probability, const uint8_t* silhouette, uint8_t* abstain);
+                             const uint8_t* probability, const uint8_t* silhouette, const uint32_t* gains,
+                             uint8_t* abstain);
+void segmentGainReference(const SegmentGainParams& p, const uint8_t* rgb, const uint8_t* mask,
+                          const uint8_t* prevSilhouette, const uint32_t* model, uint32_t* gains);
+void segmentCompensateReference(const SegmentGainParams& p, const uint8_t* rgb, const uint32_t* gains, uint8_t* out);
 
 // The whole family's reference over a sequence, what the device pipelines are checked against:
 // the BNN, the spatial iterations, the silhouette and the abstention mask, frame after frame,
@@ -127,17 +147,21 @@ class SegmentReference {
   const std::vector<uint8_t>& silhouette() const { return silhouette_; }    // padded to groups
   const std::vector<uint8_t>& abstention() const { return abstention_; }    // padded to groups
   const std::vector<uint32_t>& model() const { return model_; }
+  const std::vector<uint32_t>& gains() const { return gains_; }  // empty without compensation
+  const std::vector<uint8_t>& frame() const { return rgb_; }     // the frame segmented (compensated)
   uint64_t framesSeen() const { return frame_; }
 
  private:
   SegmentOptions options_;
   uint32_t width_, height_;
-  std::vector<uint32_t> model_;
-  std::vector<uint8_t> rgb_, mask_, probability_, silhouette_, abstention_, scratch_, table_;
+  std::vector<uint32_t> model_, gains_;
+  std::vector<uint8_t> raw_, rgb_, mask_, probability_, silhouette_, abstention_, scratch_, table_;
   uint64_t frame_ = 0;
 };
 
 struct SegmentHandles {
+  ResourceHandle frame;           // the frame the networks saw (compensated, or the input)
+  ResourceHandle gains;           // this frame's corrections (invalid without compensation)
   ResourceHandle probability;     // final foreground probability
   ResourceHandle silhouette;      // the history resource's version written this frame
   ResourceHandle bnnProbability;  // the per-pixel network's probability, before the spatial one
@@ -155,9 +179,9 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
                                 const uint64_t* frameIndex);
 
 // Adds "<prefix>.abstain": the abstention mask (one byte per pixel, padded, 0 / 255) of a frame
-// from `frame` and what the passes addSegmentPasses added wrote (the model's version after them,
-// their probability and silhouette).
+// from what the passes addSegmentPasses added wrote (the frame they saw, the model's version after
+// them, their probability, silhouette and gains).
 ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefix, const SegmentOptions& options,
-                                     uint32_t width, uint32_t height, ResourceHandle frame, const SegmentHandles& seg);
+                                     uint32_t width, uint32_t height, const SegmentHandles& seg);
 
 }  // namespace hg

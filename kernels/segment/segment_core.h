@@ -150,13 +150,15 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
 // learned against a background at either end of the sensor's range (dark, or clipped in two
 // channels, which leaves one to tell colours apart: a person's lit skin clips to the same two).
 // The patterns move 1/2^followShift of the way a frame, so the range tests do not flicker with
-// the sensor's noise as tests of the input pixel would.
+// the sensor's noise as tests of the input pixel would. The range is the sensor's: a pattern
+// channel v under correction c (of HG_SEGMENT_GAIN_ONE) reads v / c at the sensor, so a lamp
+// switched off makes the patterns it darkened dark even though compensation restores the frame.
 HG_FN bool segAbstains(SegmentAbstainParams p, SegPixel m, hg_uint r, hg_uint g, hg_uint b, hg_uint prob,
-                       bool silhouette) {
+                       bool silhouette, hg_uint cr, hg_uint cg, hg_uint cb) {
   if (silhouette) return false;
   if (prob >= p.probMin) return true;
   hg_uint strongest = 0u;
-  hg_uint hi = 0u;
+  hg_uint dark = 0u;
   hg_uint clipped = 0u;
   hg_uint nearest = 0xFFFFFFFFu;
   for (hg_uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
@@ -167,14 +169,122 @@ HG_FN bool segAbstains(SegmentAbstainParams p, SegPixel m, hg_uint r, hg_uint g,
       }
       if (m.w[k] > strongest) {
         strongest = m.w[k];
-        hi = segMax(m.r[k], segMax(m.g[k], m.b[k]));
-        clipped = (m.r[k] >= p.clipMin ? 1u : 0u) + (m.g[k] >= p.clipMin ? 1u : 0u) + (m.b[k] >= p.clipMin ? 1u : 0u);
+        const hg_uint vr = m.r[k] * HG_SEGMENT_GAIN_ONE, vg = m.g[k] * HG_SEGMENT_GAIN_ONE, vb = m.b[k] * HG_SEGMENT_GAIN_ONE;
+        dark = (vr < p.darkMax * cr && vg < p.darkMax * cg && vb < p.darkMax * cb) ? 1u : 0u;
+        clipped = (vr >= p.clipMin * cr ? 1u : 0u) + (vg >= p.clipMin * cg ? 1u : 0u) + (vb >= p.clipMin * cb ? 1u : 0u);
       }
     }
   }
   if (p.looseMin2 != 0xFFFFFFFFu && nearest > p.looseMin2) return true;
-  return strongest != 0u && (hi < p.darkMax || clipped >= 2u);
+  return strongest != 0u && (dark != 0u || clipped >= 2u);
 }
+
+// Gain compensation (segment_params.h). The bin of a brightness ratio lumRaw / lumModel on a log
+// scale of 2^(1/4) steps: edges E_1 = 1/8 (128 of 1024), E_{i+1} = E_i * 1218 / 1024, so E_13 = 1
+// and E_23 = 5.7; bin b holds [E_b, E_{b+1}).
+HG_FN hg_uint segGainBin(hg_uint lumRaw, hg_uint lumModel) {
+  hg_uint bin = 0u;
+  hg_uint edge = 128u;
+  const hg_uint x = lumRaw * 1024u;
+  for (hg_uint i = 1u; i < HG_SEGMENT_GAIN_BINS; ++i) {
+    if (x >= lumModel * edge) bin = i;
+    edge = (edge * 1218u + 512u) >> 10u;
+  }
+  return bin;
+}
+
+// A pixel's sample for its tile: the model's strongest pattern, if it vouches for the background
+// (weight, brightness, not clipped) and the pixel was background last frame, outside the robot,
+// unclipped now. ok = 0: not a sample.
+HG_STRUCT(SegGainSample) {
+  hg_uint ok;
+  hg_uint r;
+  hg_uint g;
+  hg_uint b;
+};
+
+HG_FN SegGainSample segGainSample(SegmentGainParams p, SegPixel m, hg_uint r, hg_uint g, hg_uint b, bool robot,
+                                  bool prevFg) {
+  SegGainSample s;
+  s.ok = 0u;
+  s.r = 0u;
+  s.g = 0u;
+  s.b = 0u;
+  hg_uint strongest = 0u;
+  for (hg_uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
+    if (k < p.patterns && m.w[k] > strongest) {
+      strongest = m.w[k];
+      s.r = m.r[k];
+      s.g = m.g[k];
+      s.b = m.b[k];
+    }
+  }
+  const hg_uint hi = segMax(segMax(r, g), segMax(b, segMax(s.r, segMax(s.g, s.b))));
+  if (!robot && !prevFg && strongest >= p.weightMin && s.r + s.g + s.b >= p.lumMin && hi < p.clipMax) s.ok = 1u;
+  return s;
+}
+
+HG_STRUCT(SegGainHist) { hg_uint n[HG_SEGMENT_GAIN_BINS]; };
+
+// The median bin of a tile's samples (the lower one at a tie).
+HG_FN hg_uint segGainMedian(SegGainHist h, hg_uint count) {
+  hg_uint acc = 0u;
+  hg_uint med = 0u;
+  bool found = false;
+  for (hg_uint i = 0u; i < HG_SEGMENT_GAIN_BINS; ++i) {
+    acc += h.n[i];
+    if (!found && 2u * acc >= count) {
+      med = i;
+      found = true;
+    }
+  }
+  return med;
+}
+
+// One channel's correction from the sums over a tile's samples near the median: model / sensor,
+// of HG_SEGMENT_GAIN_ONE, clamped; a channel too dark in the sensor to give a ratio takes `fallback`.
+HG_FN hg_uint segGainCorrection(hg_uint sumModel, hg_uint sumRaw, hg_uint count, hg_uint fallback) {
+  if (sumRaw < 8u * count) return fallback;
+  const hg_uint c = (sumModel * HG_SEGMENT_GAIN_ONE + sumRaw / 2u) / sumRaw;
+  return segMin(segMax(c, HG_SEGMENT_GAIN_MIN), HG_SEGMENT_GAIN_MAX);
+}
+
+// Where pixel (x, y) lies between tile centres: the tiles t0 (left / top) and t1 along each
+// axis, and the weights of t1 (of 2^shift).
+HG_STRUCT(SegGainAxis) {
+  hg_uint t0;
+  hg_uint t1;
+  hg_uint w;
+};
+
+HG_FN SegGainAxis segGainAxis(hg_uint v, hg_uint shift, hg_uint tiles) {
+  SegGainAxis a;
+  const hg_uint mid = 1u << (shift - 1u);
+  if (v < mid) {
+    a.t0 = 0u;
+    a.w = 0u;
+  } else {
+    a.t0 = (v - mid) >> shift;
+    a.w = (v - mid) & ((1u << shift) - 1u);
+  }
+  if (a.t0 + 1u >= tiles) {
+    a.t0 = tiles - 1u;
+    a.w = 0u;
+  }
+  a.t1 = segMin(a.t0 + 1u, tiles - 1u);
+  return a;
+}
+
+// Bilinear mix of four corrections (c00 at (x0, y0), c10 at (x1, y0), ...), exact in integers.
+HG_FN hg_uint segGainMix(SegGainAxis ax, SegGainAxis ay, hg_uint shift, hg_uint c00, hg_uint c10, hg_uint c01,
+                         hg_uint c11) {
+  const hg_uint T = 1u << shift;
+  const hg_uint top = c00 * (T - ax.w) + c10 * ax.w;
+  const hg_uint bottom = c01 * (T - ax.w) + c11 * ax.w;
+  return (top * (T - ay.w) + bottom * ay.w + (1u << (2u * shift - 1u))) >> (2u * shift);
+}
+
+HG_FN hg_uint segCompensate(hg_uint v, hg_uint c) { return segMin(255u, (v * c + HG_SEGMENT_GAIN_ONE / 2u) >> 10u); }
 
 HG_CORE_END
 

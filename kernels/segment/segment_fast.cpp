@@ -342,15 +342,77 @@ void segmentSpatialFast(const CpuKernelArgs& a) {
   }
 }
 
+namespace {
+
+// Pixel corrections of row y, columns [x0, x1), channel by channel (segGainMix row by row: the
+// vertical mix of each tile column once, then the horizontal one per pixel; the same integers).
+void gainRow(const uint32_t* gains, uint32_t shift, uint32_t tilesX, uint32_t tilesY, uint32_t y, uint32_t x0,
+             uint32_t x1, uint16_t* out[3], std::vector<uint32_t>& column) {
+  const SegGainAxis ay = segGainAxis(y, shift, tilesY);
+  const uint32_t T = 1u << shift;
+  column.resize(size_t(tilesX) * 3);
+  for (uint32_t tx = 0; tx < tilesX; ++tx)
+    for (uint32_t ch = 0; ch < 3; ++ch)
+      column[3 * tx + ch] = gains[(ay.t0 * tilesX + tx) * HG_SEGMENT_GAIN_WORDS + ch] * (T - ay.w) +
+                            gains[(ay.t1 * tilesX + tx) * HG_SEGMENT_GAIN_WORDS + ch] * ay.w;
+  const uint32_t half = 1u << (2 * shift - 1);
+  for (uint32_t x = x0; x < x1; ++x) {
+    const SegGainAxis ax = segGainAxis(x, shift, tilesX);
+    for (uint32_t ch = 0; ch < 3; ++ch)
+      out[ch][x - x0] =
+          uint16_t((column[3 * ax.t0 + ch] * (T - ax.w) + column[3 * ax.t1 + ch] * ax.w + half) >> (2 * shift));
+  }
+}
+
+// Calls f(i, x0, x1, y) for the row pieces of pixels [i0, i1) of an image `width` wide.
+template <class F>
+void forRowPieces(size_t i0, size_t i1, uint32_t width, F&& f) {
+  for (size_t i = i0; i < i1;) {
+    const uint32_t y = uint32_t(i / width), x0 = uint32_t(i % width);
+    const uint32_t x1 = uint32_t(std::min<size_t>(width, x0 + (i1 - i)));
+    f(i, x0, x1, y);
+    i += x1 - x0;
+  }
+}
+
+}  // namespace
+
+void segmentCompensateFast(const CpuKernelArgs& a) {
+  const auto& p = a.param<SegmentGainParams>();
+  const size_t per = size_t(a.localSize[0]) * 4;
+  const size_t i0 = size_t(a.groupBegin) * per;
+  const size_t end = std::min(size_t(a.groupEnd) * per, size_t(p.groups) * 4);
+  const size_t i1 = std::max(i0, std::min<size_t>(end, p.pixels));
+  const uint8_t* rgb = a.buffers[0].as<const uint8_t>();
+  const uint32_t* gains = a.buffers[1].as<const uint32_t>();
+  uint8_t* out = a.buffers[2].as<uint8_t>();
+  thread_local std::vector<uint16_t> corr;
+  thread_local std::vector<uint32_t> column;
+  corr.resize(size_t(p.width) * 3);
+  uint16_t* c[3] = {corr.data(), corr.data() + p.width, corr.data() + 2 * size_t(p.width)};
+  forRowPieces(i0, i1, p.width, [&](size_t i, uint32_t x0, uint32_t x1, uint32_t y) {
+    gainRow(gains, p.tileShift, p.tilesX, p.tilesY, y, x0, x1, c, column);
+    const uint8_t* __restrict in = rgb + 3 * i;
+    uint8_t* __restrict o = out + 3 * i;
+    for (uint32_t k = 0; k < x1 - x0; ++k)
+      for (uint32_t ch = 0; ch < 3; ++ch) o[3 * k + ch] = uint8_t(segCompensate(in[3 * k + ch], c[ch][k]));
+  });
+  std::memset(out + 3 * i1, 0, 3 * (end - i1));
+}
+
+namespace {
+
 // segment.abstain over pixels [i0, i1): segAbstains written branch-free over whole planes, so that
 // the compiler vectorises it (the reference gathers each pixel's patterns into a struct first).
-// Loose: the tight-match rule is on (it reads the frame; the others read only the model).
+// Loose: the tight-match rule is on (it reads the frame; the others read only the model). Gain:
+// the range rules scale by the pixels' corrections corr[channel][i - i0].
 // Inlined into an AVX2 and a plain instantiation below (GCC's and clang's target attributes; clang
 // has no target_clones on templates).
-template <uint32_t K, bool Loose>
-__attribute__((always_inline)) inline void abstainRange(const SegmentAbstainParams& p, const uint8_t* __restrict rgb, const uint8_t* model,
-                                const uint8_t* __restrict prob, const uint8_t* __restrict sil,
-                                uint8_t* __restrict out, size_t i0, size_t i1) {
+template <uint32_t K, bool Loose, bool Gain>
+__attribute__((always_inline)) inline void abstainRange(const SegmentAbstainParams& p, const uint8_t* __restrict rgb,
+                                                        const uint8_t* model, const uint8_t* __restrict prob,
+                                                        const uint8_t* __restrict sil, const uint16_t* const* corr,
+                                                        uint8_t* __restrict out, size_t i0, size_t i1) {
   const size_t plane = size_t(p.groups) * 4;
   const uint8_t* __restrict col[K][3];
   const uint16_t* __restrict wt[K];
@@ -358,46 +420,67 @@ __attribute__((always_inline)) inline void abstainRange(const SegmentAbstainPara
     for (uint32_t c = 0; c < 3; ++c) col[k][c] = model + (3 * k + c) * plane;
     wt[k] = reinterpret_cast<const uint16_t*>(model + 3 * size_t(K) * plane) + k * plane;
   }
+  const uint16_t* __restrict c0 = Gain ? corr[0] - i0 : nullptr;
+  const uint16_t* __restrict c1 = Gain ? corr[1] - i0 : nullptr;
+  const uint16_t* __restrict c2 = Gain ? corr[2] - i0 : nullptr;
   const uint32_t probMin = p.probMin, darkMax = p.darkMax, clipMin = p.clipMin, loose = p.looseMin2,
                  weightMin = p.weightMin;
   for (size_t i = i0; i < i1; ++i) {
     const uint32_t x0 = Loose ? rgb[3 * i] : 0, x1 = Loose ? rgb[3 * i + 1] : 0, x2 = Loose ? rgb[3 * i + 2] : 0;
-    uint32_t strongest = 0, hi = 0, clipped = 0, nearest = 0xFFFFFFFFu;
+    const uint32_t g0 = Gain ? c0[i] : HG_SEGMENT_GAIN_ONE, g1 = Gain ? c1[i] : HG_SEGMENT_GAIN_ONE,
+                   g2 = Gain ? c2[i] : HG_SEGMENT_GAIN_ONE;
+    const uint32_t dark0 = darkMax * g0, dark1 = darkMax * g1, dark2 = darkMax * g2;
+    const uint32_t clip0 = clipMin * g0, clip1 = clipMin * g1, clip2 = clipMin * g2;
+    uint32_t strongest = 0, dark = 0, clipped = 0, nearest = 0xFFFFFFFFu;
 #pragma GCC unroll 4
     for (uint32_t k = 0; k < K; ++k) {
       const uint32_t w = wt[k][i];
       const uint32_t v0 = col[k][0][i], v1 = col[k][1][i], v2 = col[k][2][i];
       const uint32_t d0 = v0 > x0 ? v0 - x0 : x0 - v0, d1 = v1 > x1 ? v1 - x1 : x1 - v1, d2 = v2 > x2 ? v2 - x2 : x2 - v2;
       const uint32_t dd = d0 * d0 + d1 * d1 + d2 * d2;
-      const uint32_t mx = std::max(v0, std::max(v1, v2));
-      const uint32_t cl = (v0 >= clipMin ? 1u : 0u) + (v1 >= clipMin ? 1u : 0u) + (v2 >= clipMin ? 1u : 0u);
+      const uint32_t s0 = v0 * HG_SEGMENT_GAIN_ONE, s1 = v1 * HG_SEGMENT_GAIN_ONE, s2 = v2 * HG_SEGMENT_GAIN_ONE;
+      const uint32_t dk = (s0 < dark0 && s1 < dark1 && s2 < dark2) ? 1u : 0u;
+      const uint32_t cl = (s0 >= clip0 ? 1u : 0u) + (s1 >= clip1 ? 1u : 0u) + (s2 >= clip2 ? 1u : 0u);
       const uint32_t cand = w >= weightMin ? dd : 0xFFFFFFFFu;
       nearest = std::min(nearest, cand);
       const bool stronger = w > strongest;
       strongest = stronger ? w : strongest;
-      hi = stronger ? mx : hi;
+      dark = stronger ? dk : dark;
       clipped = stronger ? cl : clipped;
     }
-    const bool range = strongest != 0 && (hi < darkMax || clipped >= 2);
+    const bool range = strongest != 0 && (dark != 0 || clipped >= 2);
     const bool unsure = prob[i] >= probMin || (Loose && nearest > loose) || range;
     out[i] = sil[i] == 0 && unsure ? 255 : 0;
   }
 }
 
-template <uint32_t K, bool Loose>
+template <uint32_t K, bool Loose, bool Gain>
 void abstainPlain(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model, const uint8_t* prob,
-                  const uint8_t* sil, uint8_t* out, size_t i0, size_t i1) {
-  abstainRange<K, Loose>(p, rgb, model, prob, sil, out, i0, i1);
+                  const uint8_t* sil, const uint16_t* const* corr, uint8_t* out, size_t i0, size_t i1) {
+  abstainRange<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
 }
 
 #if defined(__x86_64__)
-template <uint32_t K, bool Loose>
-__attribute__((target("avx2"))) void abstainAvx2(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model,
-                                                 const uint8_t* prob, const uint8_t* sil, uint8_t* out, size_t i0,
-                                                 size_t i1) {
-  abstainRange<K, Loose>(p, rgb, model, prob, sil, out, i0, i1);
+template <uint32_t K, bool Loose, bool Gain>
+__attribute__((target("avx2"))) void abstainAvx2(const SegmentAbstainParams& p, const uint8_t* rgb,
+                                                 const uint8_t* model, const uint8_t* prob, const uint8_t* sil,
+                                                 const uint16_t* const* corr, uint8_t* out, size_t i0, size_t i1) {
+  abstainRange<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
 }
 #endif
+
+template <uint32_t K, bool Loose, bool Gain>
+void abstainChoose(bool avx2, const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model,
+                   const uint8_t* prob, const uint8_t* sil, const uint16_t* const* corr, uint8_t* out, size_t i0,
+                   size_t i1) {
+#if defined(__x86_64__)
+  if (avx2) return abstainAvx2<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
+#endif
+  (void)avx2;
+  abstainPlain<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
+}
+
+}  // namespace
 
 void segmentAbstainFast(const CpuKernelArgs& a) {
   const auto& p = a.param<SegmentAbstainParams>();
@@ -418,13 +501,21 @@ void segmentAbstainFast(const CpuKernelArgs& a) {
   const bool loose = p.looseMin2 != 0xFFFFFFFFu;
   auto run = [&](auto k) {
     constexpr uint32_t K = decltype(k)::value;
-#if defined(__x86_64__)
-    if (avx2) {
-      (loose ? abstainAvx2<K, true> : abstainAvx2<K, false>)(p, rgb, model, prob, sil, out, i0, i1);
+    if (p.tileShift == 0) {
+      (loose ? abstainChoose<K, true, false> : abstainChoose<K, false, false>)(avx2, p, rgb, model, prob, sil, nullptr,
+                                                                              out, i0, i1);
       return;
     }
-#endif
-    (loose ? abstainPlain<K, true> : abstainPlain<K, false>)(p, rgb, model, prob, sil, out, i0, i1);
+    const uint32_t* gains = a.buffers[5].as<const uint32_t>();
+    thread_local std::vector<uint16_t> corr;
+    thread_local std::vector<uint32_t> column;
+    corr.resize(size_t(p.width) * 3);
+    uint16_t* c[3] = {corr.data(), corr.data() + p.width, corr.data() + 2 * size_t(p.width)};
+    forRowPieces(i0, i1, p.width, [&](size_t i, uint32_t x0, uint32_t x1, uint32_t y) {
+      gainRow(gains, p.tileShift, p.tilesX, p.tilesY, y, x0, x1, c, column);
+      (loose ? abstainChoose<K, true, true> : abstainChoose<K, false, true>)(avx2, p, rgb, model, prob, sil, c, out, i,
+                                                                            i + (x1 - x0));
+    });
   };
   switch (p.patterns) {
     case 1: run(std::integral_constant<uint32_t, 1>{}); break;

@@ -9,5 +9,6 @@ namespace hg {
 void segmentBnnFast(const CpuKernelArgs& a);
 void segmentSpatialFast(const CpuKernelArgs& a);
 void segmentAbstainFast(const CpuKernelArgs& a);
+void segmentCompensateFast(const CpuKernelArgs& a);
 
 }  // namespace hg

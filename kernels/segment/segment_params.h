@@ -70,6 +70,9 @@ HG_STRUCT(SegmentSpatialParams) {
 // kernel only); or where every channel of the model's strongest background pattern is below
 // darkMax, or two of them at least clipMin (segment.h states the rules and why they are
 // conservative).
+// With gain compensation (tileShift != 0, buffer 5 the gains of segment.gain) the dark and clip
+// rules test the pattern as the sensor delivers it now: each channel divided by the pixel's
+// correction factor.
 HG_STRUCT(SegmentAbstainParams) {
   hg_uint pixels;
   hg_uint groups;
@@ -79,6 +82,50 @@ HG_STRUCT(SegmentAbstainParams) {
   hg_uint clipMin;    // 256: the rule is off
   hg_uint looseMin2;  // squared RGB distance; 0xFFFFFFFF: the rule is off
   hg_uint weightMin;  // patterns below this weight (of 65535) do not vouch for a colour
+  hg_uint width;
+  hg_uint tileShift;  // 0: no gain compensation (buffer 5 is not read)
+  hg_uint tilesX;
+  hg_uint tilesY;
+};
+
+// Gain compensation: the frame is divided by a smooth per-channel gain field before the BNN sees
+// it, so global and regional brightness changes (a lamp drifting or switched, a cloud, a camera's
+// auto-exposure) do not turn the background into foreground. The image is cut into tiles of
+// 2^tileShift pixels a side; each tile's correction (model / sensor, of HG_SEGMENT_GAIN_ONE per
+// channel) is the ratio of the sensor's values to the model's strongest patterns over the tile's
+// confidently background pixels whose brightness ratio lies within a bin of the tile's median
+// ratio (robust to a person entering: up to half of the samples may be anything). Tiles with too
+// few such pixels, or whose samples do not agree (fewer than three quarters near the median),
+// keep their last correction.
+#define HG_SEGMENT_GAIN_BINS 24u
+#define HG_SEGMENT_GAIN_ONE 1024u
+#define HG_SEGMENT_GAIN_MIN 128u   // corrections are clamped to [1/8, 8]
+#define HG_SEGMENT_GAIN_MAX 8192u
+#define HG_SEGMENT_GAIN_WORDS 4u   // per tile: correction R, G, B, samples used
+
+// segment.gain: buffers 0 frame (as the sensor delivers it), 1 robot mask, 2 previous silhouette,
+// 3 model (before this frame's update), 4 gains (read-write, HG_SEGMENT_GAIN_WORDS per tile,
+// row-major). One invocation per tile.
+// segment.compensate: buffers 0 frame, 1 gains, 2 compensated frame (out): each channel times the
+// bilinearly interpolated correction of the four nearest tile centres. One invocation per group of
+// four pixels.
+HG_STRUCT(SegmentGainParams) {
+  hg_uint width;
+  hg_uint height;
+  hg_uint pixels;
+  hg_uint groups;
+  hg_uint patterns;
+  hg_uint tileShift;  // tiles of 2^tileShift pixels a side (3..8)
+  hg_uint tilesX;
+  hg_uint tilesY;
+  hg_uint firstFrame;   // 1: write unit corrections
+  hg_uint hasMask;
+  hg_uint hasPrevious;
+  hg_uint weightMin;    // a pattern vouches for the background from this weight (of 65535) on
+  hg_uint lumMin;       // and from this sum of its channels on (dark patterns carry no ratio)
+  hg_uint clipMax;      // sensor and pattern channels at or above this are clipped: not sampled
+  hg_uint countMin;     // samples a tile needs for a new correction
+  hg_uint sampleShift;  // every 2^sampleShift-th pixel in x and y is sampled
 };
 
 #endif

@@ -42,6 +42,8 @@ void SegmentOptions::validate() const {
   require(abstainProbability > 0 && abstainProbability <= 1, "abstention probability must be in (0, 1]");
   require(darkLevel <= 255, "dark level must be 0..255");
   require(clipLevel >= 1 && clipLevel <= 256, "clip level must be 1..256");
+  require(gainTile == 0 || (gainTile >= 8 && gainTile <= 128 && (gainTile & (gainTile - 1)) == 0),
+          "gain tile must be 0 (off) or a power of two in [8, 128] pixels");
   require(abstainDistance >= 0 && abstainDistance <= 442, "abstention distance must be in [0, 442] levels");
   const int hx = 2 * robotColour[0] - robotColour[1] - robotColour[2];
   const int hy = robotColour[1] - robotColour[2];
@@ -87,9 +89,53 @@ SegmentBnnParams segmentBnnParams(const SegmentOptions& o, uint32_t pixels, uint
   return p;
 }
 
-SegmentAbstainParams segmentAbstainParams(const SegmentOptions& o, uint32_t pixels) {
+namespace {
+
+uint32_t tileShiftOf(uint32_t tile) {
+  uint32_t s = 0;
+  while ((1u << s) < tile) ++s;
+  return s;
+}
+
+}  // namespace
+
+SegmentGainParams segmentGainParams(const SegmentOptions& o, uint32_t width, uint32_t height, uint64_t frame,
+                                    bool hasMask) {
+  SegmentGainParams p{};
+  p.width = width;
+  p.height = height;
+  p.pixels = width * height;
+  p.groups = segmentGroups(p.pixels);
+  p.patterns = o.patterns;
+  p.tileShift = tileShiftOf(std::max(8u, o.gainTile));
+  const uint32_t T = 1u << p.tileShift;
+  p.tilesX = (width + T - 1) / T;
+  p.tilesY = (height + T - 1) / T;
+  p.firstFrame = frame == 0 ? 1 : 0;
+  p.hasMask = hasMask ? 1 : 0;
+  p.hasPrevious = frame > 0 ? 1 : 0;
+  p.weightMin = 65535 / 4;
+  p.lumMin = 48;   // 16 a channel: darker patterns quantise the ratio too coarsely
+  p.clipMax = 250;
+  p.sampleShift = 1;
+  // A quarter of a full tile's samples: a tile mostly hidden by people, the robot or clipping
+  // keeps its last correction rather than trust a few pixels.
+  const uint32_t side = T >> p.sampleShift;
+  p.countMin = std::max(4u, side * side / 4);
+  return p;
+}
+
+SegmentAbstainParams segmentAbstainParams(const SegmentOptions& o, uint32_t width, uint32_t height) {
+  const uint32_t pixels = width * height;
   SegmentAbstainParams p{};
   p.pixels = pixels;
+  p.width = width;
+  if (o.gainTile != 0) {
+    const SegmentGainParams g = segmentGainParams(o, width, height, 1, false);
+    p.tileShift = g.tileShift;
+    p.tilesX = g.tilesX;
+    p.tilesY = g.tilesY;
+  }
   p.groups = segmentGroups(pixels);
   p.patterns = o.patterns;
   p.probMin = o.abstainProbability >= 1 ? 256u : std::clamp(uint32_t(std::ceil(o.abstainProbability * 255.0)), 1u, 255u);
@@ -118,6 +164,44 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
   const ResourceHandle prevSil = graph.previous(silhouette);
   ResourceHandle prob = graph.createTransient(prefix + ".probability0", size_t(groups) * 4);
   const bool hasMask = mask.valid();
+  ResourceHandle gains;
+  if (options.gainTile != 0) {
+    // The corrections are estimated from the sensor's frame against the model as it stood before
+    // this frame, then divided out; everything after sees the compensated frame.
+    const SegmentGainParams gp0 = segmentGainParams(options, width, height, 0, hasMask);
+    const uint32_t tiles = gp0.tilesX * gp0.tilesY;
+    gains = graph.createPersistent(prefix + ".gains", size_t(tiles) * HG_SEGMENT_GAIN_WORDS * 4);
+    const Groups tileGrid{groupsFor(tiles, HG_SEGMENT_LOCAL_X), 1, 1};
+    graph.addPass(
+        prefix + ".gain",
+        [&](PassBuilder& b) {
+          b.read(frame);
+          if (hasMask) b.read(mask);
+          b.read(prevSil);
+          b.read(model);
+          b.readWrite(gains);
+          b.kernel("segment.gain");
+        },
+        [=, gainsOut = ResourceHandle{gains.id, gains.version + 1}](PassContext& ctx) {
+          ctx.dispatch("segment.gain", tileGrid, {frame, hasMask ? mask : prevSil, prevSil, model, gainsOut},
+                       segmentGainParams(options, width, height, *frameIndex, hasMask));
+        });
+    gains = ResourceHandle{gains.id, gains.version + 1};
+    const ResourceHandle comp0 = graph.createTransient(prefix + ".compensated", size_t(groups) * 12);
+    const ResourceHandle comp{comp0.id, comp0.version + 1};
+    graph.addPass(
+        prefix + ".compensate",
+        [&](PassBuilder& b) {
+          b.read(frame);
+          b.read(gains);
+          b.write(comp0);
+          b.kernel("segment.compensate");
+        },
+        [=](PassContext& ctx) {
+          ctx.dispatch("segment.compensate", grid, {frame, gains, comp}, segmentGainParams(options, width, height, 1, hasMask));
+        });
+    frame = comp;
+  }
   graph.addPass(
       prefix + ".bnn",
       [&](PassBuilder& b) {
@@ -164,28 +248,33 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
         });
     prob = out;
   }
-  return {prob, silOut, bnnProb, ResourceHandle{model.id, model.version + 1}};
+  return {frame, gains, prob, silOut, bnnProb, ResourceHandle{model.id, model.version + 1}};
 }
 
 ResourceHandle addSegmentAbstainPass(FrameGraph& graph, const std::string& prefix, const SegmentOptions& options,
-                                     uint32_t width, uint32_t height, ResourceHandle frame, const SegmentHandles& seg) {
+                                     uint32_t width, uint32_t height, const SegmentHandles& seg) {
   const uint32_t pixels = width * height;
   const uint32_t groups = segmentGroups(pixels);
   const Groups grid{groupsFor(groups, HG_SEGMENT_LOCAL_X), 1, 1};
   const ResourceHandle out0 = graph.createTransient(prefix + ".abstention", size_t(groups) * 4);
   const ResourceHandle out{out0.id, out0.version + 1};
-  const SegmentAbstainParams ap = segmentAbstainParams(options, pixels);
+  const SegmentAbstainParams ap = segmentAbstainParams(options, width, height);
   graph.addPass(
       prefix + ".abstain",
       [&](PassBuilder& b) {
-        b.read(frame);
+        b.read(seg.frame);
         b.read(seg.model);
         b.read(seg.probability);
         b.read(seg.silhouette);
+        if (seg.gains.valid()) b.read(seg.gains);
         b.write(out0);
         b.kernel("segment.abstain");
       },
-      [=](PassContext& ctx) { ctx.dispatch("segment.abstain", grid, {frame, seg.model, seg.probability, seg.silhouette, out}, ap); });
+      [=](PassContext& ctx) {
+        // Without compensation binding 5 is not read; the model stands in for it.
+        ctx.dispatch("segment.abstain", grid,
+                     {seg.frame, seg.model, seg.probability, seg.silhouette, out, seg.gains.valid() ? seg.gains : seg.model}, ap);
+      });
   return out;
 }
 

@@ -12,6 +12,8 @@
 #if HG_HAVE_SPIRV
 #include "segment/segment_abstain.spv.h"
 #include "segment/segment_bnn.spv.h"
+#include "segment/segment_compensate.spv.h"
+#include "segment/segment_gain.spv.h"
 #include "segment/segment_spatial.spv.h"
 #endif
 
@@ -84,9 +86,17 @@ void spatialInvocation(const SegmentSpatialParams& p, const uint8_t* in, const u
   }
 }
 
+// Pixel (x, y)'s correction in channel ch from a tile grid of gains (segment.gain's layout).
+uint32_t correctionAt(const uint32_t* gains, uint32_t shift, uint32_t tilesX, uint32_t tilesY, uint32_t x,
+                      uint32_t y, uint32_t ch) {
+  const SegGainAxis ax = segGainAxis(x, shift, tilesX), ay = segGainAxis(y, shift, tilesY);
+  auto at = [&](uint32_t tx, uint32_t ty) { return gains[(ty * tilesX + tx) * HG_SEGMENT_GAIN_WORDS + ch]; };
+  return segGainMix(ax, ay, shift, at(ax.t0, ay.t0), at(ax.t1, ay.t0), at(ax.t0, ay.t1), at(ax.t1, ay.t1));
+}
+
 // Invocation g of segment.abstain.
 void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model, const uint8_t* prob,
-                       const uint8_t* sil, uint8_t* out, uint32_t g) {
+                       const uint8_t* sil, const uint32_t* gains, uint8_t* out, uint32_t g) {
   if (g >= p.groups) return;
   const size_t plane = size_t(p.groups) * 4;
   for (uint32_t j = 0; j < 4; ++j) {
@@ -95,8 +105,83 @@ void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* rgb, const 
       out[i] = 0;
       continue;
     }
+    uint32_t c[3] = {HG_SEGMENT_GAIN_ONE, HG_SEGMENT_GAIN_ONE, HG_SEGMENT_GAIN_ONE};
+    if (p.tileShift != 0)
+      for (uint32_t ch = 0; ch < 3; ++ch)
+        c[ch] = correctionAt(gains, p.tileShift, p.tilesX, p.tilesY, uint32_t(i % p.width), uint32_t(i / p.width), ch);
     const SegPixel m = loadPixel(model, plane, p.patterns, i);
-    out[i] = segAbstains(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], prob[i], sil[i] != 0) ? 255 : 0;
+    out[i] = segAbstains(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], prob[i], sil[i] != 0, c[0], c[1], c[2]) ? 255
+                                                                                                                  : 0;
+  }
+}
+
+// Invocation t of segment.gain: tile t's corrections (segment_params.h).
+void gainInvocation(const SegmentGainParams& p, const uint8_t* rgb, const uint8_t* mask, const uint8_t* prev,
+                    const uint8_t* model, uint32_t* gains, uint32_t t) {
+  if (t >= p.tilesX * p.tilesY) return;
+  uint32_t* out = gains + size_t(t) * HG_SEGMENT_GAIN_WORDS;
+  if (p.firstFrame) {
+    out[0] = out[1] = out[2] = HG_SEGMENT_GAIN_ONE;
+    out[3] = 0;
+    return;
+  }
+  const size_t plane = size_t(p.groups) * 4;
+  const uint32_t T = 1u << p.tileShift, step = 1u << p.sampleShift;
+  const uint32_t x0 = (t % p.tilesX) * T, y0 = (t / p.tilesX) * T;
+  const uint32_t x1 = std::min(p.width, x0 + T), y1 = std::min(p.height, y0 + T);
+  // Both passes visit the same samples; the second sums those near the first's median.
+  auto forSamples = [&](auto&& f) {
+    for (uint32_t y = y0; y < y1; y += step)
+      for (uint32_t x = x0; x < x1; x += step) {
+        const size_t i = size_t(y) * p.width + x;
+        const SegPixel m = loadPixel(model, plane, p.patterns, i);
+        const uint32_t r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+        const SegGainSample s = segGainSample(p, m, r, g, b, p.hasMask && mask[i] != 0, p.hasPrevious && prev[i] != 0);
+        if (s.ok) f(r, g, b, s, segGainBin(r + g + b, s.r + s.g + s.b));
+      }
+  };
+  SegGainHist h{};
+  uint32_t count = 0;
+  forSamples([&](uint32_t, uint32_t, uint32_t, const SegGainSample&, uint32_t bin) {
+    ++h.n[bin];
+    ++count;
+  });
+  out[3] = 0;
+  if (count < p.countMin) return;
+  const uint32_t med = segGainMedian(h, count);
+  uint32_t n = 0, sm[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
+  forSamples([&](uint32_t r, uint32_t g, uint32_t b, const SegGainSample& s, uint32_t bin) {
+    if (bin + 1 < med || bin > med + 1) return;
+    ++n;
+    sm[0] += s.r, sm[1] += s.g, sm[2] += s.b;
+    sr[0] += r, sr[1] += g, sr[2] += b;
+  });
+  const uint32_t lumRaw = sr[0] + sr[1] + sr[2];
+  if (lumRaw < 24 * n) return;  // too dark at the sensor for a ratio: keep the last corrections
+  // A tile lit unevenly by the change (a shadow's edge, a lamp's falloff) has no one ratio:
+  // unless three quarters of its samples agree with the median it keeps its corrections.
+  if (4 * n < 3 * count) return;
+  // too dark at the sensor for a ratio: keep the last corrections
+  const uint32_t lum = segGainCorrection(sm[0] + sm[1] + sm[2], lumRaw, 3 * n, HG_SEGMENT_GAIN_ONE);
+  for (uint32_t ch = 0; ch < 3; ++ch) out[ch] = segGainCorrection(sm[ch], sr[ch], n, lum);
+  out[3] = n;
+}
+
+// Invocation g of segment.compensate.
+void compensateInvocation(const SegmentGainParams& p, const uint8_t* rgb, const uint32_t* gains, uint8_t* out,
+                          uint32_t g) {
+  if (g >= p.groups) return;
+  for (uint32_t j = 0; j < 4; ++j) {
+    const size_t i = size_t(g) * 4 + j;
+    for (uint32_t ch = 0; ch < 3; ++ch) {
+      uint32_t v = 0;
+      if (i < p.pixels) {
+        const uint32_t c = correctionAt(gains, p.tileShift, p.tilesX, p.tilesY, uint32_t(i % p.width),
+                                        uint32_t(i / p.width), ch);
+        v = segCompensate(rgb[3 * i + ch], c);
+      }
+      out[3 * i + ch] = uint8_t(v);
+    }
   }
 }
 
@@ -128,16 +213,44 @@ void abstainRef(const CpuKernelArgs& a) {
   const auto& p = a.param<SegmentAbstainParams>();
   forEachInvocation1D(a, [&](uint32_t g) {
     abstainInvocation(p, a.buffers[0].as<const uint8_t>(), a.buffers[1].as<const uint8_t>(),
-                      a.buffers[2].as<const uint8_t>(), a.buffers[3].as<const uint8_t>(), a.buffers[4].as<uint8_t>(), g);
+                      a.buffers[2].as<const uint8_t>(), a.buffers[3].as<const uint8_t>(),
+                      a.buffers[5].as<const uint32_t>(), a.buffers[4].as<uint8_t>(), g);
+  });
+}
+
+void gainRef(const CpuKernelArgs& a) {
+  const auto& p = a.param<SegmentGainParams>();
+  forEachInvocation1D(a, [&](uint32_t t) {
+    gainInvocation(p, a.buffers[0].as<const uint8_t>(), a.buffers[1].as<const uint8_t>(),
+                   a.buffers[2].as<const uint8_t>(), a.buffers[3].as<const uint8_t>(), a.buffers[4].as<uint32_t>(), t);
+  });
+}
+
+void compensateRef(const CpuKernelArgs& a) {
+  const auto& p = a.param<SegmentGainParams>();
+  forEachInvocation1D(a, [&](uint32_t g) {
+    compensateInvocation(p, a.buffers[0].as<const uint8_t>(), a.buffers[1].as<const uint32_t>(),
+                         a.buffers[2].as<uint8_t>(), g);
   });
 }
 
 }  // namespace
 
 void segmentAbstainReference(const SegmentAbstainParams& p, const uint8_t* rgb, const uint32_t* model,
-                             const uint8_t* probability, const uint8_t* silhouette, uint8_t* abstain) {
+                             const uint8_t* probability, const uint8_t* silhouette, const uint32_t* gains,
+                             uint8_t* abstain) {
   for (uint32_t g = 0; g < p.groups; ++g)
-    abstainInvocation(p, rgb, reinterpret_cast<const uint8_t*>(model), probability, silhouette, abstain, g);
+    abstainInvocation(p, rgb, reinterpret_cast<const uint8_t*>(model), probability, silhouette, gains, abstain, g);
+}
+
+void segmentGainReference(const SegmentGainParams& p, const uint8_t* rgb, const uint8_t* mask,
+                          const uint8_t* prevSilhouette, const uint32_t* model, uint32_t* gains) {
+  for (uint32_t t = 0; t < p.tilesX * p.tilesY; ++t)
+    gainInvocation(p, rgb, mask, prevSilhouette, reinterpret_cast<const uint8_t*>(model), gains, t);
+}
+
+void segmentCompensateReference(const SegmentGainParams& p, const uint8_t* rgb, const uint32_t* gains, uint8_t* out) {
+  for (uint32_t g = 0; g < p.groups; ++g) compensateInvocation(p, rgb, gains, out, g);
 }
 
 void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask,
@@ -157,6 +270,11 @@ SegmentReference::SegmentReference(const SegmentOptions& options, uint32_t width
   const size_t plane = size_t(segmentGroups(width * height)) * 4;
   model_.assign(segmentModelBytes(options_, width * height) / 4, 0);
   rgb_.assign(plane * 3, 0);
+  if (options_.gainTile != 0) {
+    raw_.assign(plane * 3, 0);
+    const SegmentGainParams gp = segmentGainParams(options_, width, height, 0, false);
+    gains_.assign(size_t(gp.tilesX) * gp.tilesY * HG_SEGMENT_GAIN_WORDS, 0);
+  }
   mask_.assign(plane, 0);
   probability_.assign(plane, 0);
   silhouette_.assign(plane, 0);
@@ -167,8 +285,15 @@ SegmentReference::SegmentReference(const SegmentOptions& options, uint32_t width
 
 void SegmentReference::run(const uint8_t* rgb, const uint8_t* mask) {
   const uint32_t pixels = width_ * height_;
-  std::memcpy(rgb_.data(), rgb, size_t(pixels) * 3);
   if (mask) std::memcpy(mask_.data(), mask, pixels);
+  if (options_.gainTile != 0) {
+    std::memcpy(raw_.data(), rgb, size_t(pixels) * 3);
+    const SegmentGainParams gp = segmentGainParams(options_, width_, height_, frame_, mask != nullptr);
+    segmentGainReference(gp, raw_.data(), mask_.data(), silhouette_.data(), model_.data(), gains_.data());
+    segmentCompensateReference(gp, raw_.data(), gains_.data(), rgb_.data());
+  } else {
+    std::memcpy(rgb_.data(), rgb, size_t(pixels) * 3);
+  }
   const SegmentBnnParams bp = segmentBnnParams(options_, pixels, frame_, mask != nullptr);
   segmentBnnReference(bp, rgb_.data(), mask_.data(), silhouette_.data(), model_.data(), scratch_.data());
   SegmentSpatialParams sp{};
@@ -184,8 +309,9 @@ void SegmentReference::run(const uint8_t* rgb, const uint8_t* mask) {
     segmentSpatialReference(sp, scratch_.data(), table_.data(), probability_.data(), silhouette_.data());
     if (it + 1 < passes) std::swap(scratch_, probability_);
   }
-  segmentAbstainReference(segmentAbstainParams(options_, pixels), rgb_.data(), model_.data(), probability_.data(),
-                          silhouette_.data(), abstention_.data());
+  segmentAbstainReference(segmentAbstainParams(options_, width_, height_), rgb_.data(), model_.data(),
+                          probability_.data(), silhouette_.data(), gains_.empty() ? nullptr : gains_.data(),
+                          abstention_.data());
   ++frame_;
 }
 
@@ -215,14 +341,32 @@ void registerSegmentKernels(KernelRegistry& r) {
   abstain.cpuReference = abstainRef;
   abstain.cpuFast = segmentAbstainFast;
   abstain.openclEntry = "segment_abstain";
+  abstain.bufferCount = 6;
+  KernelDesc gain = bnn;
+  gain.name = "segment.gain";
+  gain.bufferCount = 5;
+  gain.paramBytes = sizeof(SegmentGainParams);
+  gain.cpuReference = gainRef;
+  gain.cpuFast = nullptr;
+  gain.openclEntry = "segment_gain";
+  KernelDesc compensate = gain;
+  compensate.name = "segment.compensate";
+  compensate.bufferCount = 3;
+  compensate.cpuReference = compensateRef;
+  compensate.cpuFast = segmentCompensateFast;
+  compensate.openclEntry = "segment_compensate";
 #if HG_HAVE_SPIRV
   bnn.spirv = hg_spv_segment_bnn;
   spatial.spirv = hg_spv_segment_spatial;
   abstain.spirv = hg_spv_segment_abstain;
+  gain.spirv = hg_spv_segment_gain;
+  compensate.spirv = hg_spv_segment_compensate;
 #endif
   r.add(std::move(bnn));
   r.add(std::move(spatial));
   r.add(std::move(abstain));
+  r.add(std::move(gain));
+  r.add(std::move(compensate));
 }
 
 }  // namespace
