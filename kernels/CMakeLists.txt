@@ -1,7 +1,7 @@
 hg_kernel_family(NAME util GLSL_KERNELS empty iota add groups_for OPENCL)
 hg_kernel_family(NAME quadtree GLSL_KERNELS base reduce OPENCL)
 hg_kernel_family(NAME raster GLSL_KERNELS triangles OPENCL)
-hg_kernel_family(NAME segment GLSL_KERNELS bnn spatial abstain gain compensate OPENCL)
+hg_kernel_family(NAME segment GLSL_KERNELS bnn spatial abstain gain compensate event OPENCL)
 hg_kernel_family(NAME octree GLSL_KERNELS check scan emit robot OPENCL)
 
 get_property(blobs GLOBAL PROPERTY HG_KERNEL_BLOBS)

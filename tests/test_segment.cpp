@@ -62,7 +62,7 @@ TEST(SegmentKernel, ActivationIsAGaussianWithinTolerance) {
   SegmentOptions o;
   for (double sigma : {2.0, 8.0, 20.0}) {
     o.sigma = sigma;
-    const SegmentBnnParams p = segmentBnnParams(o, 1, 5, false);
+    const SegmentBnnParams p = segmentBnnParams(o, 1, 1, 5, false);
     uint32_t prev = 65535;
     for (uint32_t d = 0; d < 256; ++d) {
       const uint32_t a = segActivation(p, d, 0, 0);
@@ -79,7 +79,7 @@ TEST(SegmentKernel, RobotHueModelSeparatesTheArmFromSkinAndShirts) {
   SegmentOptions o;
   o.robotHue = true;
   o.robotColour = {242, 140, 26};
-  const SegmentBnnParams p = segmentBnnParams(o, 1, 5, true);
+  const SegmentBnnParams p = segmentBnnParams(o, 1, 1, 5, true);
   // The arm lit, in shade and bright; skin, a blue shirt, grey trousers, the grey floor.
   EXPECT_TRUE(segRobotLike(p, 242, 140, 26));
   EXPECT_TRUE(segRobotLike(p, 107, 57, 9));
@@ -90,7 +90,7 @@ TEST(SegmentKernel, RobotHueModelSeparatesTheArmFromSkinAndShirts) {
   EXPECT_FALSE(segRobotLike(p, 133, 133, 128));
   EXPECT_FALSE(segRobotLike(p, 20, 12, 2));  // too dark to have a hue
   o.robotHue = false;
-  EXPECT_FALSE(segRobotLike(segmentBnnParams(o, 1, 5, true), 242, 140, 26));
+  EXPECT_FALSE(segRobotLike(segmentBnnParams(o, 1, 1, 5, true), 242, 140, 26));
 }
 
 TEST(SegmentBehaviour, NoisyDriftingBackgroundStaysQuiet) {
@@ -204,7 +204,9 @@ TEST(SegmentBehaviour, SpatialNetworkFillsHolesAndRemovesSpecks) {
 TEST(SegmentBehaviour, GainCompensationHoldsTheBackgroundThroughALightStep) {
   auto run = [](uint32_t tile) {
     SegmentOptions o = options30fps();
-    o.gainTile = tile;
+    o.gainTile = tile ? tile : 64;
+    o.gainCompensation = tile != 0;
+    o.lightEvents = false;
     o.darkLevel = 80;  // the dimmed background's brightest channel stays below this, the lit one's not
     SegmentReference ref(o, W, H);
     struct Out {
@@ -233,6 +235,46 @@ TEST(SegmentBehaviour, GainCompensationHoldsTheBackgroundThroughALightStep) {
   // Dark by the sensor's reading after the step: the dimmed patterns' pixels abstain.
   EXPECT_LT(on.abstainLit, N / 4);
   EXPECT_GT(on.abstainDim, on.abstainLit + N / 8);
+}
+
+// A light event (the view to 50 % at once) re-learns the background that was background the frame
+// before, in that frame; a person standing in view since before keeps his model and stays
+// foreground, even one whose colours are the background's relit; without events the background
+// stays foreground.
+TEST(SegmentBehaviour, LightEventRelearnsTheBackgroundNotAStandingPerson) {
+  auto run = [](bool events) {
+    SegmentOptions o = options30fps();
+    o.gainTile = 8;
+    o.lightEvents = events;
+    SegmentReference ref(o, W, H);
+    size_t fgAfter = 0, personMissed = 0;
+    for (uint32_t f = 0; f < 200; ++f) {
+      const double light = f < 120 ? 1.0 : 0.5;
+      Frame fr = background(f, light);
+      // The hardest person for the rule: the background's own colours at 60 % (a relit match of
+      // every pattern behind him), kept by having been foreground the frame before.
+      const Frame dim = background(f, 0.6 * light);
+      for (uint32_t i = 0; i < N; ++i)
+        if (f >= 60 && inBox(i, 8, 4, 20, 22)) std::copy_n(&dim.rgb[3 * i], 3, &fr.rgb[3 * i]);
+      ref.run(fr.rgb.data(), nullptr);
+      if (f < 122) continue;
+      size_t outside = 0, missed = 0;
+      for (uint32_t i = 0; i < N; ++i) {
+        const bool person = inBox(i, 8, 4, 20, 22), fg = ref.silhouette()[i] != 0;
+        outside += !person && fg;
+        missed += person && !fg;
+      }
+      fgAfter = std::max(fgAfter, outside);
+      personMissed = std::max(personMissed, missed);
+    }
+    return std::pair(fgAfter, personMissed);
+  };
+  const auto [offFg, offMissed] = run(false);
+  const auto [onFg, onMissed] = run(true);
+  EXPECT_GT(offFg, N / 3);
+  EXPECT_LE(onFg, N / 50);
+  EXPECT_LE(onMissed, 4u);  // the corners the spatial network rounds off
+  EXPECT_LE(offMissed, 4u);
 }
 
 TEST(SegmentOptionsTest, BadOptionsAreInputErrors) {

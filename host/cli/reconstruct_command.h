@@ -24,7 +24,8 @@ struct ReconstructArgs {
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
   bool noAbstain = false;
-  uint32_t gainTile = 0;  // SegmentOptions::gainTile (experimental, bench/README.md)
+  uint32_t gainTile = 64;  // SegmentOptions::gainTile, gainCompensation, lightEvents
+  bool gainCompensation = false, lightEvents = false;
   uint32_t freeVotes = 2;
   bool failOnFalseNegative = false;
 };

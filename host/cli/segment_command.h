@@ -13,10 +13,10 @@ namespace hg {
 struct SegmentArgs {
   std::string dataset, video, images, out, backend = "cpu", report, peers;
   int camera = -1;
-  uint32_t frames = 0, stripFrames = 4, patterns = 3, spatial = 2, gainTile = 0;
+  uint32_t frames = 0, stripFrames = 4, patterns = 3, spatial = 2, gainTile = 64;
   int training = -1;  // -1: 1.5 s of the input's frame rate
   double sigma = 10, fps = 0;
-  bool noRobotHue = false, noSilhouettes = false;
+  bool noRobotHue = false, noSilhouettes = false, gainCompensation = false, lightEvents = false;
 };
 
 CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& args);

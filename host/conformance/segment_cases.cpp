@@ -36,8 +36,9 @@ void makeFrame(SegPattern pattern, uint32_t w, uint32_t h, uint32_t f, std::vect
   const int rx0 = int(w / 2) - int(f * w / 20), rx1 = rx0 + int(w / 4) + 1;  // the robot moving left
   const int ry0 = int(h / 3), ry1 = ry0 + int(h / 3) + 1;
   const double gain = 1.0 + 0.02 * std::sin(0.7 * f);  // lighting drift
-  // Light: from frame 5 the left part of the image darkens to 55 % and the right brightens to
-  // 125 % (a lamp switched, with a soft edge between), so compensation has work in every tile.
+  // Light: at frame 4 the whole view drops to 45 % (a lamp switched off: a light event), from
+  // frame 5 on its left part darkens further and its right brightens (a soft edge between), so
+  // compensation has work in every tile.
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
@@ -59,7 +60,7 @@ void makeFrame(SegPattern pattern, uint32_t w, uint32_t h, uint32_t f, std::vect
         case SegPattern::Flat: put(90, 120, 100); break;
         case SegPattern::Light: {
           const double t = std::clamp((double(x) - 0.4 * w) / (0.2 * w + 1), 0.0, 1.0);
-          const double k = f < 5 ? 1.0 : 0.55 + 0.7 * t;
+          const double k = f < 4 ? 1.0 : f < 5 ? 0.45 : 0.45 * (0.8 + 0.5 * t);
           const bool person = f >= 3 && int(x) >= fx0 && int(x) < fx1 && int(y) >= fy0 && int(y) < fy1;
           if (person)
             put(200, 60, 40);
@@ -102,6 +103,7 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
   SegmentReference ref(opt, w, h);
   std::vector<uint8_t> rgb, mask;
   const size_t pixels = size_t(w) * h;
+  bool eventSeen = false;
   for (uint32_t f = 0; f < frames; ++f) {
     makeFrame(pattern, w, h, f, rgb, mask);
     node.step(rgb.data(), withMask ? mask.data() : nullptr);
@@ -116,6 +118,11 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
         return at + describeByte("abstention", i, w, node.abstention()[i], ref.abstention()[i]);
     }
     const std::vector<uint32_t> gains = node.gains();
+    if (opt.lightEvents && !ref.gains().empty()) {
+      const SegmentGainParams gp = segmentGainParams(opt, w, h, f, withMask);
+      const uint32_t* ev = &ref.gains()[size_t(gp.tilesX) * gp.tilesY * HG_SEGMENT_GAIN_WORDS];
+      eventSeen = eventSeen || ev[0] != 0;
+    }
     if (gains != ref.gains()) {
       for (size_t i = 0; i < gains.size(); ++i)
         if (gains[i] != ref.gains()[i])
@@ -124,6 +131,10 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
       return at + "gain buffer sizes differ";
     }
   }
+  // The light pattern must exercise segment.bnn's re-learning branch wherever a tile is large
+  // enough to hold a median.
+  if (pattern == SegPattern::Light && opt.lightEvents && segmentGainStats(opt) && w * h >= 64 * 48 && !eventSeen)
+    return "no light event fired on the light pattern";
   const std::vector<uint8_t> got = node.model();
   const auto* want = reinterpret_cast<const uint8_t*>(ref.model().data());
   for (size_t i = 0; i < got.size(); ++i)
@@ -145,6 +156,8 @@ void addSegmentCases(const AddCase& add) {
   standard.robotHue = true;
   standard.trainingFrames = 3;
   standard.gainTile = 64;
+  standard.gainCompensation = true;
+  standard.lightEvents = true;
   SegmentOptions single = standard;
   single.patterns = 1;
   single.spatialIterations = 0;
@@ -161,7 +174,8 @@ void addSegmentCases(const AddCase& add) {
   single.abstainProbability = 1;
   single.darkLevel = 0;
   single.gainTile = 0;
-  four.gainTile = 8;  // several tiles even on the small images
+  four.gainTile = 8;  // several tiles even on the small images; light events without compensation
+  four.lightEvents = true;
   const Mode modes[] = {{"K3 spatial2", standard}, {"K1 no-spatial", single}, {"K4 spatial1 sigma3", four}};
   const SegPattern patterns[] = {SegPattern::Scene, SegPattern::Noise, SegPattern::Flat, SegPattern::Full,
                                  SegPattern::Light};

@@ -8,12 +8,14 @@ inline uint setByte(uint w, uint j, uint v) { return (w & ~(255u << (8u * j))) |
 
 __attribute__((reqd_work_group_size(HG_SEGMENT_LOCAL_X, 1, 1)))
 kernel void segment_bnn(global const uint* frameWords, global const uint* maskWords, global const uint* prevWords,
-                        global uint* model, global uint* probWords, const SegmentBnnParams p) {
+                        global uint* model, global uint* probWords, global const uint* gainWords,
+                        const SegmentBnnParams p) {
   const uint g = get_global_id(0);
   if (g >= p.groups) return;
   const uint f[3] = {frameWords[3u * g], frameWords[3u * g + 1u], frameWords[3u * g + 2u]};
   const uint maskW = p.hasMask != 0u ? maskWords[g] : 0u;
   const uint prevW = p.hasPrevious != 0u ? prevWords[g] : 0u;
+  const bool event = p.lightEvent != 0u && gainWords[p.eventWord] != 0u;
   const uint K = p.patterns;
   uint cw[HG_SEGMENT_MAX_PATTERNS * 3];
   uint ww[HG_SEGMENT_MAX_PATTERNS * 2];
@@ -35,7 +37,7 @@ kernel void segment_bnn(global const uint* frameWords, global const uint* maskWo
     const uint r = byteOf(f[n >> 2u], n & 3u);
     const uint gr = byteOf(f[(n + 1u) >> 2u], (n + 1u) & 3u);
     const uint b = byteOf(f[(n + 2u) >> 2u], (n + 2u) & 3u);
-    const SegResult res = segmentPixel(p, m, r, gr, b, byteOf(maskW, j) != 0u, byteOf(prevW, j) != 0u);
+    const SegResult res = segmentPixel(p, m, r, gr, b, byteOf(maskW, j) != 0u, byteOf(prevW, j) != 0u, event);
     for (uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
       cw[3u * k] = setByte(cw[3u * k], j, res.model.r[k]);
       cw[3u * k + 1u] = setByte(cw[3u * k + 1u], j, res.model.g[k]);
@@ -162,6 +164,7 @@ kernel void segment_gain(global const uint* frameWords, global const uint* maskW
     gains[o + 1u] = HG_SEGMENT_GAIN_ONE;
     gains[o + 2u] = HG_SEGMENT_GAIN_ONE;
     gains[o + 3u] = 0u;
+    gains[o + 4u] = 0u;
     return;
   }
   const uint T = 1u << p.tileShift, step = 1u << p.sampleShift;
@@ -180,8 +183,10 @@ kernel void segment_gain(global const uint* frameWords, global const uint* maskW
       }
     }
   gains[o + 3u] = 0u;
+  gains[o + 4u] = 0u;
   if (count < p.countMin) return;
   const uint med = segGainMedian(h, count);
+  gains[o + 4u] = med + 1u;
   uint n = 0u, sm0 = 0u, sm1 = 0u, sm2 = 0u, sr0 = 0u, sr1 = 0u, sr2 = 0u;
   for (uint y = y0; y < y1; y += step)
     for (uint x = x0; x < x1; x += step) {
@@ -224,4 +229,23 @@ kernel void segment_compensate(global const uint* frameWords, global const uint*
   outWords[3u * g] = o[0];
   outWords[3u * g + 1u] = o[1];
   outWords[3u * g + 2u] = o[2];
+}
+
+__attribute__((reqd_work_group_size(HG_SEGMENT_LOCAL_X, 1, 1)))
+kernel void segment_event(global uint* gains, const SegmentGainParams p) {
+  if (get_global_id(0) != 0u) return;
+  const uint tiles = p.tilesX * p.tilesY;
+  uint estimated = 0u, darker = 0u, brighter = 0u;
+  for (uint t = 0u; t < tiles; ++t) {
+    const uint m = gains[t * HG_SEGMENT_GAIN_WORDS + 4u];
+    if (m == 0u) continue;
+    estimated += 1u;
+    if (m - 1u < HG_SEGMENT_EVENT_NEAR_LO) darker += 1u;
+    if (m - 1u > HG_SEGMENT_EVENT_NEAR_HI) brighter += 1u;
+  }
+  const uint o = tiles * HG_SEGMENT_GAIN_WORDS;
+  gains[o] = segEventFires(estimated, darker, brighter, tiles) ? 1u : 0u;
+  gains[o + 1u] = darker;
+  gains[o + 2u] = brighter;
+  gains[o + 3u] = estimated;
 }

@@ -16,6 +16,7 @@ layout(std430, binding = 1) readonly buffer Mask { uint maskWords[]; };
 layout(std430, binding = 2) readonly buffer Prev { uint prevWords[]; };
 layout(std430, binding = 3) buffer Model { uint model[]; };
 layout(std430, binding = 4) writeonly buffer Prob { uint probWords[]; };
+layout(std430, binding = 5) readonly buffer Gains { uint gainWords[]; };
 layout(push_constant) uniform P { SegmentBnnParams p; };
 
 void main() {
@@ -24,6 +25,7 @@ void main() {
   const uint f[3] = uint[3](frameWords[3u * g], frameWords[3u * g + 1u], frameWords[3u * g + 2u]);
   const uint maskW = p.hasMask != 0u ? maskWords[g] : 0u;
   const uint prevW = p.hasPrevious != 0u ? prevWords[g] : 0u;
+  const bool event = p.lightEvent != 0u && gainWords[p.eventWord] != 0u;
   const uint K = p.patterns;
   uint cw[HG_SEGMENT_MAX_PATTERNS * 3];
   uint ww[HG_SEGMENT_MAX_PATTERNS * 2];
@@ -45,7 +47,7 @@ void main() {
     const uint r = byteOf(f[n >> 2u], n & 3u);
     const uint gr = byteOf(f[(n + 1u) >> 2u], (n + 1u) & 3u);
     const uint b = byteOf(f[(n + 2u) >> 2u], (n + 2u) & 3u);
-    const SegResult res = segmentPixel(p, m, r, gr, b, byteOf(maskW, j) != 0u, byteOf(prevW, j) != 0u);
+    const SegResult res = segmentPixel(p, m, r, gr, b, byteOf(maskW, j) != 0u, byteOf(prevW, j) != 0u, event);
     for (uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
       cw[3u * k] = setByte(cw[3u * k], j, res.model.r[k]);
       cw[3u * k + 1u] = setByte(cw[3u * k + 1u], j, res.model.g[k]);
@@ -184,6 +186,7 @@ void main() {
     gains[o + 1u] = HG_SEGMENT_GAIN_ONE;
     gains[o + 2u] = HG_SEGMENT_GAIN_ONE;
     gains[o + 3u] = 0u;
+    gains[o + 4u] = 0u;
     return;
   }
   const uint T = 1u << p.tileShift, step = 1u << p.sampleShift;
@@ -202,8 +205,10 @@ void main() {
       }
     }
   gains[o + 3u] = 0u;
+  gains[o + 4u] = 0u;
   if (count < p.countMin) return;
   const uint med = segGainMedian(h, count);
+  gains[o + 4u] = med + 1u;
   uint n = 0u, sm0 = 0u, sm1 = 0u, sm2 = 0u, sr0 = 0u, sr1 = 0u, sr2 = 0u;
   for (uint y = y0; y < y1; y += step)
     for (uint x = x0; x < x1; x += step) {
@@ -226,6 +231,27 @@ void main() {
   gains[o + 1u] = segGainCorrection(sm1, sr1, n, lum);
   gains[o + 2u] = segGainCorrection(sm2, sr2, n, lum);
   gains[o + 3u] = n;
+}
+#elif defined(KERNEL_EVENT)
+layout(std430, binding = 0) buffer Gains { uint gains[]; };
+layout(push_constant) uniform P { SegmentGainParams p; };
+
+void main() {
+  if (gl_GlobalInvocationID.x != 0u) return;
+  const uint tiles = p.tilesX * p.tilesY;
+  uint estimated = 0u, darker = 0u, brighter = 0u;
+  for (uint t = 0u; t < tiles; ++t) {
+    const uint m = gains[t * HG_SEGMENT_GAIN_WORDS + 4u];
+    if (m == 0u) continue;
+    estimated += 1u;
+    if (m - 1u < HG_SEGMENT_EVENT_NEAR_LO) darker += 1u;
+    if (m - 1u > HG_SEGMENT_EVENT_NEAR_HI) brighter += 1u;
+  }
+  const uint o = tiles * HG_SEGMENT_GAIN_WORDS;
+  gains[o] = segEventFires(estimated, darker, brighter, tiles) ? 1u : 0u;
+  gains[o + 1u] = darker;
+  gains[o + 2u] = brighter;
+  gains[o + 3u] = estimated;
 }
 #elif defined(KERNEL_COMPENSATE)
 layout(std430, binding = 0) readonly buffer Frame { uint frameWords[]; };

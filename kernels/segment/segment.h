@@ -14,12 +14,12 @@
 // 2. segment.spatial, the spatial-coherence network: a neighbourhood layer over the first
 //    network's foreground probabilities (3x3 weights 1 2 1 / 2 4 2 / 1 2 1) with a sigmoid
 //    output, one or more iterations, the last also binarizing to the silhouette.
-// 0. segment.gain and segment.compensate (SegmentOptions::gainTile): before the networks see the
-//    frame, a smooth per-channel gain field estimated from the pixels the model is sure are
-//    background is divided out (segment_params.h), so a light that changes faster than the
-//    background learns (a lamp drifting or switched, auto-exposure) leaves the background
-//    background; the networks learn and judge in the compensated frame. Experimental, off by
-//    default (SegmentOptions::gainTile says why).
+// 0. Changing light (both experimental, off by default; SegmentOptions says why), from
+//    segment.gain's per-tile statistics of the pixels the model is sure are background:
+//    segment.compensate divides a smooth per-channel gain field out of the frame, so the
+//    networks learn and judge in the compensated frame; segment.event detects a light that
+//    changed at once over the view, in which frame segment.bnn re-learns the background that
+//    was background a frame before (segment_params.h).
 // 3. segment.abstain (optional, CameraNodeOutputs::abstention): the background pixels the camera
 //    cannot vouch for, by rules on the model and the pixel alone (SegmentOptions states them).
 //    They never vote free in the octree, so a rule can only make the reconstruction more
@@ -92,12 +92,19 @@ struct SegmentOptions {
   uint32_t darkLevel = 64;
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
-  // Gain compensation (segment.gain, segment.compensate): tiles of gainTile pixels a side (a power
-  // of two, 8..128; 0: off). Smaller tiles follow regional changes (a lamp's falloff and shadows)
-  // more closely; each tile needs enough background in view for its median. Off by default: as
-  // measured (bench/README.md, "Changing light") the tile field co-adapts with the model and
-  // moving shadows capture tiles, so it costs precision in steady light and is not yet safe.
-  uint32_t gainTile = 0;
+  // The light statistics (segment.gain) are taken over tiles of gainTile pixels a side (a power
+  // of two, 8..128; 0: none), when gainCompensation or lightEvents needs them. Gain compensation
+  // (segment.compensate) divides the tiles' smooth gain field out of the frame. Off by default:
+  // as measured (bench/README.md, "Changing light") the field co-adapts with the model and moving
+  // shadows capture tiles, so it costs precision in steady light and is not yet safe.
+  uint32_t gainTile = 64;
+  bool gainCompensation = false;
+  // Light events (segment.event; needs gainTile): in a frame where the light changed at once over
+  // much of the view, the pixels that were background the frame before and are their pattern
+  // relit are re-learned (segment_params.h states the rule). Off by default: measured on
+  // bench/scenes/lamp_switch it halves the excess but the dimmed, re-learned background then
+  // lets person voxels come out free (bench/README.md, "Changing light").
+  bool lightEvents = false;
 
   // Learning rates and start-up for a frame rate: background pixels adapt with a time constant of
   // 4 s, pixels judged foreground with one of 30 minutes (a new colour that stays, a person
@@ -112,8 +119,11 @@ size_t segmentModelBytes(const SegmentOptions& options, uint32_t pixels);
 double segmentModelBytesPerPixel(const SegmentOptions& options);
 
 // The parameter block for frame `frame` (0 = initialise) of a sequence.
-SegmentBnnParams segmentBnnParams(const SegmentOptions& options, uint32_t pixels, uint64_t frame,
+SegmentBnnParams segmentBnnParams(const SegmentOptions& options, uint32_t width, uint32_t height, uint64_t frame,
                                   bool hasMask);
+// Whether the options need segment.gain's tile statistics, and the gain buffer's words.
+bool segmentGainStats(const SegmentOptions& options);
+size_t segmentGainWords(const SegmentOptions& options, uint32_t width, uint32_t height);
 SegmentAbstainParams segmentAbstainParams(const SegmentOptions& options, uint32_t width, uint32_t height);
 // segment.gain's and segment.compensate's block; tilesX * tilesY tiles of HG_SEGMENT_GAIN_WORDS.
 SegmentGainParams segmentGainParams(const SegmentOptions& options, uint32_t width, uint32_t height, uint64_t frame,
@@ -124,8 +134,10 @@ std::vector<uint8_t> segmentSigmoidTable(const SegmentOptions& options);
 // The reference kernels over a whole frame on the calling thread. Buffers are in the layout of
 // segment_params.h (byte planes padded to whole groups of four pixels). prevSilhouette and mask
 // may be null.
+// gains: the gain buffer (read when p.lightEvent), may be null otherwise.
 void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask,
-                         const uint8_t* prevSilhouette, uint32_t* model, uint8_t* prob);
+                         const uint8_t* prevSilhouette, uint32_t* model, const uint32_t* gains, uint8_t* prob);
+void segmentEventReference(const SegmentGainParams& p, uint32_t* gains);
 void segmentSpatialReference(const SegmentSpatialParams& p, const uint8_t* in, const uint8_t* table,
                              uint8_t* out, uint8_t* silhouette);
 // gains may be null when p.tileShift is 0.

@@ -68,11 +68,25 @@ HG_FN hg_uint segFollow(hg_uint c, hg_uint x, hg_uint shift) {
   return c;
 }
 
+// Whether colour (r, g, b) is pattern (pr, pg, pb) under other light: the same chromaticity
+// within HG_SEGMENT_RELEARN_CHROMA / 256 per channel, the brightness within [1/8, 4] of it; an
+// input too dark for a chromaticity passes on brightness alone (the dark abstention rule then
+// judges the re-learned pattern).
+HG_FN bool segRelit(hg_uint r, hg_uint g, hg_uint b, hg_uint pr, hg_uint pg, hg_uint pb) {
+  const hg_uint li = r + g + b, lp = pr + pg + pb;
+  if (lp == 0u || li * 8u < lp || li > 4u * lp) return false;
+  if (li < HG_SEGMENT_RELEARN_DARK) return true;
+  const hg_uint tol = HG_SEGMENT_RELEARN_CHROMA * li * lp;
+  return segAbsDiff(r * lp, pr * li) * 256u <= tol && segAbsDiff(g * lp, pg * li) * 256u <= tol &&
+         segAbsDiff(b * lp, pb * li) * 256u <= tol;
+}
+
 // One frame at one pixel: classification (pattern, summation and output neurons), then the
 // online update of the model. `robot`: inside the robot's occlusion mask; `prevFg`: the pixel
-// was foreground in the previous frame's final silhouette.
+// was foreground in the previous frame's final silhouette; `lightEvent`: segment.event found the
+// light changed at once over the view this frame (segment_params.h).
 HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint g, hg_uint b, bool robot,
-                             bool prevFg) {
+                             bool prevFg, bool lightEvent) {
   if (p.firstFrame != 0u) {
     // Pixels under the robot start with no background knowledge: the robot is never learned.
     for (hg_uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
@@ -117,6 +131,18 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
     return res;
   }
   if (p.firstFrame != 0u) return res;
+  if (lightEvent && !prevFg && p.training == 0u) {
+    hg_uint s = 0u;
+    for (hg_uint k = 1u; k < HG_SEGMENT_MAX_PATTERNS; ++k)
+      if (k < p.patterns && m.w[k] > m.w[s]) s = k;
+    if (m.w[s] != 0u && segRelit(r, g, b, m.r[s], m.g[s], m.b[s])) {
+      res.model.r[s] = r;
+      res.model.g[s] = g;
+      res.model.b[s] = b;
+      res.prob = 0u;
+      return res;
+    }
+  }
   const bool judgedFg = p.training == 0u && (bnnProb >= p.fgThreshold || prevFg);
   const hg_uint beta = judgedFg ? p.betaSlow : p.betaFast;
   const bool matched = bestAct >= p.activationMin;
@@ -282,6 +308,13 @@ HG_FN hg_uint segGainMix(SegGainAxis ax, SegGainAxis ay, hg_uint shift, hg_uint 
   const hg_uint top = c00 * (T - ax.w) + c10 * ax.w;
   const hg_uint bottom = c01 * (T - ax.w) + c11 * ax.w;
   return (top * (T - ay.w) + bottom * ay.w + (1u << (2u * shift - 1u))) >> (2u * shift);
+}
+
+// segment.event's verdict from the tiles' median bins: at least half the tiles have a median, and
+// three quarters of those moved the same way, beyond [2^-1/2, 2^1/2]. A person covers a part of
+// the view and moves some tiles' medians; only a change of the light moves nearly all of them.
+HG_FN bool segEventFires(hg_uint estimated, hg_uint darker, hg_uint brighter, hg_uint tiles) {
+  return estimated != 0u && 2u * estimated >= tiles && 4u * segMax(darker, brighter) >= 3u * estimated;
 }
 
 HG_FN hg_uint segCompensate(hg_uint v, hg_uint c) { return segMin(255u, (v * c + HG_SEGMENT_GAIN_ONE / 2u) >> 10u); }

@@ -43,7 +43,7 @@ BnnPlanes bnnPlanes(const CpuKernelArgs& a, const SegmentBnnParams& p) {
   return b;
 }
 
-void bnnScalar(const SegmentBnnParams& p, const BnnPlanes& b, size_t i0, size_t i1) {
+void bnnScalarWith(const SegmentBnnParams& p, const BnnPlanes& b, size_t i0, size_t i1, bool event) {
   for (size_t i = i0; i < i1; ++i) {
     if (i >= p.pixels) {
       b.prob[i] = 0;
@@ -58,7 +58,7 @@ void bnnScalar(const SegmentBnnParams& p, const BnnPlanes& b, size_t i0, size_t 
     }
     const bool robot = p.hasMask != 0 && b.mask[i] != 0;
     const bool prevFg = p.hasPrevious != 0 && b.prev[i] != 0;
-    const SegResult res = segmentPixel(p, m, b.rgb[3 * i], b.rgb[3 * i + 1], b.rgb[3 * i + 2], robot, prevFg);
+    const SegResult res = segmentPixel(p, m, b.rgb[3 * i], b.rgb[3 * i + 1], b.rgb[3 * i + 2], robot, prevFg, event);
     for (uint32_t k = 0; k < p.patterns; ++k) {
       b.colour[k][0][i] = uint8_t(res.model.r[k]);
       b.colour[k][1][i] = uint8_t(res.model.g[k]);
@@ -68,6 +68,8 @@ void bnnScalar(const SegmentBnnParams& p, const BnnPlanes& b, size_t i0, size_t 
     b.prob[i] = uint8_t(res.prob);
   }
 }
+
+void bnnScalar(const SegmentBnnParams& p, const BnnPlanes& b, size_t i0, size_t i1) { bnnScalarWith(p, b, i0, i1, false); }
 
 #if defined(__x86_64__)
 #define HG_AVX2 __attribute__((target("avx2")))
@@ -316,6 +318,8 @@ void segmentBnnFast(const CpuKernelArgs& a) {
   const size_t i1 = std::min(size_t(a.groupEnd) * per, size_t(p.groups) * 4);
   if (i0 >= i1) return;
   if (p.firstFrame) return bnnScalar(p, b, i0, i1);
+  // A light event's frame (rare) re-learns through the core's own branch.
+  if (p.lightEvent != 0 && a.buffers[5].as<const uint32_t>()[p.eventWord] != 0) return bnnScalarWith(p, b, i0, i1, true);
   pickBnn(p.patterns)(p, b, i0, i1);
 }
 

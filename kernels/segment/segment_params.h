@@ -19,7 +19,8 @@
 #define HG_SEGMENT_MAX_PATTERNS 4
 
 // segment.bnn: buffers 0 frame, 1 robot mask, 2 previous silhouette, 3 model (read-write),
-// 4 probability (out). One invocation per group of four pixels.
+// 4 probability (out), 5 the gain buffer (segment.event's word; read with lightEvent). One
+// invocation per group of four pixels.
 HG_STRUCT(SegmentBnnParams) {
   hg_uint pixels;         // width * height
   hg_uint groups;         // ceil(pixels / 4): words per byte plane
@@ -43,8 +44,8 @@ HG_STRUCT(SegmentBnnParams) {
   hg_uint satMin;         // saturation (max - min) / max >= satMin / 256
   hg_uint valueMin;       // max channel >= valueMin (darker pixels have no reliable hue)
   hg_uint hasMask;        // 0: no robot mask bound (buffer 1 is not read)
-  hg_uint pad1;
-  hg_uint pad2;
+  hg_uint lightEvent;     // 1: buffer 5 holds segment.event's word at eventWord (else not read)
+  hg_uint eventWord;
 };
 
 // segment.spatial: buffers 0 probability in, 1 probability out, 2 sigmoid table (256 bytes),
@@ -101,7 +102,23 @@ HG_STRUCT(SegmentAbstainParams) {
 #define HG_SEGMENT_GAIN_ONE 1024u
 #define HG_SEGMENT_GAIN_MIN 128u   // corrections are clamped to [1/8, 8]
 #define HG_SEGMENT_GAIN_MAX 8192u
-#define HG_SEGMENT_GAIN_WORDS 4u   // per tile: correction R, G, B, samples used
+#define HG_SEGMENT_GAIN_WORDS 8u   // per tile: correction R, G, B, samples used, median bin + 1 (0: none), 3 spare
+
+// Light events: a frame in which the light changed at once over much of the view (a lamp switched,
+// auto-exposure jumping). segment.event (one invocation) reads the tiles' median brightness
+// ratios of the pixels that were background the frame before and writes, after the tiles
+// (word tilesX * tilesY * HG_SEGMENT_GAIN_WORDS of the gain buffer), 1 where at least half of
+// the tiles have a median and three quarters of those lie on the same side outside
+// [2^-1/2, 2^1/2] (bins 11..14), then the counts of darker, brighter and estimated tiles. In an event frame segment.bnn
+// re-learns each pixel that was background the frame before, outside the robot, and whose colour
+// now is its strongest pattern's scaled (chromaticity within HG_SEGMENT_RELEARN_CHROMA / 256, or
+// too dark to tell): the pattern takes the new colour and the pixel is background. A person in
+// view the frame before is foreground in it and keeps his model.
+#define HG_SEGMENT_EVENT_WORDS 4u
+#define HG_SEGMENT_EVENT_NEAR_LO 11u
+#define HG_SEGMENT_EVENT_NEAR_HI 14u
+#define HG_SEGMENT_RELEARN_CHROMA 16u
+#define HG_SEGMENT_RELEARN_DARK 30u  // inputs with channels summing below this skip the chromaticity test
 
 // segment.gain: buffers 0 frame (as the sensor delivers it), 1 robot mask, 2 previous silhouette,
 // 3 model (before this frame's update), 4 gains (read-write, HG_SEGMENT_GAIN_WORDS per tile,
@@ -109,6 +126,7 @@ HG_STRUCT(SegmentAbstainParams) {
 // segment.compensate: buffers 0 frame, 1 gains, 2 compensated frame (out): each channel times the
 // bilinearly interpolated correction of the four nearest tile centres. One invocation per group of
 // four pixels.
+// segment.event: buffer 0 the gain buffer (read-write). One invocation.
 HG_STRUCT(SegmentGainParams) {
   hg_uint width;
   hg_uint height;

@@ -18,6 +18,16 @@ void require(bool ok, const std::string& what) {
 
 }  // namespace
 
+namespace {
+
+uint32_t tileShiftOf(uint32_t tile) {
+  uint32_t s = 0;
+  while ((1u << s) < tile) ++s;
+  return s;
+}
+
+}  // namespace
+
 void SegmentOptions::setFrameRate(double fps) {
   if (!(fps > 0 && fps <= 10000)) throw InputError("frame rate must be in (0, 10000] frames per second");
   betaFast = std::min(0.5, 1.0 / (4.0 * fps));
@@ -58,8 +68,15 @@ size_t segmentModelBytes(const SegmentOptions& o, uint32_t pixels) {
 
 double segmentModelBytesPerPixel(const SegmentOptions& o) { return 5.0 * o.patterns; }
 
-SegmentBnnParams segmentBnnParams(const SegmentOptions& o, uint32_t pixels, uint64_t frame, bool hasMask) {
+SegmentBnnParams segmentBnnParams(const SegmentOptions& o, uint32_t width, uint32_t height, uint64_t frame,
+                                  bool hasMask) {
+  const uint32_t pixels = width * height;
   SegmentBnnParams p{};
+  if (o.lightEvents && segmentGainStats(o)) {
+    const SegmentGainParams g = segmentGainParams(o, width, height, frame, hasMask);
+    p.lightEvent = 1;
+    p.eventWord = g.tilesX * g.tilesY * HG_SEGMENT_GAIN_WORDS;
+  }
   p.pixels = pixels;
   p.groups = segmentGroups(pixels);
   p.patterns = o.patterns;
@@ -89,15 +106,13 @@ SegmentBnnParams segmentBnnParams(const SegmentOptions& o, uint32_t pixels, uint
   return p;
 }
 
-namespace {
 
-uint32_t tileShiftOf(uint32_t tile) {
-  uint32_t s = 0;
-  while ((1u << s) < tile) ++s;
-  return s;
+bool segmentGainStats(const SegmentOptions& o) { return o.gainTile != 0 && (o.gainCompensation || o.lightEvents); }
+
+size_t segmentGainWords(const SegmentOptions& o, uint32_t width, uint32_t height) {
+  const SegmentGainParams g = segmentGainParams(o, width, height, 0, false);
+  return size_t(g.tilesX) * g.tilesY * HG_SEGMENT_GAIN_WORDS + HG_SEGMENT_EVENT_WORDS;
 }
-
-}  // namespace
 
 SegmentGainParams segmentGainParams(const SegmentOptions& o, uint32_t width, uint32_t height, uint64_t frame,
                                     bool hasMask) {
@@ -130,7 +145,7 @@ SegmentAbstainParams segmentAbstainParams(const SegmentOptions& o, uint32_t widt
   SegmentAbstainParams p{};
   p.pixels = pixels;
   p.width = width;
-  if (o.gainTile != 0) {
+  if (o.gainTile != 0 && o.gainCompensation) {
     const SegmentGainParams g = segmentGainParams(o, width, height, 1, false);
     p.tileShift = g.tileShift;
     p.tilesX = g.tilesX;
@@ -165,12 +180,13 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
   ResourceHandle prob = graph.createTransient(prefix + ".probability0", size_t(groups) * 4);
   const bool hasMask = mask.valid();
   ResourceHandle gains;
-  if (options.gainTile != 0) {
-    // The corrections are estimated from the sensor's frame against the model as it stood before
-    // this frame, then divided out; everything after sees the compensated frame.
+  if (segmentGainStats(options)) {
+    // The tiles' statistics are taken from the sensor's frame against the model as it stood
+    // before this frame; then the light-event verdict, and the corrections divided out, so that
+    // everything after sees the compensated frame.
     const SegmentGainParams gp0 = segmentGainParams(options, width, height, 0, hasMask);
     const uint32_t tiles = gp0.tilesX * gp0.tilesY;
-    gains = graph.createPersistent(prefix + ".gains", size_t(tiles) * HG_SEGMENT_GAIN_WORDS * 4);
+    gains = graph.createPersistent(prefix + ".gains", segmentGainWords(options, width, height) * 4);
     const Groups tileGrid{groupsFor(tiles, HG_SEGMENT_LOCAL_X), 1, 1};
     graph.addPass(
         prefix + ".gain",
@@ -187,6 +203,20 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
                        segmentGainParams(options, width, height, *frameIndex, hasMask));
         });
     gains = ResourceHandle{gains.id, gains.version + 1};
+    if (options.lightEvents) {
+      graph.addPass(
+          prefix + ".event",
+          [&](PassBuilder& b) {
+            b.readWrite(gains);
+            b.kernel("segment.event");
+          },
+          [=, gainsOut = ResourceHandle{gains.id, gains.version + 1}](PassContext& ctx) {
+            ctx.dispatch("segment.event", Groups{1, 1, 1}, {gainsOut}, segmentGainParams(options, width, height, 1, hasMask));
+          });
+      gains = ResourceHandle{gains.id, gains.version + 1};
+    }
+  }
+  if (options.gainCompensation && gains.valid()) {
     const ResourceHandle comp0 = graph.createTransient(prefix + ".compensated", size_t(groups) * 12);
     const ResourceHandle comp{comp0.id, comp0.version + 1};
     graph.addPass(
@@ -208,14 +238,17 @@ SegmentHandles addSegmentPasses(FrameGraph& graph, const std::string& prefix, co
         b.read(frame);
         if (hasMask) b.read(mask);
         b.read(prevSil);
+        if (gains.valid()) b.read(gains);
         b.readWrite(model);
         b.write(prob);
         b.kernel("segment.bnn");
       },
       [=, modelOut = ResourceHandle{model.id, model.version + 1},
        probOut = ResourceHandle{prob.id, prob.version + 1}](PassContext& ctx) {
-        ctx.dispatch("segment.bnn", grid, {frame, hasMask ? mask : prevSil, prevSil, modelOut, probOut},
-                     segmentBnnParams(options, pixels, *frameIndex, hasMask));
+        // Without light events binding 5 is not read; the previous silhouette stands in for it.
+        ctx.dispatch("segment.bnn", grid,
+                     {frame, hasMask ? mask : prevSil, prevSil, modelOut, probOut, gains.valid() ? gains : prevSil},
+                     segmentBnnParams(options, width, height, *frameIndex, hasMask));
       });
   prob = ResourceHandle{prob.id, prob.version + 1};
   const ResourceHandle bnnProb = prob;

@@ -13,6 +13,7 @@
 #include "segment/segment_abstain.spv.h"
 #include "segment/segment_bnn.spv.h"
 #include "segment/segment_compensate.spv.h"
+#include "segment/segment_event.spv.h"
 #include "segment/segment_gain.spv.h"
 #include "segment/segment_spatial.spv.h"
 #endif
@@ -35,7 +36,7 @@ SegPixel loadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t
 
 // Invocation g of segment.bnn: pixels 4g .. 4g+3.
 void bnnInvocation(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask, const uint8_t* prev,
-                   uint8_t* model, uint8_t* prob, uint32_t g) {
+                   uint8_t* model, uint8_t* prob, bool event, uint32_t g) {
   if (g >= p.groups) return;
   const size_t plane = size_t(p.groups) * 4;  // bytes of one byte plane
   uint16_t* weights = reinterpret_cast<uint16_t*>(model + 3 * size_t(p.patterns) * plane);
@@ -48,7 +49,7 @@ void bnnInvocation(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t*
     const SegPixel m = loadPixel(model, plane, p.patterns, i);
     const bool robot = p.hasMask != 0 && mask[i] != 0;
     const bool prevFg = p.hasPrevious != 0 && prev[i] != 0;
-    const SegResult res = segmentPixel(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], robot, prevFg);
+    const SegResult res = segmentPixel(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], robot, prevFg, event);
     for (uint32_t k = 0; k < p.patterns; ++k) {
       model[(3 * k + 0) * plane + i] = uint8_t(res.model.r[k]);
       model[(3 * k + 1) * plane + i] = uint8_t(res.model.g[k]);
@@ -122,7 +123,7 @@ void gainInvocation(const SegmentGainParams& p, const uint8_t* rgb, const uint8_
   uint32_t* out = gains + size_t(t) * HG_SEGMENT_GAIN_WORDS;
   if (p.firstFrame) {
     out[0] = out[1] = out[2] = HG_SEGMENT_GAIN_ONE;
-    out[3] = 0;
+    out[3] = out[4] = 0;
     return;
   }
   const size_t plane = size_t(p.groups) * 4;
@@ -146,9 +147,10 @@ void gainInvocation(const SegmentGainParams& p, const uint8_t* rgb, const uint8_
     ++h.n[bin];
     ++count;
   });
-  out[3] = 0;
+  out[3] = out[4] = 0;
   if (count < p.countMin) return;
   const uint32_t med = segGainMedian(h, count);
+  out[4] = med + 1;
   uint32_t n = 0, sm[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
   forSamples([&](uint32_t r, uint32_t g, uint32_t b, const SegGainSample& s, uint32_t bin) {
     if (bin + 1 < med || bin > med + 1) return;
@@ -165,6 +167,24 @@ void gainInvocation(const SegmentGainParams& p, const uint8_t* rgb, const uint8_
   const uint32_t lum = segGainCorrection(sm[0] + sm[1] + sm[2], lumRaw, 3 * n, HG_SEGMENT_GAIN_ONE);
   for (uint32_t ch = 0; ch < 3; ++ch) out[ch] = segGainCorrection(sm[ch], sr[ch], n, lum);
   out[3] = n;
+}
+
+// segment.event's single invocation (segment_params.h).
+void eventInvocation(const SegmentGainParams& p, uint32_t* gains) {
+  const uint32_t tiles = p.tilesX * p.tilesY;
+  uint32_t estimated = 0, darker = 0, brighter = 0;
+  for (uint32_t t = 0; t < tiles; ++t) {
+    const uint32_t m = gains[t * HG_SEGMENT_GAIN_WORDS + 4];
+    if (m == 0) continue;
+    ++estimated;
+    darker += m - 1 < HG_SEGMENT_EVENT_NEAR_LO ? 1 : 0;
+    brighter += m - 1 > HG_SEGMENT_EVENT_NEAR_HI ? 1 : 0;
+  }
+  uint32_t* out = gains + size_t(tiles) * HG_SEGMENT_GAIN_WORDS;
+  out[0] = segEventFires(estimated, darker, brighter, tiles) ? 1 : 0;
+  out[1] = darker;
+  out[2] = brighter;
+  out[3] = estimated;
 }
 
 // Invocation g of segment.compensate.
@@ -195,10 +215,15 @@ void forEachInvocation1D(const CpuKernelArgs& a, F&& f) {
 
 void bnnRef(const CpuKernelArgs& a) {
   const auto& p = a.param<SegmentBnnParams>();
+  const bool event = p.lightEvent != 0 && a.buffers[5].as<const uint32_t>()[p.eventWord] != 0;
   forEachInvocation1D(a, [&](uint32_t g) {
     bnnInvocation(p, a.buffers[0].as<const uint8_t>(), a.buffers[1].as<const uint8_t>(),
-                  a.buffers[2].as<const uint8_t>(), a.buffers[3].as<uint8_t>(), a.buffers[4].as<uint8_t>(), g);
+                  a.buffers[2].as<const uint8_t>(), a.buffers[3].as<uint8_t>(), a.buffers[4].as<uint8_t>(), event, g);
   });
+}
+
+void eventRef(const CpuKernelArgs& a) {
+  if (a.groupBegin == 0) eventInvocation(a.param<SegmentGainParams>(), a.buffers[0].as<uint32_t>());
 }
 
 void spatialRef(const CpuKernelArgs& a) {
@@ -254,9 +279,13 @@ void segmentCompensateReference(const SegmentGainParams& p, const uint8_t* rgb, 
 }
 
 void segmentBnnReference(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask,
-                         const uint8_t* prevSilhouette, uint32_t* model, uint8_t* prob) {
+                         const uint8_t* prevSilhouette, uint32_t* model, const uint32_t* gains, uint8_t* prob) {
+  const bool event = p.lightEvent != 0 && gains[p.eventWord] != 0;
   for (uint32_t g = 0; g < p.groups; ++g)
-    bnnInvocation(p, rgb, mask, prevSilhouette, reinterpret_cast<uint8_t*>(model), prob, g);
+    bnnInvocation(p, rgb, mask, prevSilhouette, reinterpret_cast<uint8_t*>(model), prob, event, g);
+}
+
+void segmentEventReference(const SegmentGainParams& p, uint32_t* gains) { eventInvocation(p, gains);
 }
 
 void segmentSpatialReference(const SegmentSpatialParams& p, const uint8_t* in, const uint8_t* table,
@@ -270,10 +299,9 @@ SegmentReference::SegmentReference(const SegmentOptions& options, uint32_t width
   const size_t plane = size_t(segmentGroups(width * height)) * 4;
   model_.assign(segmentModelBytes(options_, width * height) / 4, 0);
   rgb_.assign(plane * 3, 0);
-  if (options_.gainTile != 0) {
+  if (segmentGainStats(options_)) {
     raw_.assign(plane * 3, 0);
-    const SegmentGainParams gp = segmentGainParams(options_, width, height, 0, false);
-    gains_.assign(size_t(gp.tilesX) * gp.tilesY * HG_SEGMENT_GAIN_WORDS, 0);
+    gains_.assign(segmentGainWords(options_, width, height), 0);
   }
   mask_.assign(plane, 0);
   probability_.assign(plane, 0);
@@ -286,16 +314,17 @@ SegmentReference::SegmentReference(const SegmentOptions& options, uint32_t width
 void SegmentReference::run(const uint8_t* rgb, const uint8_t* mask) {
   const uint32_t pixels = width_ * height_;
   if (mask) std::memcpy(mask_.data(), mask, pixels);
-  if (options_.gainTile != 0) {
+  std::memcpy(rgb_.data(), rgb, size_t(pixels) * 3);
+  if (segmentGainStats(options_)) {
     std::memcpy(raw_.data(), rgb, size_t(pixels) * 3);
     const SegmentGainParams gp = segmentGainParams(options_, width_, height_, frame_, mask != nullptr);
     segmentGainReference(gp, raw_.data(), mask_.data(), silhouette_.data(), model_.data(), gains_.data());
-    segmentCompensateReference(gp, raw_.data(), gains_.data(), rgb_.data());
-  } else {
-    std::memcpy(rgb_.data(), rgb, size_t(pixels) * 3);
+    if (options_.lightEvents) segmentEventReference(gp, gains_.data());
+    if (options_.gainCompensation) segmentCompensateReference(gp, raw_.data(), gains_.data(), rgb_.data());
   }
-  const SegmentBnnParams bp = segmentBnnParams(options_, pixels, frame_, mask != nullptr);
-  segmentBnnReference(bp, rgb_.data(), mask_.data(), silhouette_.data(), model_.data(), scratch_.data());
+  const SegmentBnnParams bp = segmentBnnParams(options_, width_, height_, frame_, mask != nullptr);
+  segmentBnnReference(bp, rgb_.data(), mask_.data(), silhouette_.data(), model_.data(),
+                      gains_.empty() ? nullptr : gains_.data(), scratch_.data());
   SegmentSpatialParams sp{};
   sp.width = width_;
   sp.height = height_;
@@ -320,7 +349,7 @@ namespace {
 void registerSegmentKernels(KernelRegistry& r) {
   KernelDesc bnn;
   bnn.name = "segment.bnn";
-  bnn.bufferCount = 5;
+  bnn.bufferCount = 6;
   bnn.paramBytes = sizeof(SegmentBnnParams);
   bnn.localSize = {HG_SEGMENT_LOCAL_X, 1, 1};
   bnn.cpuReference = bnnRef;
@@ -349,6 +378,11 @@ void registerSegmentKernels(KernelRegistry& r) {
   gain.cpuReference = gainRef;
   gain.cpuFast = nullptr;
   gain.openclEntry = "segment_gain";
+  KernelDesc event = gain;
+  event.name = "segment.event";
+  event.bufferCount = 1;
+  event.cpuReference = eventRef;
+  event.openclEntry = "segment_event";
   KernelDesc compensate = gain;
   compensate.name = "segment.compensate";
   compensate.bufferCount = 3;
@@ -361,12 +395,14 @@ void registerSegmentKernels(KernelRegistry& r) {
   abstain.spirv = hg_spv_segment_abstain;
   gain.spirv = hg_spv_segment_gain;
   compensate.spirv = hg_spv_segment_compensate;
+  event.spirv = hg_spv_segment_event;
 #endif
   r.add(std::move(bnn));
   r.add(std::move(spatial));
   r.add(std::move(abstain));
   r.add(std::move(gain));
   r.add(std::move(compensate));
+  r.add(std::move(event));
 }
 
 }  // namespace
