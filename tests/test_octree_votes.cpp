@@ -37,22 +37,23 @@ std::vector<uint8_t> disc(const Camera& cam, const Eigen::Vector3d& p, double r)
 }
 
 struct Votes {
-  std::vector<uint8_t> sil[2], abstain[2];
+  std::vector<uint8_t> sil[3], abstain[3];
 };
 
 // The state at p after one frame with the given masks (an empty abstention mask: none sent).
-OctState stateAt(const Votes& v, uint32_t freeVotes, const Eigen::Vector3d& p) {
+OctState stateAt(const Votes& v, uint32_t freeVotes, const Eigen::Vector3d& p, bool majority = false,
+                 const std::vector<Camera>& cams = cameras()) {
   static auto dev = createDevice(BackendKind::Cpu);
-  const std::vector<Camera> cams = cameras();
   OctreeGrid grid;
   grid.lo = {-1, -1, 0};
   grid.hi = {1, 1, 2};
   grid.maxDepth = 6;
   grid.unknownDepth = 6;
   grid.freeVotes = freeVotes;
+  grid.freeMajority = majority;
   OctreeInputs in(cams, grid);
-  QuadtreePyramid sil[2], abstain[2];
-  for (int c = 0; c < 2; ++c) {
+  QuadtreePyramid sil[3], abstain[3];
+  for (int c = 0; c < int(cams.size()); ++c) {
     sil[c] = pyramid(v.sil[c]);
     if (!v.abstain[c].empty()) abstain[c] = pyramid(v.abstain[c]);
     in.set(uint32_t(c), &sil[c], nullptr, v.abstain[c].empty() ? nullptr : &abstain[c]);
@@ -97,6 +98,27 @@ TEST(OctreeVotes, AbstentionNeverVotesFree) {
   const Eigen::Vector3d behind{0.6, 0, 1};
   EXPECT_EQ(stateAt(v, 1, behind), OctState::Free);
   EXPECT_EQ(stateAt(v, 2, behind), OctState::Free);
+}
+
+// Three cameras: two see the person's place as background (his clothes match the wall behind him
+// in their views), the third sees him. k = 2 frees him; the majority rule needs the free votes to
+// outnumber the cameras that see foreground there, so with three cameras k = 1 and the majority
+// hold him when two of them see him, and free where all three see background.
+TEST(OctreeVotes, MajorityHoldsWhatTheFewerCamerasFree) {
+  std::vector<Camera> cams = cameras();
+  cams.push_back(Camera::lookAt({6, 0.5, 1}, {0, 0, 1}, {0, 0, 1}, kSide, kSide, 30));
+  const size_t n = size_t(kSide) * kSide;
+  Votes v;
+  v.sil[0] = std::vector<uint8_t>(n, 0);
+  v.sil[1] = std::vector<uint8_t>(n, 0);
+  v.sil[2] = disc(cams[2], kPerson, 6);
+  EXPECT_EQ(stateAt(v, 2, kPerson, false, cams), OctState::Free);
+  EXPECT_EQ(stateAt(v, 2, kPerson, true, cams), OctState::Free);  // 2 free against 1
+  v.sil[1] = disc(cams[1], kPerson, 6);
+  EXPECT_EQ(stateAt(v, 1, kPerson, false, cams), OctState::Free);
+  EXPECT_EQ(stateAt(v, 1, kPerson, true, cams), OctState::Occupied);  // 1 free against 2
+  const Eigen::Vector3d away{0.7, -0.7, 0.3};
+  EXPECT_EQ(stateAt(v, 1, away, true, cams), OctState::Free);
 }
 
 }  // namespace

@@ -57,6 +57,8 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
                 "k: a node is free when k cameras see it all background, or all that see it when fewer do (1: the "
                 "paper's rule; default 2)")
       ->check(CLI::Range(1u, 32u));
+  c->add_flag("--free-majority", a.freeMajority,
+              "A node is free only when its free votes also outnumber the cameras that see foreground on it");
   c->add_flag("--fail-on-false-negative", a.failOnFalseNegative,
               "Exit 1 if any ground-truth occupied voxel comes out free after start-up (always so with --silhouettes gt)");
   c->add_option("--clip-level", a.clipLevel,
@@ -141,6 +143,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   wc.depth = a.depth;
   wc.unknownDepth = a.unknownDepth;
   wc.freeVotes = a.freeVotes;
+  wc.freeMajority = a.freeMajority;
   const double staticMs = msSince(t);
   Server server(*dev, wc);
 
@@ -392,6 +395,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                          {"depth", a.depth},
                          {"unknown_depth", server.unknownDepth()},
                          {"free_votes", a.freeVotes},
+                         {"free_majority", a.freeMajority},
                          {"static_depth", staticDepth},
                          {"silhouettes", a.silhouettes},
                          {"frames", frames},

@@ -27,6 +27,7 @@ struct ReconstructArgs {
   uint32_t gainTile = 64;  // SegmentOptions::gainTile, gainCompensation, lightEvents
   bool gainCompensation = false, lightEvents = false;
   uint32_t freeVotes = 2;
+  bool freeMajority = false;
   bool failOnFalseNegative = false;
 };
 

@@ -31,6 +31,7 @@ struct OctCase {
   bool statics = true;
   bool abstain = false;    // cameras send abstention masks (a moving band, and specks)
   uint32_t freeVotes = 1;  // k
+  bool majority = false;
 };
 
 std::vector<Camera> ringCameras(const OctCase& c) {
@@ -181,6 +182,7 @@ std::string runOctree(Device& dev, const OctCase& oc) {
   grid.maxDepth = oc.depth;
   grid.unknownDepth = oc.depth > 2 ? oc.depth - 2 : oc.depth;
   grid.freeVotes = oc.freeVotes;
+  grid.freeMajority = oc.majority;
   OctreeStaticNodes statics(3, 0);
   if (oc.statics) {
     std::mt19937 rng(oc.cameras * 7 + oc.width);
@@ -334,21 +336,23 @@ void addOctreeCases(const AddCase& add) {
   // every camera's vote and is tested for all of their changes).
   for (const Size& s : {Size{4, 64, 48, 6}, Size{8, 160, 120, 6}, Size{3, 641, 479, 5}, Size{8, 1920, 1080, 5}})
     for (uint32_t k : {1u, 2u, 3u})
-      for (bool abstain : {false, true}) {
-        if (k == 1 && !abstain) continue;  // the cases above
-        if (s.width == 1920 && k != 2) continue;
-        for (OctPattern p : {OctPattern::Spheres, OctPattern::Noise}) {
-          if (p == OctPattern::Noise && s.width > 200) continue;
-          OctCase c;
-          c.cameras = s.cameras, c.width = s.width, c.height = s.height, c.depth = p == OctPattern::Noise ? 5 : s.depth;
-          c.pattern = p, c.abstain = abstain, c.freeVotes = k;
-          add("octree",
-              std::to_string(s.cameras) + "x" + std::to_string(s.width) + "x" + std::to_string(s.height) + " depth " +
-                  std::to_string(c.depth) + " " + octPatternName(p) + " statics" + (abstain ? " abstain" : "") +
-                  " k" + std::to_string(k),
-              [c](Device& d) { return runOctree(d, c); });
+      for (bool abstain : {false, true})
+        for (bool majority : {false, true}) {
+          if (k == 1 && !abstain && !majority) continue;  // the cases above
+          if (s.width == 1920 && (k != 2 || majority)) continue;
+          if (majority && !abstain) continue;
+          for (OctPattern p : {OctPattern::Spheres, OctPattern::Noise}) {
+            if (p == OctPattern::Noise && s.width > 200) continue;
+            OctCase c;
+            c.cameras = s.cameras, c.width = s.width, c.height = s.height, c.depth = p == OctPattern::Noise ? 5 : s.depth;
+            c.pattern = p, c.abstain = abstain, c.freeVotes = k, c.majority = majority;
+            add("octree",
+                std::to_string(s.cameras) + "x" + std::to_string(s.width) + "x" + std::to_string(s.height) + " depth " +
+                    std::to_string(c.depth) + " " + octPatternName(p) + " statics" + (abstain ? " abstain" : "") +
+                    " k" + std::to_string(k) + (majority ? " majority" : ""),
+                [c](Device& d) { return runOctree(d, c); });
+          }
         }
-      }
 }
 
 }  // namespace

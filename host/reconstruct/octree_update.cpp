@@ -6,7 +6,7 @@
 
 namespace hg {
 
-OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uint32_t freeVotes) {
+OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uint32_t freeVotes, bool freeMajority) {
   OctreeGrid g;
   g.lo = cell.lo;
   g.hi = cell.hi;
@@ -14,6 +14,7 @@ OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uin
   g.unknownDepth = unknownDepth < 0 ? (maxDepth > 2 ? maxDepth - 2 : maxDepth) : uint32_t(unknownDepth);
   if (freeVotes < 1) throw InputError("octree: a node needs at least one free vote");
   g.freeVotes = freeVotes;
+  g.freeMajority = freeMajority;
   return g;
 }
 

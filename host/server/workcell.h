@@ -34,6 +34,7 @@ struct Workcell {
   int unknownDepth = -1;  // < 0: depth - 2 (kernels/octree/octree.h)
   // Free votes a node needs (k of the cameras that see it; kernels/octree/octree.h), >= 1.
   uint32_t freeVotes = 1;
+  bool freeMajority = false;  // and a majority of the cameras that judge the node (octree.h)
   RasterOptions robotMasks = octreeRobotMaskOptions();
   // Nodes the octree's pool starts with (0: sized by depth, see OctreePool); it grows as needed.
   uint32_t octreeNodes = 0;

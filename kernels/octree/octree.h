@@ -79,6 +79,9 @@ struct OctreeGrid {
   uint32_t maxDepth = 9;
   uint32_t unknownDepth = 7;  // see above; maxDepth - 2 by default
   uint32_t freeVotes = 1;     // k above, >= 1
+  // And the free votes must outnumber the cameras that see foreground on the node (a person
+  // dressed like the wall behind him in some views is still seen in more of the others).
+  bool freeMajority = false;
 };
 
 // The kernels' inputs for one rig: camera table and the pyramids of every camera, packed into

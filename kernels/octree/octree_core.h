@@ -444,13 +444,18 @@ HG_FN hg_uint octSplitVotes(hg_uint votes) {
 }
 
 // Whether the votes so far free the node: k free votes, or all of the cameras that judged it
-// when fewer than k did (k = 1: one free vote, the paper's rule). Votes are taken in camera order
-// until this holds, so every backend and the full re-evaluation stop at the same camera.
+// when fewer than k did (k = 1: one free vote, the paper's rule); with the majority rule the free
+// votes must also outnumber the cameras that see foreground on it. Votes are taken in camera
+// order until this holds (with the majority rule: all of them), so every backend and the full
+// re-evaluation stop at the same camera.
 HG_FN bool octFreed(OctreeLevelParams p, OctVotes a) {
-  return a.free != 0u && (a.free >= p.freeVotes || a.free >= a.seers);
+  return a.free != 0u && (a.free >= p.freeVotes || a.free >= a.seers) && (p.majority == 0u || 2u * a.free > a.seers);
 }
 
-HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a) { return a.free >= p.freeVotes; }
+HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a) { return p.majority == 0u && a.free >= p.freeVotes; }
+
+// Whether a free node keeps only the vote of the camera that freed it (the paper's rule alone).
+HG_FN bool octSingleFreeVote(OctreeLevelParams p) { return p.freeVotes == 1u && p.majority == 0u; }
 
 // The node's new state from the votes (octree.h states the rules).
 HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
@@ -561,7 +566,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   bool fresh = (zf & HG_OCT_F_FORCE) != 0u || isNew;
   bool changed = fresh;
   hg_uint changedCams = 0u;  // cameras 0..31 with a change under the node
-  if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u && p.freeVotes == 1u) {
+  if (!fresh && oldState == HG_OCT_FREE && freeCam != 0u && octSingleFreeVote(p)) {
     // A free node stays free while the camera that freed it sees nothing new there: that
     // camera's vote alone decides, whatever the others see. (A free node has no children.)
     hg_uint c = freeCam - 1u;
@@ -614,7 +619,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   // camera's vote; with more, it keeps all and is tested like any other node, since a camera
   // that starts to see it may raise the votes it needs.
   bool split = state == HG_OCT_MIXED;
-  votes = state == HG_OCT_FREE && p.freeVotes == 1u ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE)
+  votes = state == HG_OCT_FREE && octSingleFreeVote(p) ? octStoreVote(HG_OCT_VOTES_NONE, freeCam - 1u, HG_OCT_V_FREE)
                                                     : (split ? octSplitVotes(newVotes) : newVotes);
   hg_uint act = split ? (hasChildren ? HG_OCT_A_CHECK : HG_OCT_A_FRESH) : (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE);
   hg_uint bits = HG_OCT_B_CHECKED | octLeafBits(state, split) | oldBits;

@@ -178,7 +178,7 @@ HG_STRUCT(OctreeLevelParams) {
   hg_uint capacity;      // nodes the pool holds (1 + 8 blocks)
   hg_uint items;         // items the work buffer holds
   hg_uint freeVotes;     // k: free votes a node needs (of the cameras that see it; see octree.h)
-  hg_uint pad2;
+  hg_uint majority;      // 1: the free votes must also outnumber the cameras seeing foreground on it
 };
 
 // octree.robot: one camera's robot pyramid (buffer 1, as the quadtree family built it on the

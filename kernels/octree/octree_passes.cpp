@@ -140,6 +140,7 @@ OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32
   p.capacity = capacity;
   p.items = items;
   p.freeVotes = std::max(1u, grid_.freeVotes);
+  p.majority = grid_.freeMajority ? 1 : 0;
   return p;
 }
 
