@@ -23,8 +23,9 @@ for path in sys.argv[1:]:
     else:
         rules = "none"
     fn_sum = sum(f.get("false_negative_m3", 0) for f in r["per_frame"]) * 1e3
-    scene = os.path.basename(path).rsplit("-", 2)[0]
-    print(f"| {scene} | {r.get('free_votes', 1)} | {rules} | {a['frames_with_false_negative']} of {a['scored_frames']} "
+    scene = os.path.basename(path).split("-k")[0]
+    k = f"{r.get('free_votes', 1)}{' + majority' if r.get('free_majority') else ''}"
+    print(f"| {scene} | {k} | {rules} | {a['frames_with_false_negative']} of {a['scored_frames']} "
           f"| {a['max_false_negative_m3'] * 1e3:.2f} | {fn_sum:.1f} "
           f"| {a['mean_excess_m3']:.3f} ({a['mean_occupied_excess_m3']:.3f} + {a['mean_unknown_excess_m3']:.3f}) "
           f"| {a['mean_iou']:.3f} | {100 * a['mean_abstained_share']:.1f} % | {r['mean_ms']['server']:.0f} |")

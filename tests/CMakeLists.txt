@@ -226,6 +226,16 @@ add_test(NAME cli.reconstruct_safety COMMAND ${HG_EXPECT} 0 "frames with a false
   --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-safety --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-safety.json)
 set_tests_properties(cli.synth_safety PROPERTIES FIXTURES_SETUP synth_safety LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_safety PROPERTIES FIXTURES_REQUIRED synth_safety LABELS "cli;safety")
+# The camouflage scene (bench/scenes/camouflage.json: shirt in the wall's colour, trousers in the
+# doorway's darkness) at 240x136: no voxel of the worker comes out free on any frame either.
+set(HG_CAMOUFLAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/synth-camouflage)
+add_test(NAME cli.synth_camouflage COMMAND ${HG_EXPECT} 0 "wrote .*Mrays/s" -- $<TARGET_FILE:hullgraph>
+  synth --scene ${PROJECT_SOURCE_DIR}/bench/scenes/camouflage.json --width 240 --height 136 --out ${HG_CAMOUFLAGE_DIR})
+add_test(NAME cli.reconstruct_camouflage COMMAND ${HG_EXPECT} 0 "frames with a false negative: 0 of 76" --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_CAMOUFLAGE_DIR} --depth 8 --fail-on-false-negative
+  --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage.json)
+set_tests_properties(cli.synth_camouflage PROPERTIES FIXTURES_SETUP synth_camouflage LABELS "cli;safety")
+set_tests_properties(cli.reconstruct_camouflage PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_gt cli.reconstruct_segment cli.reconstruct_vulkan cli.reconstruct_opencl
   PROPERTIES FIXTURES_REQUIRED synth_small LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
 set_tests_properties(cli.reconstruct_gt PROPERTIES FIXTURES_SETUP reconstruct_bt)

@@ -57,8 +57,9 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
                 "k: a node is free when k cameras see it all background, or all that see it when fewer do (1: the "
                 "paper's rule; default 2)")
       ->check(CLI::Range(1u, 32u));
-  c->add_flag("--free-majority", a.freeMajority,
-              "A node is free only when its free votes also outnumber the cameras that see foreground on it");
+  c->add_flag("--free-majority,!--no-free-majority", a.freeMajority,
+              "A node is free only when its free votes also outnumber the cameras that see foreground on it "
+              "(default; --no-free-majority: k free votes suffice)");
   c->add_flag("--fail-on-false-negative", a.failOnFalseNegative,
               "Exit 1 if any ground-truth occupied voxel comes out free after start-up (always so with --silhouettes gt)");
   c->add_option("--clip-level", a.clipLevel,

@@ -17,8 +17,9 @@ struct ReconstructArgs {
   bool explainMisses = false;
   // The camera nodes' abstention rules (SegmentOptions); noAbstain: every camera vouches for all
   // its background pixels (the paper's rule). The defaults, abstention on and two free votes,
-  // are the configuration that frees no ground-truth voxel on the default sequence
-  // (bench/README.md, "Silhouettes to trust"); --free-votes 1 --no-abstain is the paper's.
+  // with the majority rule, are the configuration that frees no ground-truth voxel on the
+  // default sequence nor (at depth 8) on bench/scenes/camouflage (bench/README.md, "Silhouettes to
+  // trust"); --free-votes 1 --no-free-majority --no-abstain is the paper's.
   double abstainProbability = 0.02;
   uint32_t darkLevel = 64;
   uint32_t clipLevel = 250;
@@ -27,7 +28,7 @@ struct ReconstructArgs {
   uint32_t gainTile = 64;  // SegmentOptions::gainTile, gainCompensation, lightEvents
   bool gainCompensation = false, lightEvents = false;
   uint32_t freeVotes = 2;
-  bool freeMajority = false;
+  bool freeMajority = true;
   bool failOnFalseNegative = false;
 };
 
