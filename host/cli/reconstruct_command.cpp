@@ -182,7 +182,8 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::unique_ptr<Server> gtServer;
   if (!gtSil && ds.hasGroundTruth) {
     Workcell reference = wc;
-    reference.freeVotes = 1;
+    reference.freeVotes = 1;  // the paper's rule: ground-truth silhouettes need no agreement
+    reference.freeMajority = false;
     gtServer = std::make_unique<Server>(*dev, reference);
   }
 
