@@ -1,5 +1,9 @@
 #include "host/cli/cli_common.h"
 
+#include <CLI/CLI.hpp>
+
+#include "kernels/segment/segment.h"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -97,6 +101,24 @@ OutputFolder::OutputFolder(const std::string& path) {
 
 OutputFolder::~OutputFolder() {
   if (fd_ >= 0) ::close(fd_);
+}
+
+void LightArgs::apply(SegmentOptions& options) const {
+  options.gainTile = tile;
+  options.gainCompensation = compensation;
+  options.lightEvents = events;
+}
+
+void addLightOptions(CLI::App* c, LightArgs& light) {
+  c->add_option("--gain-tile", light.tile,
+                "Tile side in pixels of the camera nodes' light statistics (light events, gain compensation): a power "
+                "of two in [8, 128]")
+      ->check(CLI::IsMember({8u, 16u, 32u, 64u, 128u}));
+  c->add_flag("--gain-compensation", light.compensation,
+              "Divide the tiles' gain field out of each frame (experimental, measured in bench/README.md)");
+  c->add_flag("--light-events", light.events,
+              "Re-learn the background when the light changes at once over the view (experimental, measured in "
+              "bench/README.md)");
 }
 
 }  // namespace hg

@@ -9,7 +9,22 @@
 
 #include "backends/backends.h"
 
+namespace CLI {
+class App;
+}
+
 namespace hg {
+
+struct SegmentOptions;
+
+// The camera nodes' changing-light options, which segment and reconstruct share
+// (SegmentOptions::gainTile, gainCompensation, lightEvents).
+struct LightArgs {
+  uint32_t tile = 64;
+  bool compensation = false, events = false;
+  void apply(SegmentOptions& options) const;
+};
+void addLightOptions(CLI::App* command, LightArgs& light);
 
 using Clock = std::chrono::steady_clock;
 inline double msSince(Clock::time_point t) {

@@ -68,14 +68,7 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_option("--abstain-distance", a.abstainDistance,
                 "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
       ->check(CLI::Range(0.0, 442.0));
-  c->add_option("--gain-tile", a.gainTile,
-                "Tile side in pixels of the camera nodes' light statistics (light events, gain compensation): a power of two in [8, 128]")
-      ->check(CLI::IsMember({8u, 16u, 32u, 64u, 128u}));
-  c->add_flag("--gain-compensation", a.gainCompensation,
-              "Divide the tiles' gain field out of each frame (experimental, measured in bench/README.md)");
-  c->add_flag("--light-events", a.lightEvents,
-              "Re-learn the background when the light changes at once over the view (experimental, measured in "
-              "bench/README.md)");
+  addLightOptions(c, a.light);
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -158,9 +151,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   segOpt.darkLevel = a.darkLevel;
   segOpt.clipLevel = a.clipLevel;
   segOpt.abstainDistance = a.abstainDistance;
-  segOpt.gainTile = a.gainTile;
-  segOpt.gainCompensation = a.gainCompensation;
-  segOpt.lightEvents = a.lightEvents;
+  a.light.apply(segOpt);
   const bool abstain = !gtSil && !a.noAbstain;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "backends/backends.h"
+#include "host/cli/cli_common.h"
 
 namespace hg {
 
@@ -25,8 +26,7 @@ struct ReconstructArgs {
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
   bool noAbstain = false;
-  uint32_t gainTile = 64;  // SegmentOptions::gainTile, gainCompensation, lightEvents
-  bool gainCompensation = false, lightEvents = false;
+  LightArgs light;
   uint32_t freeVotes = 2;
   bool freeMajority = true;
   bool failOnFalseNegative = false;

@@ -44,14 +44,7 @@ CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& a) {
   c->add_option("--strip-frames", a.stripFrames, "Frames (rows) in strip.png")->check(CLI::Range(1, 32));
   c->add_option("--patterns", a.patterns, "Pattern neurons per pixel (K)")->check(CLI::Range(1, 4));
   c->add_option("--sigma", a.sigma, "Kernel width in 8-bit levels")->check(CLI::Range(2.0, 36.0));
-  c->add_option("--gain-tile", a.gainTile,
-                "Tile side in pixels of the camera nodes' light statistics (light events, gain compensation): a power of two in [8, 128]")
-      ->check(CLI::IsMember({8u, 16u, 32u, 64u, 128u}));
-  c->add_flag("--gain-compensation", a.gainCompensation,
-              "Divide the tiles' gain field out of each frame (experimental, measured in bench/README.md)");
-  c->add_flag("--light-events", a.lightEvents,
-              "Re-learn the background when the light changes at once over the view (experimental, measured in "
-              "bench/README.md)");
+  addLightOptions(c, a.light);
   c->add_option("--spatial", a.spatial, "Spatial network iterations (0: binarize the BNN output)")->check(CLI::Range(0, 4));
   c->add_option("--training", a.training, "Start-up frames learned as background (default: 1.5 s)")->check(CLI::Range(0, 100000));
   c->add_option("--fps", a.fps, "Frame rate the learning rates are set for (default: the input's)")->check(CLI::Range(0.1, 10000.0));
@@ -303,9 +296,7 @@ int runSegment(const SegmentArgs& a, const BackendOptions& backendOptions) {
   opt.patterns = a.patterns;
   opt.sigma = a.sigma;
   opt.spatialIterations = a.spatial;
-  opt.gainTile = a.gainTile;
-  opt.gainCompensation = a.gainCompensation;
-  opt.lightEvents = a.lightEvents;
+  a.light.apply(opt);
   double fps = 0;
   // Learning rates follow the input's frame rate (or --fps); --training overrides the start-up.
   auto configure = [&](double inputFps, double startupSeconds) {

@@ -7,16 +7,18 @@
 #include <string>
 
 #include "backends/backends.h"
+#include "host/cli/cli_common.h"
 
 namespace hg {
 
 struct SegmentArgs {
   std::string dataset, video, images, out, backend = "cpu", report, peers;
   int camera = -1;
-  uint32_t frames = 0, stripFrames = 4, patterns = 3, spatial = 2, gainTile = 64;
+  uint32_t frames = 0, stripFrames = 4, patterns = 3, spatial = 2;
   int training = -1;  // -1: 1.5 s of the input's frame rate
   double sigma = 10, fps = 0;
-  bool noRobotHue = false, noSilhouettes = false, gainCompensation = false, lightEvents = false;
+  bool noRobotHue = false, noSilhouettes = false;
+  LightArgs light;
 };
 
 CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& args);
