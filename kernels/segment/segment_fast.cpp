@@ -379,6 +379,21 @@ void forRowPieces(size_t i0, size_t i1, uint32_t width, F&& f) {
   }
 }
 
+// Calls f(i, x0, x1, corr) for the row pieces of pixels [i0, i1) with the pieces' corrections
+// (corr[channel][x - x0], gainRow), in buffers kept per thread.
+template <class F>
+void forCorrectedRows(const uint32_t* gains, uint32_t shift, uint32_t tilesX, uint32_t tilesY, uint32_t width,
+                      size_t i0, size_t i1, F&& f) {
+  thread_local std::vector<uint16_t> corr;
+  thread_local std::vector<uint32_t> column;
+  corr.resize(size_t(width) * 3);
+  uint16_t* c[3] = {corr.data(), corr.data() + width, corr.data() + 2 * size_t(width)};
+  forRowPieces(i0, i1, width, [&](size_t i, uint32_t x0, uint32_t x1, uint32_t y) {
+    gainRow(gains, shift, tilesX, tilesY, y, x0, x1, c, column);
+    f(i, x0, x1, c);
+  });
+}
+
 }  // namespace
 
 void segmentCompensateFast(const CpuKernelArgs& a) {
@@ -390,12 +405,8 @@ void segmentCompensateFast(const CpuKernelArgs& a) {
   const uint8_t* rgb = a.buffers[0].as<const uint8_t>();
   const uint32_t* gains = a.buffers[1].as<const uint32_t>();
   uint8_t* out = a.buffers[2].as<uint8_t>();
-  thread_local std::vector<uint16_t> corr;
-  thread_local std::vector<uint32_t> column;
-  corr.resize(size_t(p.width) * 3);
-  uint16_t* c[3] = {corr.data(), corr.data() + p.width, corr.data() + 2 * size_t(p.width)};
-  forRowPieces(i0, i1, p.width, [&](size_t i, uint32_t x0, uint32_t x1, uint32_t y) {
-    gainRow(gains, p.tileShift, p.tilesX, p.tilesY, y, x0, x1, c, column);
+  forCorrectedRows(gains, p.tileShift, p.tilesX, p.tilesY, p.width, i0, i1,
+                   [&](size_t i, uint32_t x0, uint32_t x1, uint16_t* const* c) {
     const uint8_t* __restrict in = rgb + 3 * i;
     uint8_t* __restrict o = out + 3 * i;
     for (uint32_t k = 0; k < x1 - x0; ++k)
@@ -511,12 +522,8 @@ void segmentAbstainFast(const CpuKernelArgs& a) {
       return;
     }
     const uint32_t* gains = a.buffers[5].as<const uint32_t>();
-    thread_local std::vector<uint16_t> corr;
-    thread_local std::vector<uint32_t> column;
-    corr.resize(size_t(p.width) * 3);
-    uint16_t* c[3] = {corr.data(), corr.data() + p.width, corr.data() + 2 * size_t(p.width)};
-    forRowPieces(i0, i1, p.width, [&](size_t i, uint32_t x0, uint32_t x1, uint32_t y) {
-      gainRow(gains, p.tileShift, p.tilesX, p.tilesY, y, x0, x1, c, column);
+    forCorrectedRows(gains, p.tileShift, p.tilesX, p.tilesY, p.width, i0, i1,
+                     [&](size_t i, uint32_t x0, uint32_t x1, uint16_t* const* c) {
       (loose ? abstainChoose<K, true, true> : abstainChoose<K, false, true>)(avx2, p, rgb, model, prob, sil, c, out, i,
                                                                             i + (x1 - x0));
     });
