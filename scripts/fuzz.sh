@@ -70,7 +70,11 @@ for t in "${targets[@]}"; do
     -max_total_time="$seconds" "${mode[@]}" -rss_limit_mb=4096 -max_len=65536 -artifact_prefix="$root/$findings/" \
     -print_final_stats=1) >"$log" 2>&1 || rc=$?
   # Fork mode exits with the timeout code when it set hangs aside; only crashes and OOMs count.
-  if [[ $rc -eq 70 && $t == camera_yaml ]] && tail -5 "$log" | grep -Eq 'oom/timeout/crash: 0/[0-9]+/0'; then rc=0; fi
+  # The last job's stats line is not always near the end: the final merge may print many
+  # NEW_FUNC lines after it (CI stop 30 failed on that), so read the last one in the whole log.
+  if [[ $rc -eq 70 && $t == camera_yaml ]] &&
+    grep -Eo 'oom/timeout/crash: [0-9]+/[0-9]+/[0-9]+' "$log" | tail -1 | grep -Eq ': 0/[0-9]+/0$' &&
+    ! find "$findings" -name 'crash-*' -o -name 'oom-*' -o -name 'leak-*' | grep -q .; then rc=0; fi
   if [[ $rc -eq 0 ]]; then
     runs=$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}' || true)
     [[ -n $runs ]] || runs=$(grep -Eo '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
