@@ -12,6 +12,7 @@
 #include "host/synth/capsule.h"
 #include "host/synth/renderer.h"
 #include "host/synth/scene.h"
+#include "host/synth/textures.h"
 #include "host/synth/synth_writer.h"
 #include "test_support.h"
 
@@ -211,6 +212,38 @@ TEST(Scene, RejectsBadDescriptions) {
   expectSceneError("{" + robot + ", " + cams + R"(, "lighting": {"lamp_off": [[2, 1]]}})", "$.lighting.lamp_off[0]");
   expectSceneError("{" + robot + ", " + cams + R"(, "lighting": {"lamp_off": [3]}})", "$.lighting.lamp_off[0]");
   expectSceneError("{" + robot + ", " + cams + R"(, "lighting": {"lamp_off": 3}})", "$.lighting.lamp_off");
+  expectSceneError("{" + robot + ", " + cams + R"(, "walls": {"sway": 3}})", "$.walls.sway");
+  expectSceneError("{" + robot + ", " + cams + R"(, "walls": {"sway": {"amplitude": -1}}})", "$.walls.sway.amplitude");
+  expectSceneError("{" + robot + ", " + cams + R"(, "walls": {"sway": {"amplitude": 2}}})", "$.walls.sway.amplitude");
+  expectSceneError("{" + robot + ", " + cams + R"(, "walls": {"sway": {"period_s": 0}}})", "$.walls.sway.period_s");
+}
+
+TEST(Textures, SwayMovesTheTextureAlongTheSurfacePeriodically) {
+  const Sway sway{0.04f, 2.0f, 0.0f};
+  const Eigen::Vector3f p(1.0f, 2.0f, 1.2f), wallNormal(0, -1, 0), floorNormal(0, 0, 1);
+  for (double t : {0.0, 0.3, 0.5, 1.1, 1.5}) {
+    const Eigen::Vector3f q = swayed(sway, p, wallNormal, t);
+    EXPECT_NEAR(q.y(), p.y(), 1e-6);  // stays in the wall's plane
+    EXPECT_NEAR(q.z(), p.z(), 1e-6);  // horizontal
+    EXPECT_NEAR(q.x() - p.x(), 0.04 * std::sin(2 * M_PI * t / 2.0), 1e-5);
+    EXPECT_NEAR((swayed(sway, p, wallNormal, t + 2.0) - q).norm(), 0, 1e-5);  // the period
+    EXPECT_NEAR(swayed(sway, p, floorNormal, t).z(), p.z(), 1e-6);
+  }
+  EXPECT_EQ(swayed(Sway{}, p, wallNormal, 0.5), p);
+  // A wavelength puts neighbouring stretches out of phase (a ripple, not a rigid shift).
+  const Sway ripple{0.04f, 2.0f, 1.0f};
+  const Eigen::Vector3f a = swayed(ripple, p, wallNormal, 0.0) - p;
+  const Eigen::Vector3f b = swayed(ripple, p + Eigen::Vector3f(0.5f, 0, 0), wallNormal, 0.0) - p - Eigen::Vector3f(0.5f, 0, 0);
+  EXPECT_NEAR((a + b).norm(), 0, 1e-5);
+  // Foliage is a high-contrast texture: its albedo spans more than a factor of three.
+  SurfaceStyle leaves{{0.5f, 0.6f, 0.4f}, Texture::Foliage, 0.1f, {}};
+  float lo = 1e9f, hi = 0;
+  for (int i = 0; i < 400; ++i) {
+    const float g = albedo(leaves, Eigen::Vector3f(0.013f * float(i), 0, 0.7f), wallNormal, 5).y();
+    lo = std::min(lo, g);
+    hi = std::max(hi, g);
+  }
+  EXPECT_GT(hi, 3 * lo);
 }
 
 TEST(Scene, ObstaclesFromObj) {
@@ -365,6 +398,23 @@ TEST_F(Render, LampSwitchedOffLeavesAmbientLightAndTheSameGeometry) {
     if (int(off.rgb.rgb[i]) * 2 < int(on.rgb.rgb[i])) ++darker;
   }
   EXPECT_GT(darker, n / 4);
+}
+
+TEST_F(Render, SwayingWallsMoveTheirTextureNotTheirGeometry) {
+  Scene still = *scene_, swaying = *scene_;
+  still.walls.texture = swaying.walls.texture = Texture::Foliage;
+  still.walls.scale = swaying.walls.scale = 0.1f;
+  swaying.walls.sway = Sway{0.05f, 2.0f, 0.8f};
+  WorkcellRenderer a(still, 2), b(swaying, 2);
+  a.setFrame(kFrame);
+  b.setFrame(kFrame);
+  const CameraImage ia = a.render(0), ib = b.render(0);
+  EXPECT_EQ(ia.person, ib.person);
+  EXPECT_EQ(ia.depthMm, ib.depthMm);
+  EXPECT_EQ(ia.statics, ib.statics);
+  size_t moved = 0;
+  for (size_t i = 0; i < ia.rgb.rgb.size(); ++i) moved += std::abs(int(ia.rgb.rgb[i]) - int(ib.rgb.rgb[i])) > 30;
+  EXPECT_GT(moved, ia.rgb.rgb.size() / 50);
 }
 
 // ---------------------------------------------------------------- dataset output

@@ -92,7 +92,7 @@ struct WorkcellRenderer::Impl {
     for (RTCScene sc : {all, robotOnly, staticOnly}) rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_HIGH);
 
     const Eigen::Vector3d lo = s.cell.lo, hi = s.cell.hi, ext = hi - lo;
-    SurfaceStyle backdrop{{0.22f, 0.22f, 0.24f}, Texture::Flat, 1.0f};
+    SurfaceStyle backdrop{{0.22f, 0.22f, 0.24f}, Texture::Flat, 1.0f, {}};
     addMesh(all, makeBox("floor", {lo.x() - 0.1, lo.y() - 0.1, lo.z() - 0.05}, {hi.x() + 0.1, hi.y() + 0.1, lo.z()}).triangulate(),
             {SurfaceClass::Background, s.floor});
     for (const auto& w : wallBoxes(s)) addMesh(all, w.triangulate(), {SurfaceClass::Background, s.walls});
@@ -108,7 +108,7 @@ struct WorkcellRenderer::Impl {
     }
     const TriangleMesh robot = s.robot.worldMesh(s.jointsAt(0));
     robotVertexCount = robot.vertices.size();
-    robotGeoms[0] = addMesh(all, robot, {SurfaceClass::Robot, {s.robot.color, Texture::Flat, 1.0f}}, true);
+    robotGeoms[0] = addMesh(all, robot, {SurfaceClass::Robot, {s.robot.color, Texture::Flat, 1.0f, {}}}, true);
     robotGeoms[1] = addMesh(robotOnly, robot, {SurfaceClass::Robot, {}}, true);
     people = s.peopleAt(0);
     if (!people.empty()) {
@@ -279,7 +279,7 @@ CameraImage WorkcellRenderer::render(uint32_t index) const {
           out.depthMm[i] = uint16_t(std::clamp(std::lround(depth), 1L, 65535L));
           Eigen::Vector3f base;
           if (cls == SurfaceClass::Person) base = I.people[rh.hit.primID].color;
-          else base = albedo(gi.style, p, n, s.seed + rh.hit.geomID * 131);
+          else base = albedo(gi.style, p, n, s.seed + rh.hit.geomID * 131, t);
           const Eigen::Vector3f toLight = lightPos - p;
           const float dist = toLight.norm();
           const Eigen::Vector3f l = toLight / dist;

@@ -51,6 +51,11 @@ struct Reader {
     if (!(v > 0)) fail(path + "." + key, "must be positive");
     return v;
   }
+  double nonNegative(const json& j, const std::string& path, const char* key, double def) const {
+    const double v = number(j, path, key, def);
+    if (v < 0) fail(path + "." + key, "must not be negative");
+    return v;
+  }
   std::string string(const json& j, const std::string& path, const char* key,
                      const std::string& def) const {
     const json* v = find(j, path, key);
@@ -127,7 +132,8 @@ Texture parseTexture(const Reader& r, const std::string& path, const std::string
   if (s == "tiles") return Texture::Tiles;
   if (s == "plaster") return Texture::Plaster;
   if (s == "wood") return Texture::Wood;
-  r.fail(path, "unknown texture '" + s + "' (flat, tiles, plaster, wood)");
+  if (s == "foliage") return Texture::Foliage;
+  r.fail(path, "unknown texture '" + s + "' (flat, tiles, plaster, wood, foliage)");
 }
 
 const char* textureName(Texture t) {
@@ -135,6 +141,7 @@ const char* textureName(Texture t) {
     case Texture::Tiles: return "tiles";
     case Texture::Plaster: return "plaster";
     case Texture::Wood: return "wood";
+    case Texture::Foliage: return "foliage";
     default: return "flat";
   }
 }
@@ -143,6 +150,14 @@ SurfaceStyle parseStyle(const Reader& r, const json& j, const std::string& path,
   def.color = r.color(j, path, "color", def.color);
   def.texture = parseTexture(r, path + ".texture", r.string(j, path, "texture", textureName(def.texture)));
   def.scale = float(r.positive(j, path, "scale", def.scale));
+  if (const json* sway = r.find(j, path, "sway")) {
+    const std::string sp = path + ".sway";
+    if (!sway->is_object()) r.fail(sp, "expected an object {\"amplitude\", \"period_s\", \"wavelength\"}");
+    def.sway.amplitude = float(r.nonNegative(*sway, sp, "amplitude", 0));
+    def.sway.period = float(r.positive(*sway, sp, "period_s", 2));
+    def.sway.wavelength = float(r.nonNegative(*sway, sp, "wavelength", 0));
+    if (def.sway.amplitude > 1) r.fail(sp + ".amplitude", "a sway of more than 1 m is not a texture moving on its surface");
+  }
   return def;
 }
 
@@ -167,7 +182,7 @@ PolygonMesh parsePolygons(const Reader& r, const json& j, const std::string& pat
 
 StaticObstacle parseObstacle(const Reader& r, const json& j, const std::string& path) {
   StaticObstacle o;
-  o.style = parseStyle(r, j, path, SurfaceStyle{{0.6f, 0.5f, 0.4f}, Texture::Flat, 0.3f});
+  o.style = parseStyle(r, j, path, SurfaceStyle{{0.6f, 0.5f, 0.4f}, Texture::Flat, 0.3f, {}});
   const std::string name = r.string(j, path, "name", "obstacle");
   int kinds = 0;
   if (const json* boxes = r.find(j, path, "boxes")) {
@@ -371,8 +386,8 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
       r.fail("$.cell", "corners must lie within " + std::to_string(int(kMaxCellCoordinate)) + " m of the origin and each side be at most " +
                            std::to_string(int(kMaxCellSide)) + " m");
   }
-  s.floor = parseStyle(r, j.value("floor", json::object()), "$.floor", SurfaceStyle{{0.5f, 0.5f, 0.5f}, Texture::Tiles, 0.5f});
-  s.walls = parseStyle(r, j.value("walls", json::object()), "$.walls", SurfaceStyle{{0.75f, 0.72f, 0.66f}, Texture::Plaster, 0.25f});
+  s.floor = parseStyle(r, j.value("floor", json::object()), "$.floor", SurfaceStyle{{0.5f, 0.5f, 0.5f}, Texture::Tiles, 0.5f, {}});
+  s.walls = parseStyle(r, j.value("walls", json::object()), "$.walls", SurfaceStyle{{0.75f, 0.72f, 0.66f}, Texture::Plaster, 0.25f, {}});
   if (const json* doors = r.find(j, "$", "doors")) {
     if (!doors->is_array()) r.fail("$.doors", "expected an array");
     for (size_t i = 0; i < doors->size(); ++i) {
@@ -488,6 +503,8 @@ json sceneToDatasetJson(const Scene& scene, const json& original) {
                          {"color", {o.style.color.x(), o.style.color.y(), o.style.color.z()}},
                          {"texture", textureName(o.style.texture)},
                          {"scale", o.style.scale},
+                         {"sway", {{"amplitude", o.style.sway.amplitude}, {"period_s", o.style.sway.period},
+                                   {"wavelength", o.style.sway.wavelength}}},
                          {"vertices", verts},
                          {"faces", faces}});
   }

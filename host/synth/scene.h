@@ -14,12 +14,23 @@
 
 namespace hg {
 
-enum class Texture : uint8_t { Flat, Tiles, Plaster, Wood };
+enum class Texture : uint8_t { Flat, Tiles, Plaster, Wood, Foliage };
+
+// A texture that moves while the surface stays put: a curtain in a draught, foliage, a swaying
+// printed banner (the "dynamic background" class of change-detection benchmarks). The texture is
+// shifted along the surface's horizontal direction by amplitude * sin(2 pi (t / period + s /
+// wavelength)), s the position along that direction (wavelength 0: the whole surface in phase).
+struct Sway {
+  float amplitude = 0;  // metres; 0: still
+  float period = 2;     // seconds
+  float wavelength = 0; // metres
+};
 
 struct SurfaceStyle {
   Eigen::Vector3f color{0.6f, 0.6f, 0.6f};
   Texture texture = Texture::Flat;
   float scale = 0.5f;  // metres per tile / noise cell
+  Sway sway;
 };
 
 struct StaticObstacle {

@@ -36,8 +36,20 @@ float fbm(const Eigen::Vector3f& p, uint64_t seed) {
          0.2f * valueNoise(4.01f * p, seed + 2);
 }
 
-Eigen::Vector3f albedo(const SurfaceStyle& style, const Eigen::Vector3f& p,
-                       const Eigen::Vector3f& n, uint64_t seed) {
+Eigen::Vector3f swayed(const Sway& sway, const Eigen::Vector3f& p, const Eigen::Vector3f& n, double t) {
+  if (sway.amplitude <= 0) return p;
+  // The horizontal direction in the surface: along x on a floor or table top, else across the
+  // normal's horizontal part.
+  Eigen::Vector3f along(1, 0, 0);
+  if (std::abs(n.z()) <= 0.5f) along = Eigen::Vector3f(-n.y(), n.x(), 0).normalized();
+  double phase = t / sway.period;
+  if (sway.wavelength > 0) phase += double(along.dot(p)) / sway.wavelength;
+  return p + float(sway.amplitude * std::sin(2 * M_PI * phase)) * along;
+}
+
+Eigen::Vector3f albedo(const SurfaceStyle& style, const Eigen::Vector3f& world,
+                       const Eigen::Vector3f& n, uint64_t seed, double t) {
+  const Eigen::Vector3f p = swayed(style.sway, world, n, t);
   const float s = style.scale;
   switch (style.texture) {
     case Texture::Flat:
@@ -67,6 +79,14 @@ Eigen::Vector3f albedo(const SurfaceStyle& style, const Eigen::Vector3f& p,
       const float grain = std::sin((p.x() + 0.7f * p.y() + 0.3f * p.z()) * 60 / s * 0.1f +
                                    8 * valueNoise(p * (3 / s), seed + 5));
       return style.color * (0.85f + 0.12f * grain + 0.06f * valueNoise(p * 30, seed + 6));
+    }
+    case Texture::Foliage: {
+      // Leaves and the gaps between them: noise thresholded into bright and deep-shadowed
+      // patches with soft edges a few millimetres wide, contrast at every scale the noise has.
+      const float v = fbm(p * (1 / s), seed + 9);
+      const float edge = std::clamp((v - 0.5f) * 12 + 0.5f, 0.0f, 1.0f);
+      const float leaf = 0.25f + 0.9f * edge;
+      return style.color * leaf * (0.9f + 0.2f * valueNoise(p * (5 / s), seed + 10));
     }
   }
   return style.color;

@@ -20,8 +20,11 @@ inline uint64_t mix64(uint64_t x) {  // splitmix64 finalizer
 float valueNoise(const Eigen::Vector3f& p, uint64_t seed);
 float fbm(const Eigen::Vector3f& p, uint64_t seed);
 
-// Albedo of a surface of the given style at world point p (normal n picks the texture plane).
+// Albedo of a surface of the given style at world point p (normal n picks the texture plane) at
+// time t seconds (only a swaying style depends on it).
 Eigen::Vector3f albedo(const SurfaceStyle& style, const Eigen::Vector3f& p,
-                       const Eigen::Vector3f& n, uint64_t seed);
+                       const Eigen::Vector3f& n, uint64_t seed, double t = 0);
+// Where the texture of a swaying style is looked up for world point p at time t.
+Eigen::Vector3f swayed(const Sway& sway, const Eigen::Vector3f& p, const Eigen::Vector3f& n, double t);
 
 }  // namespace hg
