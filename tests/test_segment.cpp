@@ -277,6 +277,46 @@ TEST(SegmentBehaviour, LightEventRelearnsTheBackgroundNotAStandingPerson) {
   EXPECT_LE(offMissed, 4u);
 }
 
+// A pixel that has learned two background surfaces (a leaf and the gap behind it, say) sees their
+// mix when an edge between them sways across it. With blends that mix is background, reported
+// unknown, and leaves the two patterns as they are; without, it replaces the weakest pattern and
+// is foreground. A colour off the line between them stays foreground either way, and so does a
+// mix of patterns the model does not hold with the blend weight.
+TEST(SegmentKernel, BlendOfTwoHeldPatternsIsBackgroundAndUnknown) {
+  SegmentOptions o;
+  o.setFrameRate(8);
+  SegPixel m{};
+  const uint32_t dark[3] = {70, 85, 66}, bright[3] = {200, 210, 140};  // neither dark nor clipped
+  for (uint32_t k = 0; k < 3; ++k) {
+    const uint32_t* c = k == 0 ? dark : bright;
+    m.r[k] = c[0], m.g[k] = c[1], m.b[k] = c[2];
+  }
+  m.w[0] = 65535 * 4 / 10, m.w[1] = 65535 * 4 / 10, m.w[2] = 300;  // pattern 2: a stale copy
+  const uint32_t mix[3] = {135, 148, 103}, off[3] = {200, 60, 50};
+  auto step = [&](double blendWeight, const uint32_t* x, const SegPixel& model) {
+    o.blendWeight = blendWeight;
+    return segmentPixel(segmentBnnParams(o, 4, 4, 100, false), model, x[0], x[1], x[2], false, false, false);
+  };
+  auto unknown = [&](double blendWeight, const uint32_t* x, const SegPixel& model) {
+    o.blendWeight = blendWeight;
+    return segAbstains(segmentAbstainParams(o, 4, 4), model, x[0], x[1], x[2], 0, false, HG_SEGMENT_GAIN_ONE,
+                       HG_SEGMENT_GAIN_ONE, HG_SEGMENT_GAIN_ONE);
+  };
+  const SegResult without = step(0, mix, m), with = step(1.0 / 8, mix, m);
+  EXPECT_GE(without.prob, o.fgThreshold);
+  EXPECT_EQ(without.model.r[2], mix[0]);  // the mix replaced the stale pattern
+  EXPECT_LT(with.prob, o.fgThreshold);
+  for (uint32_t k = 0; k < 3; ++k) EXPECT_EQ(with.model.w[k], m.w[k]) << "a blend leaves the model as it is";
+  EXPECT_EQ(with.model.r[2], m.r[2]);
+  EXPECT_TRUE(unknown(1.0 / 8, mix, with.model));
+  EXPECT_FALSE(unknown(0, mix, with.model));
+  EXPECT_FALSE(unknown(1.0 / 8, dark, m)) << "a pattern's own colour is no blend";
+  EXPECT_GE(step(1.0 / 8, off, m).prob, o.fgThreshold);
+  SegPixel weak = m;
+  weak.w[1] = 65535 / 16;
+  EXPECT_GE(step(1.0 / 8, mix, weak).prob, o.fgThreshold) << "both ends must be held with the blend weight";
+}
+
 TEST(SegmentOptionsTest, BadOptionsAreInputErrors) {
   auto bad = [](auto change) {
     SegmentOptions o;
@@ -291,6 +331,8 @@ TEST(SegmentOptionsTest, BadOptionsAreInputErrors) {
   bad([](SegmentOptions& o) { o.gainTile = 48; });
   bad([](SegmentOptions& o) { o.gainTile = 4; });
   bad([](SegmentOptions& o) { o.gainTile = 256; });
+  bad([](SegmentOptions& o) { o.blendWeight = -0.1; });
+  bad([](SegmentOptions& o) { o.blendWeight = 1.5; });
   bad([](SegmentOptions& o) { o.robotHue = true, o.robotColour = {100, 100, 100}; });
   SegmentOptions o;
   EXPECT_THROW(o.setFrameRate(0), InputError);

@@ -103,13 +103,17 @@ OutputFolder::~OutputFolder() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void LightArgs::apply(SegmentOptions& options) const {
+void BackgroundArgs::apply(SegmentOptions& options) const {
+  options.patterns = patterns;
   options.gainTile = tile;
   options.gainCompensation = compensation;
   options.lightEvents = events;
+  options.blendWeight = blendWeight;
+  options.weightGateOwn = weightGateOwn;
 }
 
-void addLightOptions(CLI::App* c, LightArgs& light) {
+void addBackgroundOptions(CLI::App* c, BackgroundArgs& light) {
+  c->add_option("--patterns", light.patterns, "Pattern neurons per pixel (K)")->check(CLI::Range(1, 4));
   c->add_option("--gain-tile", light.tile,
                 "Tile side in pixels of the camera nodes' light statistics (light events, gain compensation): a power "
                 "of two in [8, 128]")
@@ -119,6 +123,13 @@ void addLightOptions(CLI::App* c, LightArgs& light) {
   c->add_flag("--light-events", light.events,
               "Re-learn the background when the light changes at once over the view (experimental, measured in "
               "bench/README.md)");
+  c->add_option("--blend-weight", light.blendWeight,
+                "Moving textures: a colour between two background patterns held with at least this weight is a "
+                "blend of them, background, and reported unknown (0: off; bench/README.md)")
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_flag("--weight-gate-own", light.weightGateOwn,
+              "Moving textures: a pixel foreground by the previous silhouette alone reinforces the pattern that "
+              "explains it at the fast rate (bench/README.md)");
 }
 
 }  // namespace hg

@@ -17,14 +17,18 @@ namespace hg {
 
 struct SegmentOptions;
 
-// The camera nodes' changing-light options, which segment and reconstruct share
-// (SegmentOptions::gainTile, gainCompensation, lightEvents).
-struct LightArgs {
+// The camera nodes' background-model options, which segment and reconstruct share: the pattern
+// count, changing light (SegmentOptions::gainTile, gainCompensation, lightEvents) and moving textures
+// (blendWeight).
+struct BackgroundArgs {
+  uint32_t patterns = 3;
   uint32_t tile = 64;
   bool compensation = false, events = false;
+  double blendWeight = 0;
+  bool weightGateOwn = false;
   void apply(SegmentOptions& options) const;
 };
-void addLightOptions(CLI::App* command, LightArgs& light);
+void addBackgroundOptions(CLI::App* command, BackgroundArgs& args);
 
 using Clock = std::chrono::steady_clock;
 inline double msSince(Clock::time_point t) {

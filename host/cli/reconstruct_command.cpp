@@ -68,7 +68,7 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_option("--abstain-distance", a.abstainDistance,
                 "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
       ->check(CLI::Range(0.0, 442.0));
-  addLightOptions(c, a.light);
+  addBackgroundOptions(c, a.background);
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -151,7 +151,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   segOpt.darkLevel = a.darkLevel;
   segOpt.clipLevel = a.clipLevel;
   segOpt.abstainDistance = a.abstainDistance;
-  a.light.apply(segOpt);
+  a.background.apply(segOpt);
   const bool abstain = !gtSil && !a.noAbstain;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;

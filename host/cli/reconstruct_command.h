@@ -26,7 +26,7 @@ struct ReconstructArgs {
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
   bool noAbstain = false;
-  LightArgs light;
+  BackgroundArgs background;
   uint32_t freeVotes = 2;
   bool freeMajority = true;
   bool failOnFalseNegative = false;

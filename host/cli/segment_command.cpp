@@ -42,9 +42,8 @@ CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& a) {
   c->add_option("--out", a.out, "Write silhouettes (cam_XX/NNNNNN.png) and strip.png here")->required();
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   c->add_option("--strip-frames", a.stripFrames, "Frames (rows) in strip.png")->check(CLI::Range(1, 32));
-  c->add_option("--patterns", a.patterns, "Pattern neurons per pixel (K)")->check(CLI::Range(1, 4));
   c->add_option("--sigma", a.sigma, "Kernel width in 8-bit levels")->check(CLI::Range(2.0, 36.0));
-  addLightOptions(c, a.light);
+  addBackgroundOptions(c, a.background);
   c->add_option("--spatial", a.spatial, "Spatial network iterations (0: binarize the BNN output)")->check(CLI::Range(0, 4));
   c->add_option("--training", a.training, "Start-up frames learned as background (default: 1.5 s)")->check(CLI::Range(0, 100000));
   c->add_option("--fps", a.fps, "Frame rate the learning rates are set for (default: the input's)")->check(CLI::Range(0.1, 10000.0));
@@ -293,10 +292,9 @@ int runSegment(const SegmentArgs& a, const BackendOptions& backendOptions) {
   if (a.camera >= 0 && a.dataset.empty()) throw InputError("--camera needs --dataset");
   Context cx{a, parsePeers(a.peers), {}, 0};
   SegmentOptions opt;
-  opt.patterns = a.patterns;
   opt.sigma = a.sigma;
   opt.spatialIterations = a.spatial;
-  a.light.apply(opt);
+  a.background.apply(opt);
   double fps = 0;
   // Learning rates follow the input's frame rate (or --fps); --training overrides the start-up.
   auto configure = [&](double inputFps, double startupSeconds) {

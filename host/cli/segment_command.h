@@ -14,11 +14,11 @@ namespace hg {
 struct SegmentArgs {
   std::string dataset, video, images, out, backend = "cpu", report, peers;
   int camera = -1;
-  uint32_t frames = 0, stripFrames = 4, patterns = 3, spatial = 2;
+  uint32_t frames = 0, stripFrames = 4, spatial = 2;
   int training = -1;  // -1: 1.5 s of the input's frame rate
   double sigma = 10, fps = 0;
   bool noRobotHue = false, noSilhouettes = false;
-  LightArgs light;
+  BackgroundArgs background;
 };
 
 CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& args);

@@ -1,17 +1,19 @@
 // Conformance cases of the segment family: a short sequence through the device's camera-node
 // graph (BNN, spatial network, binarization) against SegmentReference, frame after frame:
 // probabilities, silhouettes, abstention masks, gain corrections and the learned model, bit for bit.
+#include <cmath>
 #include <random>
 
 #include "host/conformance/conformance_cases.h"
 #include "host/segment/camera_node.h"
 #include "kernels/segment/segment.h"
+#include "kernels/segment/segment_core.h"
 
 namespace hg {
 
 namespace {
 
-enum class SegPattern { Noise, Scene, Flat, Full, Light };
+enum class SegPattern { Noise, Scene, Flat, Full, Light, Sway };
 
 const char* segPatternName(SegPattern p) {
   switch (p) {
@@ -20,6 +22,7 @@ const char* segPatternName(SegPattern p) {
     case SegPattern::Flat: return "flat";
     case SegPattern::Full: return "full";
     case SegPattern::Light: return "light";
+    case SegPattern::Sway: return "sway";
   }
   return "?";
 }
@@ -69,6 +72,19 @@ void makeFrame(SegPattern pattern, uint32_t w, uint32_t h, uint32_t f, std::vect
           break;
         }
         case SegPattern::Full: f < 3 ? put(90, 120, 100) : put(200, 40, 180); break;
+        case SegPattern::Sway: {
+          // Stripes of two colours with soft edges, swaying by up to 3 pixels with a period of 6
+          // frames (a dynamic background: the mixes at the edges are blends), a person from frame 3.
+          const double shift = 3.0 * std::sin(2 * M_PI * f / 6.0);
+          const double u = std::fmod(double(x) + double(y / 4) + shift + 64.0, 8.0);
+          const double t = std::clamp(std::abs(u - 4.0) - 1.0, 0.0, 2.0) / 2.0;
+          const bool person = f >= 3 && int(x) >= fx0 && int(x) < fx1 && int(y) >= fy0 && int(y) < fy1;
+          if (person)
+            put(200, 60, 40);
+          else
+            put(int(40 + 150 * t), int(50 + 140 * t), int(30 + 120 * t));
+          break;
+        }
         case SegPattern::Scene: {
           const int xi = int(x), yi = int(y);
           const bool robot = xi >= rx0 && xi < rx1 && yi >= ry0 && yi < ry1;
@@ -135,6 +151,19 @@ std::string runSegment(Device& dev, SegPattern pattern, uint32_t w, uint32_t h, 
   // enough to hold a median.
   if (pattern == SegPattern::Light && opt.lightEvents && segmentGainStats(opt) && w * h >= 64 * 48 && !eventSeen)
     return "no light event fired on the light pattern";
+  // The sway pattern must exercise the blend rule where new patterns start at the blend weight
+  // (at the default rates they take seconds to reach it): in its last frame some background pixel
+  // is explained by a blend only.
+  if (pattern == SegPattern::Sway && opt.blendWeight > 0 && opt.newWeight >= opt.blendWeight && w * h >= 64 * 48) {
+    const SegmentBnnParams bp = segmentBnnParams(opt, w, h, frames, withMask);
+    const auto* model = reinterpret_cast<const uint8_t*>(ref.model().data());
+    size_t blends = 0;
+    for (size_t i = 0; i < pixels; ++i)
+      blends += ref.silhouette()[i] == 0 &&
+                segByBlendOnly(segmentLoadPixel(model, size_t(bp.groups) * 4, bp.patterns, i), bp.patterns,
+                               bp.blendWeightMin, bp.blendSep2, bp.blendD2, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+    if (blends == 0) return "no background pixel of the sway pattern was a blend";
+  }
   const std::vector<uint8_t> got = node.model();
   const auto* want = reinterpret_cast<const uint8_t*>(ref.model().data());
   for (size_t i = 0; i < got.size(); ++i)
@@ -158,7 +187,9 @@ void addSegmentCases(const AddCase& add) {
   standard.gainTile = 64;
   standard.gainCompensation = true;
   standard.lightEvents = true;
+  standard.blendWeight = 1.0 / 8;
   SegmentOptions single = standard;
+  single.blendWeight = 0;
   single.patterns = 1;
   single.spatialIterations = 0;
   SegmentOptions four = standard;
@@ -176,9 +207,12 @@ void addSegmentCases(const AddCase& add) {
   single.gainTile = 0;
   four.gainTile = 8;  // several tiles even on the small images; light events without compensation
   four.lightEvents = true;
+  four.blendWeight = 1.0 / 8;
+  four.newWeight = 1.0 / 4;  // patterns qualify for blends within the short sequences
+  four.weightGateOwn = true;
   const Mode modes[] = {{"K3 spatial2", standard}, {"K1 no-spatial", single}, {"K4 spatial1 sigma3", four}};
   const SegPattern patterns[] = {SegPattern::Scene, SegPattern::Noise, SegPattern::Flat, SegPattern::Full,
-                                 SegPattern::Light};
+                                 SegPattern::Light, SegPattern::Sway};
   for (auto [w, h] : sizes)
     for (SegPattern p : patterns)
       for (const Mode& m : modes) {

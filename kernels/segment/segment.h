@@ -105,6 +105,21 @@ struct SegmentOptions {
   // bench/scenes/lamp_switch it halves the excess but the dimmed, re-learned background then
   // lets person voxels come out free (bench/README.md, "Changing light").
   bool lightEvents = false;
+  // Blends (segment_core.h, segBlendDistance2): a colour no pattern neuron fires for, but which
+  // lies within the firing radius of the mix of two patterns both held with at least blendWeight
+  // and farther apart than that radius, is what a pixel straddling an edge between two background
+  // surfaces records, as a swaying texture (foliage, a curtain, water) sweeps its edges across the
+  // pixel. It is classified with one more pattern neuron at the mix, of weight blendWeight, and
+  // the model keeps its patterns; the abstention pass reports such a pixel unknown (background by
+  // a blend only), so it never votes free. 0: off.
+  double blendWeight = 0;
+  // The learning gate of the weights: the paper slows all learning of a pixel judged foreground
+  // (its own output, or the previous frame's silhouette). With weightGateOwn a pixel that is
+  // foreground by the previous silhouette alone, whose own patterns explain its colour, reinforces
+  // the pattern that explains it at the fast rate (its colours still do not follow the input, and a
+  // colour no pattern explains is still learned at the slow rate): on a swaying texture the
+  // spatial network's filling otherwise freezes the model of every pixel it fills.
+  bool weightGateOwn = false;
 
   // Learning rates and start-up for a frame rate: background pixels adapt with a time constant of
   // 4 s, pixels judged foreground with one of 30 minutes (a new colour that stays, a person
@@ -147,6 +162,10 @@ void segmentAbstainReference(const SegmentAbstainParams& p, const uint8_t* rgb, 
 void segmentGainReference(const SegmentGainParams& p, const uint8_t* rgb, const uint8_t* mask,
                           const uint8_t* prevSilhouette, const uint32_t* model, uint32_t* gains);
 void segmentCompensateReference(const SegmentGainParams& p, const uint8_t* rgb, const uint32_t* gains, uint8_t* out);
+
+// Pixel i's patterns from a model buffer (segment_params.h layout; plane = the padded pixel count).
+struct SegPixel;
+SegPixel segmentLoadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t i);
 
 // The whole family's reference over a sequence, what the device pipelines are checked against:
 // the BNN, the spatial iterations, the silhouette and the abstention mask, frame after frame,

@@ -32,16 +32,52 @@ HG_FN hg_uint segAbsDiff(hg_uint a, hg_uint b) { return a > b ? a - b : b - a; }
 // Pattern neuron activation of 65535: the Gaussian exp(-d^2 / (2 sigma^2)) approximated by
 // (1 - d^2 / (16 sigma^2))^8, three squarings in 16-bit fixed point. It is within 0.04 of the
 // Gaussian everywhere and reaches zero at d = 4 sigma, which bounds the integer range.
-HG_FN hg_uint segActivation(SegmentBnnParams p, hg_uint dr, hg_uint dg, hg_uint db) {
-  dr = segMin(dr, p.clampDiff);
-  dg = segMin(dg, p.clampDiff);
-  db = segMin(db, p.clampDiff);
-  const hg_uint d2 = dr * dr + dg * dg + db * db;
+HG_FN hg_uint segActivationOf(SegmentBnnParams p, hg_uint d2) {
   hg_uint t = 65535u - segMin(d2 * p.kernelMul, 65535u);
   t = (t * t) >> 16u;
   t = (t * t) >> 16u;
   t = (t * t) >> 16u;
   return t;
+}
+
+HG_FN hg_uint segActivation(SegmentBnnParams p, hg_uint dr, hg_uint dg, hg_uint db) {
+  dr = segMin(dr, p.clampDiff);
+  dg = segMin(dg, p.clampDiff);
+  db = segMin(db, p.clampDiff);
+  return segActivationOf(p, dr * dr + dg * dg + db * db);
+}
+
+HG_FN hg_int segAbsI(hg_int v) { return v < 0 ? -v : v; }
+
+// The squared distance (levels^2) from colour (r, g, b) to the nearest blend of two of the
+// model's patterns, both held with weight >= weightMin and more than sqrt(sep2) apart, strictly
+// between them (at either end the pattern's own neuron answers); 0xFFFFFFFF where no pair
+// qualifies. A pixel that straddles an edge between two background surfaces records the
+// area-weighted mix of their colours, and a texture swaying over the pixel sweeps such an edge
+// across it: its patterns hold the two surfaces, the mixes between them are no new object.
+// The foot of the perpendicular is found at 1/256 of the segment; the residual is rounded per
+// channel.
+HG_FN hg_uint segBlendDistance2(SegPixel m, hg_uint patterns, hg_uint weightMin, hg_uint sep2, hg_uint r, hg_uint g,
+                                hg_uint b) {
+  hg_uint bestD2 = 0xFFFFFFFFu;
+  for (hg_uint i = 0u; i < HG_SEGMENT_MAX_PATTERNS; ++i) {
+    for (hg_uint j = i + 1u; j < HG_SEGMENT_MAX_PATTERNS; ++j) {
+      if (j < patterns && m.w[i] >= weightMin && m.w[j] >= weightMin) {
+        const hg_int er = HG_I(m.r[j]) - HG_I(m.r[i]), eg = HG_I(m.g[j]) - HG_I(m.g[i]), eb = HG_I(m.b[j]) - HG_I(m.b[i]);
+        const hg_int dr = HG_I(r) - HG_I(m.r[i]), dg = HG_I(g) - HG_I(m.g[i]), db = HG_I(b) - HG_I(m.b[i]);
+        const hg_int ee = er * er + eg * eg + eb * eb;
+        const hg_int de = dr * er + dg * eg + db * eb;
+        if (ee > HG_I(sep2) && de > 0 && de < ee) {
+          const hg_int t = (de * 256 + ee / 2) / ee;
+          const hg_uint qr = HG_U((segAbsI(dr * 256 - t * er) + 128) >> 8);
+          const hg_uint qg = HG_U((segAbsI(dg * 256 - t * eg) + 128) >> 8);
+          const hg_uint qb = HG_U((segAbsI(db * 256 - t * eb) + 128) >> 8);
+          bestD2 = segMin(bestD2, qr * qr + qg * qg + qb * qb);
+        }
+      }
+    }
+  }
+  return bestD2;
 }
 
 // The robot's hue model: the pixel's direction in the opponent colour plane
@@ -118,7 +154,7 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
   }
   sum = segMin(sum, 65535u);
   // Output neuron: P(foreground | x) = F / (F + sum), the foreground density taken as uniform.
-  const hg_uint den = p.fgPrior + sum;
+  hg_uint den = p.fgPrior + sum;
   const hg_uint bnnProb = (255u * p.fgPrior + den / 2u) / den;
 
   SegResult res;
@@ -143,8 +179,19 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
       return res;
     }
   }
-  const bool judgedFg = p.training == 0u && (bnnProb >= p.fgThreshold || prevFg);
-  const hg_uint beta = judgedFg ? p.betaSlow : p.betaFast;
+  if (p.blendWeightMin != 0u && p.training == 0u && bestAct < p.activationMin) {
+    // No neuron fires: a blend of two background patterns is classified by one more neuron at
+    // the blend and neither replaces nor moves a pattern, so the two surfaces stay learned.
+    const hg_uint d2 = segBlendDistance2(m, p.patterns, p.blendWeightMin, p.blendSep2, r, g, b);
+    if (d2 <= p.blendD2) {
+      den = p.fgPrior + segMin(sum + segMulHi(p.blendWeightMin, segActivationOf(p, d2)), 65535u);
+      res.prob = (255u * p.fgPrior + den / 2u) / den;
+      return res;
+    }
+  }
+  const bool ownFg = bnnProb >= p.fgThreshold;
+  const bool judgedFg = p.training == 0u && (ownFg || prevFg);
+  const hg_uint beta = (judgedFg && (p.weightGateOwn == 0u || ownFg)) ? p.betaSlow : p.betaFast;
   const bool matched = bestAct >= p.activationMin;
   const hg_uint target = matched ? best : weakest;
   for (hg_uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
@@ -168,6 +215,20 @@ HG_FN SegResult segmentPixel(SegmentBnnParams p, SegPixel m, hg_uint r, hg_uint 
     }
   }
   return res;
+}
+
+// Whether colour (r, g, b) is explained by a blend only: farther than sqrt(d2max) from every
+// pattern held with weight >= weightMin, within it of a blend of two of them.
+HG_FN bool segByBlendOnly(SegPixel m, hg_uint patterns, hg_uint weightMin, hg_uint sep2, hg_uint d2max, hg_uint r,
+                          hg_uint g, hg_uint b) {
+  hg_uint nearest = 0xFFFFFFFFu;
+  for (hg_uint k = 0u; k < HG_SEGMENT_MAX_PATTERNS; ++k) {
+    if (k < patterns && m.w[k] >= weightMin) {
+      const hg_uint dr = segAbsDiff(r, m.r[k]), dg = segAbsDiff(g, m.g[k]), db = segAbsDiff(b, m.b[k]);
+      nearest = segMin(nearest, dr * dr + dg * dg + db * db);
+    }
+  }
+  return nearest > d2max && segBlendDistance2(m, patterns, weightMin, sep2, r, g, b) <= d2max;
 }
 
 // Whether a pixel abstains (segment_params.h, segment.abstain): background by the silhouette but
@@ -202,6 +263,8 @@ HG_FN bool segAbstains(SegmentAbstainParams p, SegPixel m, hg_uint r, hg_uint g,
     }
   }
   if (p.looseMin2 != 0xFFFFFFFFu && nearest > p.looseMin2) return true;
+  if (p.blendWeightMin != 0u && segByBlendOnly(m, p.patterns, p.blendWeightMin, p.blendSep2, p.blendD2, r, g, b))
+    return true;
   return strongest != 0u && (dark != 0u || clipped >= 2u);
 }
 

@@ -170,18 +170,26 @@ HG_AVX2 void bnnAvx2(const SegmentBnnParams& p, const BnnPlanes& b, size_t i0, s
         weakestW = _mm256_min_epu16(weakestW, w[k]);
       }
     }
+    // A lane no neuron fires for may be a blend (segment_core.h): the core decides those blocks,
+    // before anything is stored.
+    if (p.blendWeightMin != 0 && !p.training &&
+        _mm256_movemask_epi8(_mm256_cmpeq_epi16(_mm256_max_epu16(bestAct, actMin), bestAct)) != -1) {
+      bnnScalar(p, b, i, i + 16);
+      continue;
+    }
     const __m256i denLo = _mm256_add_epi32(prior32, _mm256_cvtepu16_epi32(_mm256_castsi256_si128(sum)));
     const __m256i denHi = _mm256_add_epi32(prior32, _mm256_cvtepu16_epi32(_mm256_extracti128_si256(sum, 1)));
     const __m256i probLo = divide8(_mm256_add_epi32(prior255, _mm256_srli_epi32(denLo, 1)), denLo);
     const __m256i probHi = divide8(_mm256_add_epi32(prior255, _mm256_srli_epi32(denHi, 1)), denHi);
     const __m256i prob = _mm256_permute4x64_epi64(_mm256_packus_epi32(probLo, probHi), 0xD8);
     store16(b.prob + i, prob);
-    __m256i judged = zero;
+    __m256i judged = zero, slow = zero;
     if (!p.training) {
-      judged = _mm256_cmpgt_epi16(prob, thrMinus1);
+      judged = slow = _mm256_cmpgt_epi16(prob, thrMinus1);
       if (p.hasPrevious) judged = _mm256_or_si256(judged, _mm256_xor_si256(_mm256_cmpeq_epi16(load16(b.prev + i), zero), ones));
+      if (!p.weightGateOwn) slow = judged;
     }
-    const __m256i beta = _mm256_blendv_epi8(betaFast, betaSlow, judged);
+    const __m256i beta = _mm256_blendv_epi8(betaFast, betaSlow, slow);
     const __m256i matched = _mm256_cmpeq_epi16(_mm256_max_epu16(bestAct, actMin), bestAct);
     const __m256i target = _mm256_blendv_epi8(weakest, best, matched);
     for (uint32_t k = 0; k < K; ++k) {
@@ -533,6 +541,24 @@ void segmentAbstainFast(const CpuKernelArgs& a) {
     case 2: run(std::integral_constant<uint32_t, 2>{}); break;
     case 3: run(std::integral_constant<uint32_t, 3>{}); break;
     default: run(std::integral_constant<uint32_t, 4>{}); break;
+  }
+  if (p.blendWeightMin != 0) {
+    // The blend rule on the background pixels the others left, through the core (few pixels lie
+    // far from every held pattern, so the pair search rarely runs).
+    const size_t plane = size_t(p.groups) * 4;
+    const uint16_t* wt = reinterpret_cast<const uint16_t*>(model + 3 * size_t(p.patterns) * plane);
+    for (size_t i = i0; i < i1; ++i) {
+      if (sil[i] != 0 || out[i] != 0) continue;
+      SegPixel m{};
+      for (uint32_t k = 0; k < p.patterns; ++k) {
+        m.r[k] = model[(3 * k) * plane + i];
+        m.g[k] = model[(3 * k + 1) * plane + i];
+        m.b[k] = model[(3 * k + 2) * plane + i];
+        m.w[k] = wt[k * plane + i];
+      }
+      if (segByBlendOnly(m, p.patterns, p.blendWeightMin, p.blendSep2, p.blendD2, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]))
+        out[i] = 255;
+    }
   }
   for (size_t i = i1; i < end; ++i) out[i] = 0;
 }

@@ -46,6 +46,17 @@ HG_STRUCT(SegmentBnnParams) {
   hg_uint hasMask;        // 0: no robot mask bound (buffer 1 is not read)
   hg_uint lightEvent;     // 1: buffer 5 holds segment.event's word at eventWord (else not read)
   hg_uint eventWord;
+  // Blends (segment_core.h, segBlendDistance2): an input no pattern neuron fires for, within
+  // sqrt(blendD2) levels of the segment between two patterns held with weight >= blendWeightMin
+  // and more than sqrt(blendSep2) apart, is classified with one more neuron there (weight
+  // blendWeightMin) and leaves the model as it is. blendWeightMin 0: off.
+  hg_uint blendWeightMin;
+  hg_uint blendSep2;
+  hg_uint blendD2;
+  // 1: the weights learn at the slow rate only where the network's own output is foreground (a
+  // pixel foreground by the previous silhouette alone reinforces the pattern that explains it
+  // at the fast rate; its colours still do not follow the input). 0: the paper's gate.
+  hg_uint weightGateOwn;
 };
 
 // segment.spatial: buffers 0 probability in, 1 probability out, 2 sigmoid table (256 bytes),
@@ -87,6 +98,12 @@ HG_STRUCT(SegmentAbstainParams) {
   hg_uint tileShift;  // 0: no gain compensation (buffer 5 is not read)
   hg_uint tilesX;
   hg_uint tilesY;
+  // With blends on (blendWeightMin != 0, the BNN's values): a background pixel that lies more
+  // than sqrt(blendD2) from every pattern held with weight >= blendWeightMin and within it of a
+  // blend of two of them is background by a blend only, and abstains.
+  hg_uint blendWeightMin;
+  hg_uint blendSep2;
+  hg_uint blendD2;
 };
 
 // Gain compensation: the frame is divided by a smooth per-channel gain field before the BNN sees

@@ -4,6 +4,7 @@
 
 #include "engine/error.h"
 #include "segment/segment.h"
+#include "segment/segment_core.h"
 
 namespace hg {
 namespace {
@@ -55,6 +56,7 @@ void SegmentOptions::validate() const {
   require(gainTile == 0 || (gainTile >= 8 && gainTile <= 128 && (gainTile & (gainTile - 1)) == 0),
           "gain tile must be 0 (off) or a power of two in [8, 128] pixels");
   require(abstainDistance >= 0 && abstainDistance <= 442, "abstention distance must be in [0, 442] levels");
+  require(blendWeight >= 0 && blendWeight <= 1, "blend weight must be in [0, 1] (0: off)");
   const int hx = 2 * robotColour[0] - robotColour[1] - robotColour[2];
   const int hy = robotColour[1] - robotColour[2];
   require(!robotHue || hx != 0 || hy != 0, "robot colour must have a hue (it is grey)");
@@ -103,6 +105,15 @@ SegmentBnnParams segmentBnnParams(const SegmentOptions& o, uint32_t width, uint3
   p.satMin = uint32_t(std::lround(256 * o.saturationMin));
   p.valueMin = o.valueMin;
   if (!o.robotHue) p.hueTan = 0, p.valueMin = 256;  // nothing under the mask looks like the robot
+  p.weightGateOwn = o.weightGateOwn ? 1 : 0;
+  if (o.blendWeight > 0) {
+    p.blendWeightMin = fixed16(o.blendWeight, 1, 65535);
+    // The firing radius: the largest squared distance at which a pattern neuron still fires.
+    uint32_t d2 = 0;
+    while (d2 < 3 * p.clampDiff * p.clampDiff && segActivationOf(p, d2 + 1) >= p.activationMin) ++d2;
+    p.blendD2 = d2;
+    p.blendSep2 = d2;
+  }
   return p;
 }
 
@@ -158,6 +169,10 @@ SegmentAbstainParams segmentAbstainParams(const SegmentOptions& o, uint32_t widt
   p.clipMin = o.clipLevel;
   p.looseMin2 = o.abstainDistance > 0 ? uint32_t(std::floor(o.abstainDistance * o.abstainDistance)) : 0xFFFFFFFFu;
   p.weightMin = 65535 / 4;
+  const SegmentBnnParams bp = segmentBnnParams(o, width, height, 1, false);
+  p.blendWeightMin = bp.blendWeightMin;
+  p.blendSep2 = bp.blendSep2;
+  p.blendD2 = bp.blendD2;
   return p;
 }
 

@@ -19,10 +19,8 @@
 #endif
 
 namespace hg {
-namespace {
 
-// Pixel i's patterns from the model's planes (segment_params.h layout).
-SegPixel loadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t i) {
+SegPixel segmentLoadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t i) {
   const uint16_t* weights = reinterpret_cast<const uint16_t*>(model + 3 * size_t(patterns) * plane);
   SegPixel m{};
   for (uint32_t k = 0; k < patterns; ++k) {
@@ -32,6 +30,12 @@ SegPixel loadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t
     m.w[k] = weights[k * plane + i];
   }
   return m;
+}
+
+namespace {
+
+SegPixel loadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t i) {
+  return segmentLoadPixel(model, plane, patterns, i);
 }
 
 // Invocation g of segment.bnn: pixels 4g .. 4g+3.
