@@ -91,14 +91,16 @@ BENCHMARK(BM_MemcpySegment)->Name("memcpy_segment/1920x1080")->Unit(benchmark::k
 
 // The whole camera node per frame: upload of the frame and robot mask, BNN, two spatial
 // iterations, binarization, the silhouette's quadtree, download of the pyramid; with `abstain`
-// also the abstention mask and its pyramid (what reconstruct's camera nodes send by default).
-void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads, bool abstain) {
+// also the abstention mask and its pyramid (what reconstruct's camera nodes send by default);
+// with `textures` also the moving-texture options (four patterns, blends, the own-output gate).
+void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads, bool abstain, bool textures) {
   Device* dev = bench::deviceOrSkip(kind, state, threads);
   if (!dev) return;
   const Frames& f = frames();
   SegmentOptions opt;
   opt.robotHue = true;
   opt.setFrameRate(8);
+  if (textures) opt.patterns = 4, opt.blendWeight = 1.0 / 8, opt.weightGateOwn = true;
   CameraNodeOutputs out;
   out.silhouette = false;
   out.abstention = abstain;
@@ -128,11 +130,15 @@ void BM_CameraNode(benchmark::State& state, BackendKind kind, unsigned threads, 
 }  // namespace
 
 void registerSegmentBenchmarks(BackendKind k, unsigned cpuThreads) {
-  for (bool abstain : {false, true}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool abstain = variant > 0, textures = variant == 2;
     char name[96];
-    std::snprintf(name, sizeof name, "segment_camera_node%s/%s%s/1920x1080", abstain ? "_abstain" : "",
-                  std::string(backendName(k)).c_str(), cpuThreads == 1 ? "-1thread" : "");
-    benchmark::RegisterBenchmark(name, BM_CameraNode, k, cpuThreads, abstain)->Unit(benchmark::kMillisecond)->UseRealTime();
+    std::snprintf(name, sizeof name, "segment_camera_node%s/%s%s/1920x1080",
+                  textures ? "_textures" : abstain ? "_abstain" : "", std::string(backendName(k)).c_str(),
+                  cpuThreads == 1 ? "-1thread" : "");
+    benchmark::RegisterBenchmark(name, BM_CameraNode, k, cpuThreads, abstain, textures)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   }
 }
 

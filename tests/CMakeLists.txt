@@ -64,6 +64,8 @@ hg_cli_error(cli.bad_subcommand frobnicate)
 hg_cli_error(cli.bad_backend quadtree --backend metal --frames 1)
 hg_cli_error(cli.bad_option quadtree --width -5)
 hg_cli_error(cli.bad_family conformance --kernel nosuch)
+hg_cli_error(cli.bad_peer_threshold segment --video /nonexistent.avi --peers mog2-vt0 --out bad-peer)
+hg_cli_error(cli.bad_blend_weight segment --video /nonexistent.avi --blend-weight 2 --out bad-blend)
 add_test(NAME cli.quadtree_small COMMAND hullgraph quadtree --width 97 --height 61 --frames 3)
 add_test(NAME cli.quadtree_preview COMMAND hullgraph quadtree --width 97 --height 61 --frames 2
   --preview ${CMAKE_CURRENT_BINARY_DIR}/preview.png --report ${CMAKE_CURRENT_BINARY_DIR}/quadtree.json)

@@ -105,21 +105,27 @@ TEST(SegmentBehaviour, NoisyDriftingBackgroundStaysQuiet) {
   EXPECT_LT(double(fp) / (frames * N), 0.001);
 }
 
+// Also with the moving-texture options (four patterns, blends, the own-output weight gate): none
+// may let a person who stands still be learned sooner.
 TEST(SegmentBehaviour, PersonStandingStillIsNotAbsorbedWithin30Seconds) {
-  const SegmentOptions o = options30fps();
-  SegmentReference ref(o, W, H);
-  const uint32_t arrive = 60, frames = arrive + 30 * 30;
-  for (uint32_t f = 0; f < frames; ++f) {
-    Frame fr = background(f);
-    std::mt19937 noise(f);
-    for (uint32_t i = 0; i < N; ++i)
-      if (f >= arrive && inBox(i, 8, 4, 20, 22)) fr.set(i, 40 + int(noise() % 5), 60 + int(noise() % 5), 150 + int(noise() % 5));
-    ref.run(fr.rgb.data(), nullptr);
-    if (f < arrive) continue;
-    size_t inside = 0, outside = 0;
-    for (uint32_t i = 0; i < N; ++i) (inBox(i, 8, 4, 20, 22) ? inside : outside) += ref.silhouette()[i] != 0;
-    ASSERT_GE(inside, size_t(12 * 18 - 4)) << "the person fades at frame " << f << " (" << (f - arrive) / 30.0 << " s)";
-    ASSERT_LE(outside, 12u) << "frame " << f;
+  for (bool textures : {false, true}) {
+    SCOPED_TRACE(textures ? "moving-texture options" : "defaults");
+    SegmentOptions o = options30fps();
+    if (textures) o.patterns = 4, o.blendWeight = 1.0 / 8, o.weightGateOwn = true;
+    SegmentReference ref(o, W, H);
+    const uint32_t arrive = 60, frames = arrive + 30 * 30;
+    for (uint32_t f = 0; f < frames; ++f) {
+      Frame fr = background(f);
+      std::mt19937 noise(f);
+      for (uint32_t i = 0; i < N; ++i)
+        if (f >= arrive && inBox(i, 8, 4, 20, 22)) fr.set(i, 40 + int(noise() % 5), 60 + int(noise() % 5), 150 + int(noise() % 5));
+      ref.run(fr.rgb.data(), nullptr);
+      if (f < arrive) continue;
+      size_t inside = 0, outside = 0;
+      for (uint32_t i = 0; i < N; ++i) (inBox(i, 8, 4, 20, 22) ? inside : outside) += ref.silhouette()[i] != 0;
+      ASSERT_GE(inside, size_t(12 * 18 - 4)) << "the person fades at frame " << f << " (" << (f - arrive) / 30.0 << " s)";
+      ASSERT_LE(outside, 12u) << "frame " << f;
+    }
   }
 }
 

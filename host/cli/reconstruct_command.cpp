@@ -424,6 +424,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                           {{"tile", segOpt.gainTile},
                            {"compensation", segOpt.gainCompensation},
                            {"events", segOpt.lightEvents}}},
+                         {"background_model",
+                          {{"patterns", segOpt.patterns},
+                           {"blend_weight", segOpt.blendWeight},
+                           {"weight_gate_own", segOpt.weightGateOwn}}},
                          {"misses", missJson},
                          {"wall_s", msSince(wall) / 1000},
                          {"per_frame", perFrame}});

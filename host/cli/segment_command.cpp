@@ -38,7 +38,7 @@ CLI::App* addSegmentCommand(CLI::App& app, SegmentArgs& a) {
   c->add_option("--camera", a.camera, "Only this camera of the dataset (default: all)")->check(CLI::Range(0, 99));
   c->add_option("--backend", a.backend, "cpu, vulkan or opencl");
   c->add_option("--frames", a.frames, "Only the first N frames")->check(CLI::Range(1u, 10000000u));
-  c->add_option("--peers", a.peers, "Comma-separated peers run on the same frames: mog2,knn,cnt,gsoc or all");
+  c->add_option("--peers", a.peers, "Comma-separated peers run on the same frames: mog2,knn,cnt,gsoc or all; mog2-vtN is MOG2 with variance threshold N (default 16)");
   c->add_option("--out", a.out, "Write silhouettes (cam_XX/NNNNNN.png) and strip.png here")->required();
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   c->add_option("--strip-frames", a.stripFrames, "Frames (rows) in strip.png")->check(CLI::Range(1, 32));
@@ -394,7 +394,12 @@ int runSegment(const SegmentArgs& a, const BackendOptions& backendOptions) {
                    {"fps", fps},
                    {"beta_fast", opt.betaFast},
                    {"beta_slow", opt.betaSlow},
-                   {"robot_hue", opt.robotHue}}},
+                   {"robot_hue", opt.robotHue},
+                   {"gain_tile", opt.gainTile},
+                   {"gain_compensation", opt.gainCompensation},
+                   {"light_events", opt.lightEvents},
+                   {"blend_weight", opt.blendWeight},
+                   {"weight_gate_own", opt.weightGateOwn}}},
                  {"model_bytes_per_pixel", segmentModelBytesPerPixel(opt)},
                  {"wall_s", msSince(wall) / 1000},
                  {"peers", cx.peerNames}};

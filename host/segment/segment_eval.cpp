@@ -71,10 +71,19 @@ std::vector<std::string> peerNames() { return {"mog2", "knn", "cnt", "gsoc"}; }
 
 std::unique_ptr<PeerSubtractor> makePeer(const std::string& name) {
   if (name == "mog2") return std::make_unique<OpenCvPeer>(cv::createBackgroundSubtractorMOG2());
+  // MOG2 with another variance threshold (the squared Mahalanobis distance at which a pixel
+  // matches a component; OpenCV's default is 16): mog2-vtN, N in 1..1000, for a peer's sweep.
+  if (name.rfind("mog2-vt", 0) == 0) {
+    const std::string digits = name.substr(7);
+    if (!digits.empty() && digits.size() <= 4 && digits.find_first_not_of("0123456789") == std::string::npos) {
+      const int vt = std::stoi(digits);
+      if (vt >= 1 && vt <= 1000) return std::make_unique<OpenCvPeer>(cv::createBackgroundSubtractorMOG2(500, vt, true));
+    }
+  }
   if (name == "knn") return std::make_unique<OpenCvPeer>(cv::createBackgroundSubtractorKNN());
   if (name == "cnt") return std::make_unique<OpenCvPeer>(cv::bgsegm::createBackgroundSubtractorCNT());
   if (name == "gsoc") return std::make_unique<OpenCvPeer>(cv::bgsegm::createBackgroundSubtractorGSOC());
-  throw InputError("unknown peer '" + name + "' (mog2, knn, cnt, gsoc)");
+  throw InputError("unknown peer '" + name + "' (mog2, mog2-vtN with N in 1..1000, knn, cnt, gsoc)");
 }
 
 }  // namespace hg
