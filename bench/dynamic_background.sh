@@ -11,7 +11,7 @@ build=${1:-build}
 out=${2:-$build/bench-data/dynamic}
 shift $(( $# > 2 ? 2 : $# ))
 scenes=("$@")
-[[ ${#scenes[@]} -gt 0 ]] || scenes=(curtain foliage_walls standing robot_front camouflage)
+[[ ${#scenes[@]} -gt 0 ]] || scenes=(curtain foliage_walls default standing robot_front camouflage)
 hg="$build/host/hullgraph"
 data="$build/bench-data"
 mkdir -p "$out"
@@ -25,7 +25,13 @@ configs=(
 reports=()
 for s in "${scenes[@]}"; do
   dataset="$data/$s"
-  [[ -f "$dataset/scene.json" ]] || "$hg" synth --scene "bench/scenes/$s.json" --out "$dataset" >/dev/null
+  if [[ ! -f "$dataset/scene.json" ]]; then
+    if [[ $s == default ]]; then  # the embedded scene at half size, as bench/segment_quality.sh has it
+      "$hg" synth --width 960 --height 540 --out "$dataset" >/dev/null
+    else
+      "$hg" synth --scene "bench/scenes/$s.json" --out "$dataset" >/dev/null
+    fi
+  fi
   for c in "${configs[@]}"; do
     name=${c%%|*}
     opts=${c#*|}

@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "segment/segment.h"
 #include "segment/segment_core.h"
 #include "segment/segment_params.h"
 #if defined(__x86_64__)
@@ -428,10 +429,12 @@ namespace {
 // segment.abstain over pixels [i0, i1): segAbstains written branch-free over whole planes, so that
 // the compiler vectorises it (the reference gathers each pixel's patterns into a struct first).
 // Loose: the tight-match rule is on (it reads the frame; the others read only the model). Gain:
-// the range rules scale by the pixels' corrections corr[channel][i - i0].
+// the range rules scale by the pixels' corrections corr[channel][i - i0]. Blend: a background
+// pixel no other rule takes that lies farther than sqrt(blendD2) from every pattern held with the
+// blend weight is marked 1 in `out`, for segmentAbstainFast to decide by the core's pair search.
 // Inlined into an AVX2 and a plain instantiation below (GCC's and clang's target attributes; clang
 // has no target_clones on templates).
-template <uint32_t K, bool Loose, bool Gain>
+template <uint32_t K, bool Loose, bool Gain, bool Blend>
 __attribute__((always_inline)) inline void abstainRange(const SegmentAbstainParams& p, const uint8_t* __restrict rgb,
                                                         const uint8_t* model, const uint8_t* __restrict prob,
                                                         const uint8_t* __restrict sil, const uint16_t* const* corr,
@@ -447,14 +450,15 @@ __attribute__((always_inline)) inline void abstainRange(const SegmentAbstainPara
   const uint16_t* __restrict c1 = Gain ? corr[1] - i0 : nullptr;
   const uint16_t* __restrict c2 = Gain ? corr[2] - i0 : nullptr;
   const uint32_t probMin = p.probMin, darkMax = p.darkMax, clipMin = p.clipMin, loose = p.looseMin2,
-                 weightMin = p.weightMin;
+                 weightMin = p.weightMin, blendWeightMin = p.blendWeightMin, blendD2 = p.blendD2;
+  constexpr bool Frame = Loose || Blend;
   for (size_t i = i0; i < i1; ++i) {
-    const uint32_t x0 = Loose ? rgb[3 * i] : 0, x1 = Loose ? rgb[3 * i + 1] : 0, x2 = Loose ? rgb[3 * i + 2] : 0;
+    const uint32_t x0 = Frame ? rgb[3 * i] : 0, x1 = Frame ? rgb[3 * i + 1] : 0, x2 = Frame ? rgb[3 * i + 2] : 0;
     const uint32_t g0 = Gain ? c0[i] : HG_SEGMENT_GAIN_ONE, g1 = Gain ? c1[i] : HG_SEGMENT_GAIN_ONE,
                    g2 = Gain ? c2[i] : HG_SEGMENT_GAIN_ONE;
     const uint32_t dark0 = darkMax * g0, dark1 = darkMax * g1, dark2 = darkMax * g2;
     const uint32_t clip0 = clipMin * g0, clip1 = clipMin * g1, clip2 = clipMin * g2;
-    uint32_t strongest = 0, dark = 0, clipped = 0, nearest = 0xFFFFFFFFu;
+    uint32_t strongest = 0, dark = 0, clipped = 0, nearest = 0xFFFFFFFFu, nearestHeld = 0xFFFFFFFFu;
 #pragma GCC unroll 4
     for (uint32_t k = 0; k < K; ++k) {
       const uint32_t w = wt[k][i];
@@ -466,6 +470,7 @@ __attribute__((always_inline)) inline void abstainRange(const SegmentAbstainPara
       const uint32_t cl = (s0 >= clip0 ? 1u : 0u) + (s1 >= clip1 ? 1u : 0u) + (s2 >= clip2 ? 1u : 0u);
       const uint32_t cand = w >= weightMin ? dd : 0xFFFFFFFFu;
       nearest = std::min(nearest, cand);
+      if (Blend) nearestHeld = std::min(nearestHeld, w >= blendWeightMin ? dd : 0xFFFFFFFFu);
       const bool stronger = w > strongest;
       strongest = stronger ? w : strongest;
       dark = stronger ? dk : dark;
@@ -473,34 +478,36 @@ __attribute__((always_inline)) inline void abstainRange(const SegmentAbstainPara
     }
     const bool range = strongest != 0 && (dark != 0 || clipped >= 2);
     const bool unsure = prob[i] >= probMin || (Loose && nearest > loose) || range;
-    out[i] = sil[i] == 0 && unsure ? 255 : 0;
+    // 255 | 1 = 255: a pixel another rule takes stays 255.
+    const uint32_t o = (unsure ? 255u : 0u) | ((Blend && nearestHeld > blendD2) ? 1u : 0u);
+    out[i] = uint8_t(sil[i] == 0 ? o : 0u);
   }
 }
 
-template <uint32_t K, bool Loose, bool Gain>
+template <uint32_t K, bool Loose, bool Gain, bool Blend>
 void abstainPlain(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model, const uint8_t* prob,
                   const uint8_t* sil, const uint16_t* const* corr, uint8_t* out, size_t i0, size_t i1) {
-  abstainRange<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
+  abstainRange<K, Loose, Gain, Blend>(p, rgb, model, prob, sil, corr, out, i0, i1);
 }
 
 #if defined(__x86_64__)
-template <uint32_t K, bool Loose, bool Gain>
+template <uint32_t K, bool Loose, bool Gain, bool Blend>
 __attribute__((target("avx2"))) void abstainAvx2(const SegmentAbstainParams& p, const uint8_t* rgb,
                                                  const uint8_t* model, const uint8_t* prob, const uint8_t* sil,
                                                  const uint16_t* const* corr, uint8_t* out, size_t i0, size_t i1) {
-  abstainRange<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
+  abstainRange<K, Loose, Gain, Blend>(p, rgb, model, prob, sil, corr, out, i0, i1);
 }
 #endif
 
-template <uint32_t K, bool Loose, bool Gain>
+template <uint32_t K, bool Loose, bool Gain, bool Blend>
 void abstainChoose(bool avx2, const SegmentAbstainParams& p, const uint8_t* rgb, const uint8_t* model,
                    const uint8_t* prob, const uint8_t* sil, const uint16_t* const* corr, uint8_t* out, size_t i0,
                    size_t i1) {
 #if defined(__x86_64__)
-  if (avx2) return abstainAvx2<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
+  if (avx2) return abstainAvx2<K, Loose, Gain, Blend>(p, rgb, model, prob, sil, corr, out, i0, i1);
 #endif
   (void)avx2;
-  abstainPlain<K, Loose, Gain>(p, rgb, model, prob, sil, corr, out, i0, i1);
+  abstainPlain<K, Loose, Gain, Blend>(p, rgb, model, prob, sil, corr, out, i0, i1);
 }
 
 }  // namespace
@@ -521,19 +528,25 @@ void segmentAbstainFast(const CpuKernelArgs& a) {
 #else
   constexpr bool avx2 = false;
 #endif
-  const bool loose = p.looseMin2 != 0xFFFFFFFFu;
+  const bool loose = p.looseMin2 != 0xFFFFFFFFu, blend = p.blendWeightMin != 0;
   auto run = [&](auto k) {
     constexpr uint32_t K = decltype(k)::value;
+    using Fn = void (*)(bool, const SegmentAbstainParams&, const uint8_t*, const uint8_t*, const uint8_t*,
+                        const uint8_t*, const uint16_t* const*, uint8_t*, size_t, size_t);
+    // [loose][gain][blend]
+    static constexpr Fn fns[2][2][2] = {
+        {{abstainChoose<K, false, false, false>, abstainChoose<K, false, false, true>},
+         {abstainChoose<K, false, true, false>, abstainChoose<K, false, true, true>}},
+        {{abstainChoose<K, true, false, false>, abstainChoose<K, true, false, true>},
+         {abstainChoose<K, true, true, false>, abstainChoose<K, true, true, true>}}};
     if (p.tileShift == 0) {
-      (loose ? abstainChoose<K, true, false> : abstainChoose<K, false, false>)(avx2, p, rgb, model, prob, sil, nullptr,
-                                                                              out, i0, i1);
+      fns[loose][0][blend](avx2, p, rgb, model, prob, sil, nullptr, out, i0, i1);
       return;
     }
     const uint32_t* gains = a.buffers[5].as<const uint32_t>();
     forCorrectedRows(gains, p.tileShift, p.tilesX, p.tilesY, p.width, i0, i1,
                      [&](size_t i, uint32_t x0, uint32_t x1, uint16_t* const* c) {
-      (loose ? abstainChoose<K, true, true> : abstainChoose<K, false, true>)(avx2, p, rgb, model, prob, sil, c, out, i,
-                                                                            i + (x1 - x0));
+      fns[loose][1][blend](avx2, p, rgb, model, prob, sil, c, out, i, i + (x1 - x0));
     });
   };
   switch (p.patterns) {
@@ -542,23 +555,16 @@ void segmentAbstainFast(const CpuKernelArgs& a) {
     case 3: run(std::integral_constant<uint32_t, 3>{}); break;
     default: run(std::integral_constant<uint32_t, 4>{}); break;
   }
-  if (p.blendWeightMin != 0) {
-    // The blend rule on the background pixels the others left, through the core (few pixels lie
-    // far from every held pattern, so the pair search rarely runs).
+  if (blend) {
+    // The pixels abstainRange marked 1 (far from every held pattern: few on a still background):
+    // the core's pair search decides them.
     const size_t plane = size_t(p.groups) * 4;
-    const uint16_t* wt = reinterpret_cast<const uint16_t*>(model + 3 * size_t(p.patterns) * plane);
-    for (size_t i = i0; i < i1; ++i) {
-      if (sil[i] != 0 || out[i] != 0) continue;
-      SegPixel m{};
-      for (uint32_t k = 0; k < p.patterns; ++k) {
-        m.r[k] = model[(3 * k) * plane + i];
-        m.g[k] = model[(3 * k + 1) * plane + i];
-        m.b[k] = model[(3 * k + 2) * plane + i];
-        m.w[k] = wt[k * plane + i];
-      }
-      if (segByBlendOnly(m, p.patterns, p.blendWeightMin, p.blendSep2, p.blendD2, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]))
-        out[i] = 255;
-    }
+    for (size_t i = i0; i < i1; ++i)
+      if (out[i] == 1)
+        out[i] = segBlendDistance2(segmentLoadPixel(model, plane, p.patterns, i), p.patterns, p.blendWeightMin,
+                                   p.blendSep2, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]) <= p.blendD2
+                     ? 255
+                     : 0;
   }
   for (size_t i = i1; i < end; ++i) out[i] = 0;
 }
