@@ -37,10 +37,17 @@ def main(paths):
     print("|---|---|---:|---:|---:|---:|---:|---:|")
     print("\n".join(quality))
     print()
-    print("| sequence | frames | " + " | ".join(timing[0][3]) + " |")
-    print("|---|---|" + "---:|" * len(timing[0][3]))
-    for seq, size, ms, methods in timing:
-        print(f"| {seq} | {size} | " + " | ".join(f"{ms[m]:.2f}" for m in methods) + " |")
+    if all(t[3] == timing[0][3] for t in timing):
+        print("| sequence | frames | " + " | ".join(timing[0][3]) + " |")
+        print("|---|---|" + "---:|" * len(timing[0][3]))
+        for seq, size, ms, methods in timing:
+            print(f"| {seq} | {size} | " + " | ".join(f"{ms[m]:.2f}" for m in methods) + " |")
+    else:  # runs with different peers: name each time
+        print("| sequence | frames | hullgraph | peers |")
+        print("|---|---|---:|---|")
+        for seq, size, ms, methods in timing:
+            peers = ", ".join(f"{m} {ms[m]:.2f}" for m in methods[1:])
+            print(f"| {seq} | {size} | {ms['hullgraph']:.2f} | {peers} |")
     print("\n(ms per frame and camera, wall time on the host, hullgraph's camera node incl. upload and download)")
 
 

@@ -238,6 +238,15 @@ add_test(NAME cli.reconstruct_camouflage COMMAND ${HG_EXPECT} 0 "frames with a f
   --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage.json)
 set_tests_properties(cli.synth_camouflage PROPERTIES FIXTURES_SETUP synth_camouflage LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_camouflage PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli;safety")
+# The same with the moving-texture options (bench/README.md, "Dynamic backgrounds"): four
+# patterns, blends and the own-output weight gate must not free a voxel of the worker either.
+add_test(NAME cli.reconstruct_camouflage_textures COMMAND ${HG_EXPECT} 0 "frames with a false negative: 0 of 76" --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_CAMOUFLAGE_DIR} --depth 8 --fail-on-false-negative
+  --patterns 4 --blend-weight 0.125 --weight-gate-own
+  --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage-textures
+  --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage-textures.json)
+set_tests_properties(cli.reconstruct_camouflage_textures PROPERTIES FIXTURES_REQUIRED synth_camouflage
+  LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_gt cli.reconstruct_segment cli.reconstruct_vulkan cli.reconstruct_opencl
   PROPERTIES FIXTURES_REQUIRED synth_small LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
 set_tests_properties(cli.reconstruct_gt PROPERTIES FIXTURES_SETUP reconstruct_bt)
