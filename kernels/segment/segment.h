@@ -20,6 +20,9 @@
 //    networks learn and judge in the compensated frame; segment.event detects a light that
 //    changed at once over the view, in which frame segment.bnn re-learns the background that
 //    was background a frame before (segment_params.h).
+//    Moving textures (both experimental, off by default; SegmentOptions says why): blends of two
+//    held patterns are background by one more neuron and reported unknown, and the own-output
+//    weight gate lets a pixel the spatial network fills reinforce the pattern that explains it.
 // 3. segment.abstain (optional, CameraNodeOutputs::abstention): the background pixels the camera
 //    cannot vouch for, by rules on the model and the pixel alone (SegmentOptions states them).
 //    They never vote free in the octree, so a rule can only make the reconstruction more
@@ -111,7 +114,9 @@ struct SegmentOptions {
   // surfaces records, as a swaying texture (foliage, a curtain, water) sweeps its edges across the
   // pixel. It is classified with one more pattern neuron at the mix, of weight blendWeight, and
   // the model keeps its patterns; the abstention pass reports such a pixel unknown (background by
-  // a blend only), so it never votes free. 0: off.
+  // a blend only), so it never votes free. 0: off. Off by default: measured (bench/README.md,
+  // "Dynamic backgrounds") it lifts F on swaying textures but reports some camouflaged person
+  // pixels unknown, and the abstention pass's blend test costs time.
   double blendWeight = 0;
   // The learning gate of the weights: the paper slows all learning of a pixel judged foreground
   // (its own output, or the previous frame's silhouette). With weightGateOwn a pixel that is
