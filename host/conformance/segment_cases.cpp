@@ -210,7 +210,14 @@ void addSegmentCases(const AddCase& add) {
   four.blendWeight = 1.0 / 8;
   four.newWeight = 1.0 / 4;  // patterns qualify for blends within the short sequences
   four.weightGateOwn = true;
-  const Mode modes[] = {{"K3 spatial2", standard}, {"K1 no-spatial", single}, {"K4 spatial1 sigma3", four}};
+  // The shipped defaults (no gain statistics, no blends): the CPU backend's fast abstention path.
+  SegmentOptions shipped;
+  shipped.robotHue = true;
+  shipped.trainingFrames = 3;
+  const Mode modes[] = {{"K3 spatial2", standard},
+                        {"K1 no-spatial", single},
+                        {"K4 spatial1 sigma3", four},
+                        {"K3 defaults", shipped}};
   const SegPattern patterns[] = {SegPattern::Scene, SegPattern::Noise, SegPattern::Flat, SegPattern::Full,
                                  SegPattern::Light, SegPattern::Sway};
   for (auto [w, h] : sizes)

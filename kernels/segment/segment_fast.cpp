@@ -491,10 +491,47 @@ void abstainPlain(const SegmentAbstainParams& p, const uint8_t* rgb, const uint8
 }
 
 #if defined(__x86_64__)
+// The rules that read only the model (probability, dark, clipped), 16 pixels in 16-bit lanes:
+// the default configuration, which GCC does not vectorise from abstainRange. The strongest
+// pattern is the first of the largest weight, as in segAbstains.
+template <uint32_t K>
+HG_AVX2 size_t abstainModelRulesAvx2(const SegmentAbstainParams& p, const uint8_t* model, const uint8_t* prob,
+                                     const uint8_t* sil, uint8_t* out, size_t i0, size_t i1) {
+  const size_t plane = size_t(p.groups) * 4;
+  const uint16_t* wt = reinterpret_cast<const uint16_t*>(model + 3 * size_t(K) * plane);
+  const __m256i zero = _mm256_setzero_si256(), ones = _mm256_set1_epi16(-1), one = _mm256_set1_epi16(1);
+  const __m256i probMin1 = _mm256_set1_epi16(int16_t(int(p.probMin) - 1));  // prob >= probMin: prob > probMin - 1
+  const __m256i darkMax = _mm256_set1_epi16(int16_t(p.darkMax));
+  const __m256i clipMin1 = _mm256_set1_epi16(int16_t(int(p.clipMin) - 1));
+  size_t i = i0;
+  for (; i + 16 <= i1; i += 16) {
+    __m256i strongest = zero, flag = zero;
+    for (uint32_t k = 0; k < K; ++k) {
+      const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(wt + k * plane + i));
+      __m256i dark = ones, clipped = zero;
+      for (uint32_t c = 0; c < 3; ++c) {
+        const __m256i v = load16(model + (3 * k + c) * plane + i);
+        dark = _mm256_and_si256(dark, ltU16(v, darkMax));
+        clipped = _mm256_sub_epi16(clipped, _mm256_cmpgt_epi16(v, clipMin1));  // +1 per clipped channel
+      }
+      const __m256i f = _mm256_or_si256(dark, _mm256_cmpgt_epi16(clipped, one));  // two or more clipped
+      const __m256i stronger = gtU16(w, strongest);
+      strongest = _mm256_max_epu16(strongest, w);
+      flag = _mm256_blendv_epi8(flag, f, stronger);
+    }
+    const __m256i range = _mm256_andnot_si256(_mm256_cmpeq_epi16(strongest, zero), flag);
+    const __m256i unsure = _mm256_or_si256(_mm256_cmpgt_epi16(load16(prob + i), probMin1), range);
+    const __m256i background = _mm256_cmpeq_epi16(load16(sil + i), zero);
+    store16(out + i, _mm256_and_si256(_mm256_and_si256(unsure, background), _mm256_set1_epi16(255)));
+  }
+  return i;
+}
+
 template <uint32_t K, bool Loose, bool Gain, bool Blend>
 __attribute__((target("avx2"))) void abstainAvx2(const SegmentAbstainParams& p, const uint8_t* rgb,
                                                  const uint8_t* model, const uint8_t* prob, const uint8_t* sil,
                                                  const uint16_t* const* corr, uint8_t* out, size_t i0, size_t i1) {
+  if constexpr (!Loose && !Gain && !Blend) i0 = abstainModelRulesAvx2<K>(p, model, prob, sil, out, i0, i1);
   abstainRange<K, Loose, Gain, Blend>(p, rgb, model, prob, sil, corr, out, i0, i1);
 }
 #endif
