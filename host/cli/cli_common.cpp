@@ -112,22 +112,22 @@ void BackgroundArgs::apply(SegmentOptions& options) const {
   options.weightGateOwn = weightGateOwn;
 }
 
-void addBackgroundOptions(CLI::App* c, BackgroundArgs& light) {
-  c->add_option("--patterns", light.patterns, "Pattern neurons per pixel (K)")->check(CLI::Range(1, 4));
-  c->add_option("--gain-tile", light.tile,
+void addBackgroundOptions(CLI::App* c, BackgroundArgs& args) {
+  c->add_option("--patterns", args.patterns, "Pattern neurons per pixel (K)")->check(CLI::Range(1, 4));
+  c->add_option("--gain-tile", args.tile,
                 "Tile side in pixels of the camera nodes' light statistics (light events, gain compensation): a power "
                 "of two in [8, 128]")
       ->check(CLI::IsMember({8u, 16u, 32u, 64u, 128u}));
-  c->add_flag("--gain-compensation", light.compensation,
+  c->add_flag("--gain-compensation", args.compensation,
               "Divide the tiles' gain field out of each frame (experimental, measured in bench/README.md)");
-  c->add_flag("--light-events", light.events,
+  c->add_flag("--light-events", args.events,
               "Re-learn the background when the light changes at once over the view (experimental, measured in "
               "bench/README.md)");
-  c->add_option("--blend-weight", light.blendWeight,
+  c->add_option("--blend-weight", args.blendWeight,
                 "Moving textures: a colour between two background patterns held with at least this weight is a "
                 "blend of them, background, and reported unknown (0: off; bench/README.md)")
       ->check(CLI::Range(0.0, 1.0));
-  c->add_flag("--weight-gate-own", light.weightGateOwn,
+  c->add_flag("--weight-gate-own", args.weightGateOwn,
               "Moving textures: a pixel foreground by the previous silhouette alone reinforces the pattern that "
               "explains it at the fast rate (bench/README.md)");
 }

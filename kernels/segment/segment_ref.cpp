@@ -34,10 +34,6 @@ SegPixel segmentLoadPixel(const uint8_t* model, size_t plane, uint32_t patterns,
 
 namespace {
 
-SegPixel loadPixel(const uint8_t* model, size_t plane, uint32_t patterns, size_t i) {
-  return segmentLoadPixel(model, plane, patterns, i);
-}
-
 // Invocation g of segment.bnn: pixels 4g .. 4g+3.
 void bnnInvocation(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t* mask, const uint8_t* prev,
                    uint8_t* model, uint8_t* prob, bool event, uint32_t g) {
@@ -50,7 +46,7 @@ void bnnInvocation(const SegmentBnnParams& p, const uint8_t* rgb, const uint8_t*
       prob[i] = 0;
       continue;
     }
-    const SegPixel m = loadPixel(model, plane, p.patterns, i);
+    const SegPixel m = segmentLoadPixel(model, plane, p.patterns, i);
     const bool robot = p.hasMask != 0 && mask[i] != 0;
     const bool prevFg = p.hasPrevious != 0 && prev[i] != 0;
     const SegResult res = segmentPixel(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], robot, prevFg, event);
@@ -114,7 +110,7 @@ void abstainInvocation(const SegmentAbstainParams& p, const uint8_t* rgb, const 
     if (p.tileShift != 0)
       for (uint32_t ch = 0; ch < 3; ++ch)
         c[ch] = correctionAt(gains, p.tileShift, p.tilesX, p.tilesY, uint32_t(i % p.width), uint32_t(i / p.width), ch);
-    const SegPixel m = loadPixel(model, plane, p.patterns, i);
+    const SegPixel m = segmentLoadPixel(model, plane, p.patterns, i);
     out[i] = segAbstains(p, m, rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], prob[i], sil[i] != 0, c[0], c[1], c[2]) ? 255
                                                                                                                   : 0;
   }
@@ -139,7 +135,7 @@ void gainInvocation(const SegmentGainParams& p, const uint8_t* rgb, const uint8_
     for (uint32_t y = y0; y < y1; y += step)
       for (uint32_t x = x0; x < x1; x += step) {
         const size_t i = size_t(y) * p.width + x;
-        const SegPixel m = loadPixel(model, plane, p.patterns, i);
+        const SegPixel m = segmentLoadPixel(model, plane, p.patterns, i);
         const uint32_t r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
         const SegGainSample s = segGainSample(p, m, r, g, b, p.hasMask && mask[i] != 0, p.hasPrevious && prev[i] != 0);
         if (s.ok) f(r, g, b, s, segGainBin(r + g + b, s.r + s.g + s.b));
