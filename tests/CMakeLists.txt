@@ -238,6 +238,15 @@ add_test(NAME cli.reconstruct_camouflage COMMAND ${HG_EXPECT} 0 "frames with a f
   --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage.json)
 set_tests_properties(cli.synth_camouflage PROPERTIES FIXTURES_SETUP synth_camouflage LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_camouflage PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli;safety")
+# A peer's masks through the same server and scoring (the trade-off table's MOG2 rows), and an
+# unknown peer refused before any work.
+add_test(NAME cli.reconstruct_peer_silhouettes COMMAND ${HG_EXPECT} 0 "silhouettes' person pixels: precision 0\\.[0-9]+, recall 0\\.[0-9]+" --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_CAMOUFLAGE_DIR} --depth 6 --silhouettes mog2
+  --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-peer --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-peer.json)
+set_tests_properties(cli.reconstruct_peer_silhouettes PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli")
+add_test(NAME cli.reconstruct_bad_peer COMMAND ${HG_EXPECT} 2 "unknown peer 'bogus'" --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset /nonexistent --silhouettes bogus)
+set_tests_properties(cli.reconstruct_bad_peer PROPERTIES LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
 # The same with the moving-texture options (bench/README.md, "Dynamic backgrounds"): four
 # patterns, blends and the own-output weight gate must not free a voxel of the worker either.
 add_test(NAME cli.reconstruct_camouflage_textures COMMAND ${HG_EXPECT} 0 "frames with a false negative: 0 of 76" --

@@ -17,6 +17,7 @@
 #include "host/reconstruct/octree_accuracy.h"
 #include "host/reconstruct/octree_export.h"
 #include "host/segment/camera_node.h"
+#include "host/segment/segment_eval.h"
 #include "host/server/server.h"
 #include "host/synth/dataset_scene.h"
 #include "host/synth/synth_writer.h"
@@ -40,8 +41,9 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
       ->check(CLI::Range(0, 11));
   c->add_option("--static-depth", a.staticDepth, "Depth of the static occlusion octree (default: min(depth, 8))")
       ->check(CLI::Range(1, 11));
-  c->add_option("--silhouettes", a.silhouettes, "segment (the camera nodes) or gt (the ground truth grown by a pixel)")
-      ->check(CLI::IsMember({"segment", "gt"}));
+  c->add_option("--silhouettes", a.silhouettes,
+                "segment (the camera nodes), gt (the ground truth grown by a pixel), or a peer's masks through the same "
+                "server: mog2, mog2-vtN, knn, cnt, gsoc (OpenCV, no abstention)");
   c->add_option("--frames", a.frames, "Only the first N frames")->check(CLI::Range(1u, 10000000u));
   c->add_option("--preview-frame", a.previewFrame, "Frame of preview.png and octree.ply (default: the last)")->check(CLI::Range(0, 10000000));
   c->add_flag("--full-update", a.fullUpdate, "Check every node every frame (the baseline of the incremental update)");
@@ -99,6 +101,10 @@ std::string defaultDataset(int threads) {
 
 int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOptions, int threads) {
   const auto wall = Clock::now();
+  // A peer (OpenCV's subtractors) in place of the camera nodes: the same server, votes and
+  // scoring, so the trade-off tables put them side by side. makePeer refuses an unknown name.
+  const bool peerSil = a.silhouettes != "gt" && a.silhouettes != "segment";
+  if (peerSil) makePeer(a.silhouettes);
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
   const OutputFolder outputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
@@ -108,7 +114,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const std::vector<Camera>& cams = d.cameras;
   const bool gtSil = a.silhouettes == "gt";
   if (gtSil && !ds.hasGroundTruth) throw InputError(dir + ": --silhouettes gt needs a dataset with ground truth (gt/)");
-  if (a.explainMisses && (gtSil || !ds.hasGroundTruth))
+  if (a.explainMisses && (gtSil || peerSil || !ds.hasGroundTruth))
     throw InputError("--explain-misses needs the camera nodes' silhouettes and a dataset with ground truth");
   const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
   const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames - 1;
@@ -152,11 +158,16 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   segOpt.clipLevel = a.clipLevel;
   segOpt.abstainDistance = a.abstainDistance;
   a.background.apply(segOpt);
-  const bool abstain = !gtSil && !a.noAbstain;
+  const bool abstain = !gtSil && !peerSil && !a.noAbstain;
   for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;
   std::unique_ptr<OcclusionPipeline> cameraMasks;
-  if (!gtSil) {
+  std::vector<std::unique_ptr<PeerSubtractor>> peers;
+  std::vector<std::vector<uint8_t>> peerMasks(nc);
+  std::vector<QuadtreePyramid> peerPyramids(nc);
+  if (peerSil)
+    for (size_t c = 0; c < nc; ++c) peers.push_back(makePeer(a.silhouettes));
+  if (!gtSil && !peerSil) {
     cameraMasks = std::make_unique<OcclusionPipeline>(*dev, cams, scene.robot, wc.robotMasks, nullptr, /*keepMasks=*/true,
                                                       MaskSource::Raster, /*pyramids=*/false);
     CameraNodeOutputs out;
@@ -187,6 +198,11 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::vector<RgbImage> previewImages(nc);
   std::vector<std::vector<uint8_t>> previewSil(nc), previewOct(nc), previewAbstain(nc);
   double abstainShareSum = 0, unknownExcessSum = 0, occupiedExcessSum = 0;
+  // The silhouettes' person pixels against the ground truth after start-up (all cameras), and
+  // the lowest recall of any camera on a frame with a person clearly in its view.
+  SegmentScore segScore;
+  double minRecall = 1.0;
+  int minRecallFrame = -1, minRecallCamera = -1;
   size_t plyBoxes = 0;
   OctomapExport bt;
   std::printf("%6s %9s %9s %9s %9s %8s %9s %9s %9s %7s\n", "frame", "seg ms", "server ms", "levels ms", "visited", "kept",
@@ -209,9 +225,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     for (size_t c = 0; c < nc; ++c) {
       const RgbImage img = readDatasetFrame(ds, uint32_t(c), f);
       const std::vector<uint8_t>* silMask;
-      std::vector<uint8_t> grown;
+      std::vector<uint8_t> person, grown;
+      if (ds.hasGroundTruth) person = readGtMask(ds, uint32_t(c), f, "person");
       if (gtSil || gtServer) {
-        grown = growMask(readGtMask(ds, uint32_t(c), f, "person"), cams[c].width, cams[c].height);
+        grown = growMask(person, cams[c].width, cams[c].height);
         t = Clock::now();
         const QuadtreeLayout layout(cams[c].width, cams[c].height);
         gtPyramids[c] = QuadtreePyramid(layout, quadtreeReference(layout, grown.data(), f ? gtPyramids[c].words().data() : nullptr));
@@ -221,6 +238,15 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       if (gtSil) {
         in.cameras[c].silhouette = &gtPyramids[c];
         silMask = &grown;
+      } else if (peerSil) {
+        t = Clock::now();
+        peers[c]->apply(img.rgb.data(), cams[c].width, cams[c].height, peerMasks[c]);
+        const QuadtreeLayout layout(cams[c].width, cams[c].height);
+        peerPyramids[c] = QuadtreePyramid(layout, quadtreeReference(layout, peerMasks[c].data(),
+                                                                    f ? peerPyramids[c].words().data() : nullptr));
+        seg += msSince(t);
+        in.cameras[c].silhouette = &peerPyramids[c];
+        silMask = &peerMasks[c];
       } else {
         t = Clock::now();
         nodes[c]->step(img.rgb.data(), cameraMasks->mask(c).data());
@@ -234,6 +260,17 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         silMask = &nodes[c]->silhouette();
       }
       allPixels += double(cams[c].width) * cams[c].height;
+      if (!person.empty() && f >= segOpt.trainingFrames) {
+        SegmentScore sc;
+        sc.add(silMask->data(), person.data(), nullptr, person.size());
+        segScore.add(sc);
+        // Clearly in view: 0.2 % of the image, as `segment` counts it.
+        if (sc.tp + sc.fn > person.size() / 500 && sc.recall() < minRecall) {
+          minRecall = sc.recall();
+          minRecallFrame = int(f);
+          minRecallCamera = int(c);
+        }
+      }
       in.cameras[c].captureTime = gtIn.cameras[c].captureTime = ds.joints[f].time;
       in.cameras[c].q = gtIn.cameras[c].q = q;
       if (f == previewFrame) {
@@ -367,6 +404,9 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                   100.0 * abstainShareSum / scored, segOpt.abstainProbability, segOpt.darkLevel, segOpt.clipLevel);
     std::printf("  frames with a false negative: %u of %u%s%s\n", framesWithFn, scored, fnRanges.empty() ? "" : ": ",
                 fnRanges.c_str());
+    std::printf("  silhouettes' person pixels: precision %.4f, recall %.4f, F %.4f; lowest recall %.4f (%s, frame %d)\n",
+                segScore.precision(), segScore.recall(), segScore.fMeasure(), minRecall,
+                minRecallCamera >= 0 ? cams[size_t(minRecallCamera)].name.c_str() : "-", minRecallFrame);
   }
   json missJson = json::array();
   if (a.explainMisses && misses.total()) {
@@ -414,6 +454,11 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"mean_occupied_excess_m3", scored ? occupiedExcessSum / scored : 0.0},
                            {"mean_unknown_excess_m3", scored ? unknownExcessSum / scored : 0.0},
                            {"mean_abstained_share", scored ? abstainShareSum / scored : 0.0}}},
+                         {"segmentation",
+                          {{"scores", segScore.toJson()},
+                           {"min_frame_recall", minRecall},
+                           {"min_frame_recall_frame", minRecallFrame},
+                           {"min_frame_recall_camera", minRecallCamera >= 0 ? cams[size_t(minRecallCamera)].name : ""}}},
                          {"abstention",
                           {{"enabled", abstain},
                            {"probability", segOpt.abstainProbability},
