@@ -1,5 +1,6 @@
 #include "host/cli/reconstruct_command.h"
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include "engine/error.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
+#include "host/common/distribution.h"
 #include "host/common/mask_ops.h"
 #include "host/io/contact_sheet.h"
 #include "host/occlusion/occlusion_pipeline.h"
@@ -200,6 +202,11 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   double abstainShareSum = 0, unknownExcessSum = 0, occupiedExcessSum = 0;
   // The silhouettes' person pixels against the ground truth after start-up (all cameras), and
   // the lowest recall of any camera on a frame with a person clearly in its view.
+  // Per frame after start-up, for the tail (issue 16): the server's time, the octree levels' time
+  // and the nodes checked; per level, summed over those frames: nodes checked, kept, changed.
+  std::vector<double> serverMsFrames, levelsMsFrames, visitedFrames;
+  std::vector<std::array<uint64_t, 3>> levelWork(a.depth + 1, {0, 0, 0});
+  std::vector<std::pair<double, uint32_t>> slowest;  // (server ms, frame)
   SegmentScore segScore;
   double minRecall = 1.0;
   int minRecallFrame = -1, minRecallCamera = -1;
@@ -299,6 +306,26 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"occupied_m3", st.occupiedVolume},
                 {"unknown_m3", st.unknownVolume},
                 {"abstained_share", allPixels ? abstainedPixels / allPixels : 0.0}};
+    {
+      const OctreeTreeHeader header = octreeHeader(rec->octree().words());
+      json levels = json::array();
+      for (uint32_t d = 0; d <= a.depth; ++d) {
+        const OctreeLevelStats& l = header.levels[d];
+        levels.push_back({l.checked, l.kept, l.changed});
+        if (f >= segOpt.trainingFrames) {
+          levelWork[d][0] += l.checked;
+          levelWork[d][1] += l.kept;
+          levelWork[d][2] += l.changed;
+        }
+      }
+      row["levels_checked_kept_changed"] = std::move(levels);
+      if (f >= segOpt.trainingFrames) {
+        serverMsFrames.push_back(tm.stepMs);
+        levelsMsFrames.push_back(tm.octreeDeviceMs);
+        visitedFrames.push_back(double(st.visited));
+        slowest.push_back({tm.stepMs, f});
+      }
+    }
     double unknownExcess = 0;
     if (gtServer) {
       const double gtUnknown = gtServer->step(gtIn)->stats().unknownVolume;
@@ -386,6 +413,28 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
               (segMs + maskMs) / n, (segMs + maskMs) / n / nc, serverMs / n, robotMs / n, levelsMs / n, visited / n, kept / n,
               submits / n);
   std::printf("  once: static occlusion octree depth %u in %.0f ms\n", staticDepth, staticMs);
+  const Distribution serverDist = Distribution::of(serverMsFrames), levelsDist = Distribution::of(levelsMsFrames),
+                     visitedDist = Distribution::of(visitedFrames);
+  std::sort(slowest.begin(), slowest.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  slowest.resize(std::min<size_t>(slowest.size(), 5));
+  std::string slowestText;
+  json slowestJson = json::array();
+  for (const auto& [ms, fr] : slowest) {
+    slowestText += (slowestText.empty() ? "" : ", ") + std::to_string(fr) + " (" + std::to_string(int(std::lround(ms))) + " ms)";
+    slowestJson.push_back({{"frame", fr}, {"server_ms", ms}});
+  }
+  if (serverDist.count)
+    std::printf("  after start-up (%zu frames): server p50 %.1f / p95 %.1f / max %.1f ms, octree levels p50 %.1f / p95 %.1f "
+                "/ max %.1f ms, nodes checked p50 %.0f / p95 %.0f / max %.0f; slowest frames %s\n",
+                serverDist.count, serverDist.p50, serverDist.p95, serverDist.max, levelsDist.p50, levelsDist.p95,
+                levelsDist.max, visitedDist.p50, visitedDist.p95, visitedDist.max, slowestText.c_str());
+  json levelJson = json::array();
+  for (uint32_t d = 0; d <= a.depth; ++d)
+    levelJson.push_back({{"depth", d},
+                         {"checked", levelWork[d][0]},
+                         {"kept", levelWork[d][1]},
+                         {"changed", levelWork[d][2]},
+                         {"checked_per_frame", serverDist.count ? double(levelWork[d][0]) / double(serverDist.count) : 0.0}});
   std::string fnRanges;
   for (size_t i = 0; i < fnFrames.size(); ++i) {
     size_t j = i;
@@ -439,6 +488,12 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"server", serverMs / n},
                            {"robot_masks_device", robotMs / n},
                            {"octree_levels", levelsMs / n}}},
+                         {"after_startup",
+                          {{"server_ms", serverDist.toJson()},
+                           {"octree_levels_ms", levelsDist.toJson()},
+                           {"nodes_checked", visitedDist.toJson()},
+                           {"slowest_frames", slowestJson},
+                           {"levels", levelJson}}},
                          {"host_waits",
                           {{"submits_per_frame", submits / n},
                            {"extra_transfers", extra},
