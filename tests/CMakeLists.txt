@@ -238,6 +238,13 @@ add_test(NAME cli.reconstruct_camouflage COMMAND ${HG_EXPECT} 0 "frames with a f
   --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-camouflage.json)
 set_tests_properties(cli.synth_camouflage PROPERTIES FIXTURES_SETUP synth_camouflage LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_camouflage PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli;safety")
+# The node budget (kernels/octree/octree.h): every frame of the camouflage scene stops refining
+# where 60000 checks run out, and still no voxel of the worker comes out free.
+add_test(NAME cli.reconstruct_node_budget COMMAND ${HG_EXPECT} 0
+  "frames left coarse by the node budget \\(60000\\): [1-9][0-9]* of " --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_CAMOUFLAGE_DIR} --depth 8 --node-budget 60000 --fail-on-false-negative
+  --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-budget --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-budget.json)
+set_tests_properties(cli.reconstruct_node_budget PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli;safety")
 # A peer's masks through the same server and scoring (the trade-off table's MOG2 rows), and an
 # unknown peer refused before any work.
 add_test(NAME cli.reconstruct_peer_silhouettes COMMAND ${HG_EXPECT} 0 "silhouettes' person pixels: precision 0\\.[0-9]+, recall 0\\.[0-9]+" --

@@ -73,6 +73,9 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
                 "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
       ->check(CLI::Range(0.0, 442.0));
   addBackgroundOptions(c, a.background);
+  c->add_option("--node-budget", a.nodeBudget,
+                "Nodes the octree may check per frame before it stops refining, leaving the rest coarse: occupied "
+                "or unknown, never free (0: no limit; kernels/octree/octree.h)");
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -146,6 +149,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   wc.unknownDepth = a.unknownDepth;
   wc.freeVotes = a.freeVotes;
   wc.freeMajority = a.freeMajority;
+  wc.nodeBudget = a.nodeBudget;
   const double staticMs = msSince(t);
   Server server(*dev, wc);
 
@@ -188,6 +192,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     Workcell reference = wc;
     reference.freeVotes = 1;  // the paper's rule: ground-truth silhouettes need no agreement
     reference.freeMajority = false;
+    reference.nodeBudget = 0;  // the whole tree: what a coarse frame leaves unknown counts as excess
     gtServer = std::make_unique<Server>(*dev, reference);
   }
 
@@ -207,6 +212,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::vector<double> serverMsFrames, levelsMsFrames, visitedFrames;
   std::vector<std::array<uint64_t, 3>> levelWork(a.depth + 1, {0, 0, 0});
   std::vector<std::pair<double, uint32_t>> slowest;  // (server ms, frame)
+  std::vector<uint32_t> coarseFrames;  // frames the node budget left coarse
   SegmentScore segScore;
   double minRecall = 1.0;
   int minRecallFrame = -1, minRecallCamera = -1;
@@ -305,6 +311,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"nodes", st.nodes},
                 {"occupied_m3", st.occupiedVolume},
                 {"unknown_m3", st.unknownVolume},
+                {"coarse_depth", st.coarseDepth},
                 {"abstained_share", allPixels ? abstainedPixels / allPixels : 0.0}};
     {
       const OctreeTreeHeader header = octreeHeader(rec->octree().words());
@@ -320,6 +327,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       }
       row["levels_checked_kept_changed"] = std::move(levels);
       if (f >= segOpt.trainingFrames) {
+        if (st.coarseDepth) coarseFrames.push_back(f);
         serverMsFrames.push_back(tm.stepMs);
         levelsMsFrames.push_back(tm.octreeDeviceMs);
         visitedFrames.push_back(double(st.visited));
@@ -428,6 +436,9 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 "/ max %.1f ms, nodes checked p50 %.0f / p95 %.0f / max %.0f; slowest frames %s\n",
                 serverDist.count, serverDist.p50, serverDist.p95, serverDist.max, levelsDist.p50, levelsDist.p95,
                 levelsDist.max, visitedDist.p50, visitedDist.p95, visitedDist.max, slowestText.c_str());
+  if (serverDist.count && (a.nodeBudget || !coarseFrames.empty()))
+    std::printf("  frames left coarse by the node budget (%u): %zu of %zu\n", a.nodeBudget, coarseFrames.size(),
+                serverDist.count);
   json levelJson = json::array();
   for (uint32_t d = 0; d <= a.depth; ++d)
     levelJson.push_back({{"depth", d},
@@ -493,6 +504,8 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"octree_levels_ms", levelsDist.toJson()},
                            {"nodes_checked", visitedDist.toJson()},
                            {"slowest_frames", slowestJson},
+                           {"node_budget", a.nodeBudget},
+                           {"coarse_frames", coarseFrames},
                            {"levels", levelJson}}},
                          {"host_waits",
                           {{"submits_per_frame", submits / n},

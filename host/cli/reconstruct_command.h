@@ -30,6 +30,7 @@ struct ReconstructArgs {
   uint32_t freeVotes = 2;
   bool freeMajority = true;
   bool failOnFalseNegative = false;
+  uint32_t nodeBudget = 0;
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& args);

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "backends/backends.h"
 #include "host/conformance/conformance_cases.h"
@@ -32,6 +33,10 @@ struct OctCase {
   bool abstain = false;    // cameras send abstention masks (a moving band, and specks)
   uint32_t freeVotes = 1;  // k
   bool majority = false;
+  // A node budget on frames 1, 2 and 4 (frame 5 follows a coarse frame and must be whole again),
+  // and a pool that may not grow past maxCapacity nodes (0: the family's largest), so that a full
+  // pool runs its frames under a budget of its own.
+  uint32_t budget = 0, maxCapacity = 0;
 };
 
 std::vector<Camera> ringCameras(const OctCase& c) {
@@ -110,7 +115,7 @@ template <class Check>
 std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>& cams, const OctreeGrid& grid,
                       const OctreeStaticNodes& statics, Check&& check) {
   OctreeInputs in(cams, grid);
-  OctreeKernels k(dev, in, statics, oc.capacity, oc.workItems);
+  OctreeKernels k(dev, in, statics, oc.capacity, oc.workItems, oc.maxCapacity);
   std::vector<QuadtreePyramid> sil(cams.size()), robot(cams.size()), abstain(cams.size());
   std::vector<bool> had(cams.size(), false);
   // Frames 1, 2 and 5 are incremental; 3 and 4 check everything (camera 1 goes and comes
@@ -136,6 +141,7 @@ std::string runFrames(Device& dev, const OctCase& oc, const std::vector<Camera>&
       in.set(c, &sil[c], &robot[c], oc.abstain ? &abstain[c] : nullptr);
       had[c] = true;
     }
+    in.setNodeBudget(f == 1 || f == 2 || f == 4 ? oc.budget : 0);
     const std::string bad = check(f, in, k.run(in, presenceChanged));
     if (!bad.empty()) return "frame " + std::to_string(f) + ": " + bad;
   }
@@ -174,6 +180,53 @@ std::string statsMismatch(std::span<const uint32_t> t, uint32_t maxDepth) {
   return {};
 }
 
+// The subtree of pre-order `t` at i ends before the returned index.
+size_t skipSubtree(const std::vector<uint8_t>& t, size_t i) {
+  size_t pending = 1;
+  while (pending) {
+    --pending;
+    if (t.at(i++) == HG_OCT_MIXED) pending += 8;
+  }
+  return i;
+}
+
+// Whether the subtree of `t` at i has a free node (advancing i past it).
+bool hasFree(const std::vector<uint8_t>& t, size_t& i) {
+  const size_t end = skipSubtree(t, i);
+  bool any = false;
+  for (; i < end; ++i) any |= t[i] == HG_OCT_FREE;
+  return any;
+}
+
+// A coarse tree `a` against the whole tree `b` (both in pre-order, same cell): everything free in
+// a must be free in b. Returns the first pre-order index of a where it is not, or -1.
+long freeOutsideWhole(const std::vector<uint8_t>& a, size_t& i, const std::vector<uint8_t>& b, size_t& j) {
+  const uint8_t sa = a.at(i), sb = b.at(j);
+  if (sa == HG_OCT_MIXED && sb == HG_OCT_MIXED) {
+    ++i, ++j;
+    for (int k = 0; k < 8; ++k)
+      if (const long bad = freeOutsideWhole(a, i, b, j); bad >= 0) return bad;
+    return -1;
+  }
+  const size_t at = i;
+  if (sa == HG_OCT_FREE) {  // b's region must be free throughout
+    size_t jj = j;
+    const size_t end = skipSubtree(b, j);
+    for (; jj < end; ++jj)
+      if (b[jj] != HG_OCT_FREE && b[jj] != HG_OCT_MIXED) return long(at);
+    i = at + 1;
+    j = end;
+    return -1;
+  }
+  j = skipSubtree(b, j);
+  if (sb == HG_OCT_FREE) {  // a may be anything under a free leaf of b
+    i = skipSubtree(a, i);
+    return -1;
+  }
+  // b is occupied or unknown here: a must free nothing in it.
+  return hasFree(a, i) ? long(at) : -1;
+}
+
 std::string runOctree(Device& dev, const OctCase& oc) {
   const std::vector<Camera> cams = ringCameras(oc);
   OctreeGrid grid;
@@ -195,7 +248,8 @@ std::string runOctree(Device& dev, const OctCase& oc) {
     cpuTrees.emplace_back(t.begin(), t.end());
     return std::string();
   });
-  return runFrames(dev, oc, cams, grid, statics, [&](uint32_t f, const OctreeInputs& in, std::span<const uint32_t> t) {
+  uint32_t coarseFrames = 0;
+  const std::string bad = runFrames(dev, oc, cams, grid, statics, [&](uint32_t f, const OctreeInputs& in, std::span<const uint32_t> t) {
     // Words first: a corrupt tree is reported as such before anything walks its child links.
     const std::string words = firstMismatch(t, cpuTrees[f], [](size_t w) {
       if (w < HG_OCT_HEADER_WORDS) return "header word " + std::to_string(w);
@@ -204,6 +258,16 @@ std::string runOctree(Device& dev, const OctCase& oc) {
     });
     if (!words.empty()) return words;
     const std::vector<uint8_t> want = octreeReferencePreorder(in, statics), got = octreePreorder(t);
+    if (const uint32_t coarse = octreeHeader(t).coarse) {
+      // Left coarse by the budget: conservative against the whole tree, and consistent.
+      ++coarseFrames;
+      if (coarse >= grid.maxDepth) return "coarse at depth " + std::to_string(coarse);
+      size_t i = 0, j = 0;
+      if (const long at = freeOutsideWhole(got, i, want, j); at >= 0)
+        return "node " + std::to_string(at) + " in pre-order is free in the coarse tree (depth " + std::to_string(coarse) +
+               ") but not in the whole one";
+      return statsMismatch(t, grid.maxDepth);
+    }
     if (got.size() != want.size())
       return std::to_string(got.size()) + " nodes, the reference walk has " + std::to_string(want.size());
     for (size_t i = 0; i < got.size(); ++i)
@@ -213,6 +277,9 @@ std::string runOctree(Device& dev, const OctCase& oc) {
     if (want.size() < 2 && oc.pattern == OctPattern::Spheres && oc.width >= 17) return std::string("the tree never split: a vacuous case");
     return statsMismatch(t, grid.maxDepth);
   });
+  if (!bad.empty()) return bad;
+  if ((oc.budget || oc.maxCapacity) && coarseFrames == 0) return "no frame was left coarse: a vacuous case";
+  return {};
 }
 
 // octree.robot against the host's packing: every camera's robot pyramid merged into the packed
@@ -332,6 +399,25 @@ void addOctreeCases(const AddCase& add) {
   OctCase shortList;
   shortList.workItems = 16;
   add("octree", "4x64x48 depth 5 spheres statics work list 16", [shortList](Device& d) { return runOctree(d, shortList); });
+  // The node budget: frames that stop refining where it runs out (conservative against the whole
+  // tree, the frame after whole again), with k votes and abstentions too, and a pool that cannot
+  // grow past 1024 nodes, which runs its frames under a budget of its own.
+  for (const auto& [cameras, width, height, depth, budget, k, abstain] :
+       std::initializer_list<std::tuple<uint32_t, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t, bool>>{
+           {4, 64, 48, 6, 600, 1, false}, {2, 17, 9, 5, 40, 1, false}, {8, 160, 120, 6, 3000, 2, true},
+           {8, 1920, 1080, 5, 2000, 2, true}}) {
+    OctCase c;
+    c.cameras = cameras, c.width = width, c.height = height, c.depth = depth, c.budget = budget;
+    c.freeVotes = k, c.abstain = abstain, c.majority = abstain;
+    add("octree",
+        std::to_string(cameras) + "x" + std::to_string(width) + "x" + std::to_string(height) + " depth " +
+            std::to_string(depth) + " spheres statics" + (abstain ? " abstain" : "") + " k" + std::to_string(k) +
+            " budget " + std::to_string(budget),
+        [c](Device& d) { return runOctree(d, c); });
+  }
+  OctCase full;
+  full.depth = 6, full.capacity = 256, full.maxCapacity = 1024;
+  add("octree", "4x64x48 depth 6 spheres statics pool limit 1024", [full](Device& d) { return runOctree(d, full); });
   // The cameras' own abstentions, and free by agreement of k cameras (a free node then keeps
   // every camera's vote and is tested for all of their changes).
   for (const Size& s : {Size{4, 64, 48, 6}, Size{8, 160, 120, 6}, Size{3, 641, 479, 5}, Size{8, 1920, 1080, 5}})

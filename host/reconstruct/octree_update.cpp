@@ -6,7 +6,8 @@
 
 namespace hg {
 
-OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uint32_t freeVotes, bool freeMajority) {
+OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uint32_t freeVotes, bool freeMajority,
+                      uint32_t nodeBudget) {
   OctreeGrid g;
   g.lo = cell.lo;
   g.hi = cell.hi;
@@ -15,6 +16,7 @@ OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uin
   if (freeVotes < 1) throw InputError("octree: a node needs at least one free vote");
   g.freeVotes = freeVotes;
   g.freeMajority = freeMajority;
+  g.nodeBudget = nodeBudget;
   return g;
 }
 

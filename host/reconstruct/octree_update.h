@@ -29,7 +29,7 @@ struct OctreeCameraInput {
 
 // The grid of an octree over `cell` (unknownDepth < 0: maxDepth - 2, see octree.h).
 OctreeGrid octreeGrid(const Box3& cell, uint32_t maxDepth, int unknownDepth, uint32_t freeVotes = 1,
-                      bool freeMajority = false);
+                      bool freeMajority = false, uint32_t nodeBudget = 0);
 // The static occlusion octree's nodes as the kernels read them (empty for none); throws
 // InputError when it was built for another rig or cell.
 OctreeStaticNodes octreeStaticNodes(const StaticOcclusion* statics, size_t cameras, const Box3& cell);

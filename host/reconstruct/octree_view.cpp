@@ -35,6 +35,7 @@ OctreeStats OctreeView::stats() const {
   if (tree_.empty()) return s;
   const OctreeTreeHeader h = octreeHeader(tree_);
   s.nodes = h.nodes;
+  s.coarseDepth = h.coarse;
   const Eigen::Vector3d cell = root_.hi - root_.lo;
   for (uint32_t d = 0; d <= maxDepth_; ++d) {
     const OctreeLevelStats& c = h.levels[d];

@@ -33,7 +33,7 @@ Server::Server(Device& device, Workcell workcell)
     : device_(device),
       workcell_(std::move(workcell)),
       inputs_(workcell_.cameras, octreeGrid(workcell_.cell, workcell_.depth, workcell_.unknownDepth, workcell_.freeVotes,
-                                            workcell_.freeMajority)),
+                                            workcell_.freeMajority, workcell_.nodeBudget)),
       pool_(device, inputs_, octreeStaticNodes(workcell_.statics.get(), workcell_.cameras.size(), workcell_.cell),
             workcell_.octreeNodes),
       hasRobot_(std::any_of(workcell_.robot.links.begin(), workcell_.robot.links.end(),

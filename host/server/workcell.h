@@ -35,6 +35,9 @@ struct Workcell {
   // Free votes a node needs (k of the cameras that see it; kernels/octree/octree.h), >= 1.
   uint32_t freeVotes = 1;
   bool freeMajority = false;  // and a majority of the cameras that judge the node (octree.h)
+  // Nodes a frame may check before it stops refining, conservatively (OctreeGrid::nodeBudget;
+  // 0: no limit).
+  uint32_t nodeBudget = 0;
   RasterOptions robotMasks = octreeRobotMaskOptions();
   // Nodes the octree's pool starts with (0: sized by depth, see OctreePool); it grows as needed.
   uint32_t octreeNodes = 0;

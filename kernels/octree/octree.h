@@ -60,6 +60,15 @@
 //     finer boundary of space nobody sees frees little and would cost most of the nodes;
 // else it is OCCUPIED when some camera sees foreground on it, else UNKNOWN. Both are not free:
 // the reconstruction is conservative.
+//
+// A node budget (OctreeGrid::nodeBudget) bounds a frame's work when segmentation floods: octree.scan
+// counts the nodes checked so far, and where the next level's items would take the frame past
+// the budget, that level is the last that may split ("below maxDepth" above becomes "above that
+// level"). Its nodes decide as the deepest level's do, occupied or unknown, so the coarse tree
+// frees only what the whole one frees. The tree header says at which depth (coarse); such a
+// frame's coarse leaves have no changed pixel to bring them back, so the pool makes the next
+// frame check every node. The largest pool (HG_OCT_MAX_NODES) that fills runs its frames under
+// a budget of its own until one fits again.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -82,6 +91,10 @@ struct OctreeGrid {
   // And the free votes must outnumber the cameras that see foreground on the node (a person
   // dressed like the wall behind him in some views is still seen in more of the others).
   bool freeMajority = false;
+  // Nodes a frame may check (0: no limit): where the next level would pass it, that level is
+  // the last refined, and its nodes that would split stay whole leaves, occupied where a camera
+  // sees foreground on them, else unknown. The frame after checks every node.
+  uint32_t nodeBudget = 0;
 };
 
 // The kernels' inputs for one rig: camera table and the pyramids of every camera, packed into
@@ -115,6 +128,9 @@ class OctreeInputs {
   void packPyramids(uint32_t* dst) const;
   std::vector<uint32_t> packedPyramids() const;
   const OctreeGrid& grid() const { return grid_; }
+  // The node budget from the next frame on (OctreeGrid::nodeBudget): a server may size it per
+  // frame from the time it has left.
+  void setNodeBudget(uint32_t nodes) { grid_.nodeBudget = nodes; }
   OctreeLevelParams params(uint32_t depth, uint32_t capacity, uint32_t items) const;
 
  private:
@@ -156,8 +172,10 @@ class OctreePool {
  public:
   // workItems: the work list's items to start with (0: a quarter of the pool and 4096, at most
   // the pool and the root).
+  // maxCapacity: the largest the pool grows to (0: HG_OCT_MAX_NODES; less for tests of a full
+  // pool).
   OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0,
-             uint32_t workItems = 0);
+             uint32_t workItems = 0, uint32_t maxCapacity = 0);
   ~OctreePool();
   OctreePool(const OctreePool&) = delete;
   OctreePool& operator=(const OctreePool&) = delete;
@@ -177,6 +195,12 @@ class OctreePool {
   // it and those it creates), so the list is sized from the last frame's nodes and splits, not
   // from the pool: at depth 9 the pool starts at 4 M nodes, a frame visits about 1 M.
   uint32_t workItems() const { return workItems_; }
+  // The depth at which the last frame's node budget stopped refining (0: it did not); the next
+  // frame then checks every node.
+  uint32_t coarseDepth() const { return coarse_; }
+  // The budget the levels run under: the grid's (0: none), or less while the largest pool is
+  // full and frames run under a budget that fits it.
+  uint32_t budget(uint32_t configured) const;
   // Downloads after the frame's own submission (the part of the tree beyond the in-graph
   // read-back's estimate, or a grown pool's old tree); 0 on most frames.
   uint32_t extraTransfers() const { return extraTransfers_; }
@@ -189,6 +213,8 @@ class OctreePool {
   size_t treeWords() const;
   Device& device_;
   OctreeStaticNodes statics_;
+  uint32_t maxDepth_;
+  uint32_t maxCapacity_;
   uint32_t capacity_;
   uint32_t workItems_;
   bool hostMemory_;
@@ -203,7 +229,8 @@ class OctreePool {
   std::vector<uint32_t> readback_;  // where the tree is not in host memory
   size_t readbackWords_ = 0;        // what the frame's own download covers
   std::span<const uint32_t> view_;
-  uint32_t inUse_ = 0, taken_ = 0, extent_ = 1;  // after the last frame
+  uint32_t inUse_ = 0, taken_ = 0, extent_ = 1, coarse_ = 0;  // after the last frame
+  uint32_t capBudget_ = 0;  // a budget while the largest pool is full (0: none)
   uint32_t extraTransfers_ = 0;
 };
 
@@ -228,7 +255,7 @@ ResourceHandle addOctreeRobotPass(FrameGraph& graph, const std::string& prefix, 
 class OctreeKernels {
  public:
   OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity = 0,
-                uint32_t workItems = 0);
+                uint32_t workItems = 0, uint32_t maxCapacity = 0);
   ~OctreeKernels();
 
   // One frame from `inputs` (the shape given at construction). force: check every node.

@@ -458,9 +458,10 @@ HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a) { return p.majority ==
 HG_FN bool octSingleFreeVote(OctreeLevelParams p) { return p.freeVotes == 1u && p.majority == 0u; }
 
 // The node's new state from the votes (octree.h states the rules).
-HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a) {
+// Nodes at `splitDepth` and below do not split (maxDepth, or where the node budget ran out).
+HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
   if (octFreed(p, a)) return HG_OCT_FREE;
-  bool split = p.depth < p.maxDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
+  bool split = p.depth < splitDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
   return split ? HG_OCT_MIXED : (a.seen != 0u ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
 }
 
@@ -470,7 +471,7 @@ HG_FN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_ui
   OctVotes a = octNoVotes();
   for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a); ++c)
     a = octAddVote(a, c, octVoteCode(HG_OCT_BUFS_ARG c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st));
-  return octVerdict(p, a);
+  return octVerdict(p, a, p.maxDepth);
 }
 
 HG_FN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
@@ -612,7 +613,8 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     newVotes = octStoreVote(newVotes, c, code);
     a = octAddVote(a, c, code);
   }
-  state = octVerdict(p, a);
+  hg_uint splitDepth = work[HG_OCT_WH_SPLIT] < p.maxDepth ? work[HG_OCT_WH_SPLIT] : p.maxDepth;
+  state = octVerdict(p, a, splitDepth);
   freeCam = a.freeCam;
   // Unless k cameras freed it, every present camera voted (absent ones are none: a camera that
   // comes back makes the frame check everything). With k = 1 a free node keeps only its freeing
@@ -730,6 +732,14 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
   bool overPool = grown > octRingBlocks(p.capacity) - tree[HG_OCT_H_BLOCKS];
   bool over = overWork || overPool;
   if (over) tree[HG_OCT_H_OVERFLOW] |= (overWork ? HG_OCT_OVER_WORK : 0u) | (overPool ? HG_OCT_OVER_POOL : 0u);
+  // The node budget: when the next level would take the frame's checks past it, that level is
+  // the last one refined (its nodes decide without splitting: occupied where a camera sees
+  // foreground, else unknown, never free for want of a split). It is checked whole, so a frame
+  // checks at most the budget plus one level's items.
+  hg_uint checkedSoFar = work[HG_OCT_WH_CHECKED] + checked;
+  work[HG_OCT_WH_CHECKED] = checkedSoFar;
+  if (p.budget != 0u && d < work[HG_OCT_WH_SPLIT] && (checkedSoFar >= p.budget || items > p.budget - checkedSoFar))
+    work[HG_OCT_WH_SPLIT] = d;
   work[HG_OCT_WH_ALLOCS] = allocs;
   work[HG_OCT_WH_RELEASES] = releases;
   work[HG_OCT_WH_START + d] = next;
@@ -738,6 +748,7 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
   work[HG_OCT_WH_ARGS + 3u * d + 1u] = 1u;
   work[HG_OCT_WH_ARGS + 3u * d + 2u] = 1u;
   if (p.depth != p.maxDepth || tree[HG_OCT_H_OVERFLOW] != 0u) return;
+  tree[HG_OCT_H_COARSE] = work[HG_OCT_WH_SPLIT] < p.maxDepth ? work[HG_OCT_WH_SPLIT] : 0u;
   hg_uint used = allocs < free0 ? allocs : free0;
   hg_uint blocks = tree[HG_OCT_H_BLOCKS] + grown;
   hg_uint freeNow = free0 - used + releases;

@@ -50,7 +50,10 @@
 #define HG_OCT_WH_ARGS 28      // IndirectGroups per level (3 words each)
 #define HG_OCT_WH_ALLOCS 70    // blocks allocated by the levels so far this frame
 #define HG_OCT_WH_RELEASES 71  // blocks released ...
-#define HG_OCT_WH_WORDS 72
+#define HG_OCT_WH_SPLIT 72     // nodes above this depth may split: the host writes maxDepth, octree.scan
+                               // lowers it where the frame's node budget runs out (see octree.h)
+#define HG_OCT_WH_CHECKED 73   // items the levels so far checked this frame
+#define HG_OCT_WH_WORDS 74
 
 // Work item: a node to visit this frame and what the visit decided.
 #define HG_OCT_I_NODE 0    // node index in the pool
@@ -94,6 +97,7 @@
 #define HG_OCT_H_FREE 4      // free blocks in the ring
 #define HG_OCT_H_BLOCKS 5    // blocks ever allocated (the pool's bump pointer)
 #define HG_OCT_H_TAKEN 6     // blocks the last frame took
+#define HG_OCT_H_COARSE 7    // the depth below which the last frame's budget stopped refining; 0: none
 #define HG_OCT_H_STATS 8     // per level HG_OCT_STAT_WORDS counts, kept by octree.scan
 #define HG_OCT_S_CHECKED 0   // this frame: items with HG_OCT_B_CHECKED
 #define HG_OCT_S_KEPT 1      // this frame: ... HG_OCT_B_KEPT
@@ -130,7 +134,7 @@ struct OctreeTreeHeader {
   hg_uint ringFree;  // free blocks in the ring
   hg_uint blocks;    // blocks ever allocated
   hg_uint taken;     // blocks the last frame took
-  hg_uint reserved;
+  hg_uint coarse;    // nodes at this depth were left unsplit by the node budget (0: the frame was whole)
   OctreeLevelStats levels[HG_OCT_MAX_DEPTH + 1];
 };
 // The work item as the host writes the root's (the fields' meanings by pass as above).
@@ -179,6 +183,8 @@ HG_STRUCT(OctreeLevelParams) {
   hg_uint items;         // items the work buffer holds
   hg_uint freeVotes;     // k: free votes a node needs (of the cameras that see it; see octree.h)
   hg_uint majority;      // 1: the free votes must also outnumber the cameras seeing foreground on it
+  hg_uint budget;        // nodes a frame checks before it stops refining (0: no budget; see octree.h)
+  hg_uint pad0;
 };
 
 // octree.robot: one camera's robot pyramid (buffer 1, as the quadtree family built it on the

@@ -141,6 +141,7 @@ OctreeLevelParams OctreeInputs::params(uint32_t depth, uint32_t capacity, uint32
   p.items = items;
   p.freeVotes = std::max(1u, grid_.freeVotes);
   p.majority = grid_.freeMajority ? 1 : 0;
+  p.budget = grid_.nodeBudget;
   return p;
 }
 
@@ -153,6 +154,7 @@ static_assert(offsetof(OctreeTreeHeader, ringHead) == HG_OCT_H_HEAD * 4);
 static_assert(offsetof(OctreeTreeHeader, ringFree) == HG_OCT_H_FREE * 4);
 static_assert(offsetof(OctreeTreeHeader, blocks) == HG_OCT_H_BLOCKS * 4);
 static_assert(offsetof(OctreeTreeHeader, taken) == HG_OCT_H_TAKEN * 4);
+static_assert(offsetof(OctreeTreeHeader, coarse) == HG_OCT_H_COARSE * 4);
 static_assert(offsetof(OctreeTreeHeader, levels) == HG_OCT_H_STATS * 4);
 static_assert(sizeof(OctreeLevelStats) == HG_OCT_STAT_WORDS * 4);
 static_assert(offsetof(OctreeLevelStats, checked) == HG_OCT_S_CHECKED * 4);
@@ -177,9 +179,11 @@ static_assert(offsetof(OctreeNodeRecord, votes) == HG_OCT_N_VOTES * 4);
 // ---------------------------------------------------------------- OctreePool
 
 OctreePool::OctreePool(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity,
-                       uint32_t workItems)
+                       uint32_t workItems, uint32_t maxCapacity)
     : device_(device),
       statics_(std::move(statics)),
+      maxDepth_(shape.grid().maxDepth),
+      maxCapacity_(maxCapacity ? std::min(maxCapacity, uint32_t(HG_OCT_MAX_NODES)) : HG_OCT_MAX_NODES),
       capacity_(std::max(capacity ? capacity : 1u << std::min(2 * shape.grid().maxDepth + 4, 24u), 64u)),
       workItems_(std::min(workItems ? std::max(workItems, 2u) : capacity_ / 4 + 4096, capacity_ + 1)),
       hostMemory_(device.hostMemory()) {
@@ -238,12 +242,20 @@ void OctreePool::grow() {
   bare_ = false;
 }
 
+uint32_t OctreePool::budget(uint32_t configured) const {
+  if (capBudget_ == 0) return configured;
+  return configured == 0 ? capBudget_ : std::min(configured, capBudget_);
+}
+
 void OctreePool::beginFrame(bool force) {
   extraTransfers_ = 0;
+  // A frame the budget left coarse is followed by one that checks every node: its coarse
+  // leaves have no changed pixel to make the next frame look at them again.
+  force = force || coarse_ != 0;
   // A frame needs room for the blocks in use and those it takes (the blocks it releases are
   // free only from the next frame on). A pool that would not hold twice what the last frame
   // took grows first, keeping its tree.
-  if (!upload_ && capacity_ < HG_OCT_MAX_NODES && uint64_t(inUse_) + 16ull * taken_ + capacity_ / 16 > capacity_) grow();
+  if (!upload_ && capacity_ < maxCapacity_ && uint64_t(inUse_) + 16ull * taken_ + capacity_ / 16 > capacity_) grow();
   // The work list likewise: a frame's items are at most the nodes in use and 8 for every block it
   // takes, so it holds twice the last frame's splits beyond the nodes in use.
   const uint64_t items = std::min<uint64_t>(uint64_t(inUse_) + 16ull * taken_ + 4096, uint64_t(capacity_) + 1);
@@ -254,6 +266,7 @@ void OctreePool::beginFrame(bool force) {
   // Level 0 is the root's item, one workgroup. A bare root has no node to compare with, so
   // every node of the frame votes afresh.
   work0_.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
+  work0_[HG_OCT_WH_SPLIT] = maxDepth_;
   work0_[HG_OCT_WH_COUNT] = 1;
   work0_[HG_OCT_WH_ARGS] = 1, work0_[HG_OCT_WH_ARGS + 1] = 1, work0_[HG_OCT_WH_ARGS + 2] = 1;
   OctreeWorkItem root{};
@@ -288,15 +301,33 @@ bool OctreePool::endFrame() {
   if (header.overflow) {
     // Too many nodes (HG_OCT_OVER_POOL) or items (HG_OCT_OVER_WORK) after all: a larger pool or
     // work list, and the frame checked anew (the tree is half-updated, so it cannot be kept).
+    // The largest pool that is full (or whose work list, as long as the pool, is) runs the frame
+    // again under a node budget that fits it: the nodes a frame splits are at most the budget,
+    // each adds 8 nodes and 8 items, so a sixteenth of the pool leaves room for the tree the
+    // frame replaces. Coarser but conservative; halved while frames still overflow.
+    bool budget = false;
     if (header.overflow & HG_OCT_OVER_POOL) {
-      if (capacity_ >= HG_OCT_MAX_NODES) throw DeviceError("octree: more than " + std::to_string(HG_OCT_MAX_NODES) + " nodes");
-      capacity_ *= 2;
-      allocate();
+      if (capacity_ >= maxCapacity_) {
+        budget = true;
+      } else {
+        capacity_ *= 2;
+        allocate();
+      }
     }
     if (header.overflow & HG_OCT_OVER_WORK) {
-      if (workItems_ > capacity_) throw DeviceError("octree: a work list of " + std::to_string(workItems_) + " items overflowed");
-      workItems_ = std::min(2 * workItems_, capacity_ + 1);
-      allocateWork();
+      if (workItems_ > capacity_) {
+        if (capacity_ < maxCapacity_)
+          throw DeviceError("octree: a work list of " + std::to_string(workItems_) + " items overflowed");
+        budget = true;
+      } else {
+        workItems_ = std::min(2 * workItems_, capacity_ + 1);
+        allocateWork();
+      }
+    }
+    if (budget) {
+      capBudget_ = capBudget_ ? capBudget_ / 2 : capacity_ / 16;
+      if (capBudget_ < 64)
+        throw DeviceError("octree: more than " + std::to_string(capacity_) + " nodes even under a budget");
     }
     upload_ = bare_ = true;
     return false;
@@ -304,6 +335,9 @@ bool OctreePool::endFrame() {
   inUse_ = header.nodes;
   taken_ = header.taken;
   extent_ = header.extent;
+  coarse_ = header.coarse;
+  // The pool's own budget ends with the first frame that stays within it.
+  if (coarse_ == 0) capBudget_ = 0;
   const size_t words = octreeWords(extent_);
   if (hostMemory_) {
     view_ = {mapped, words};
@@ -362,7 +396,8 @@ void addOctreePasses(FrameGraph& g, OctreePool& pool, ResourceHandle cam, Resour
             b.kernel(kernel);
           },
           [&pool, &shape, kernel, d, args, cam, pyr, sta, w, t](PassContext& ctx) {
-            const OctreeLevelParams p = shape.params(d, pool.capacity_, pool.workItems());
+            OctreeLevelParams p = shape.params(d, pool.capacity_, pool.workItems());
+            p.budget = pool.budget(p.budget);
             if (kernel == "octree.scan")
               ctx.dispatch(kernel, Groups{1, 1, 1}, {cam, pyr, sta, w, t}, p);
             else
@@ -403,8 +438,8 @@ ResourceHandle addOctreeRobotPass(FrameGraph& g, const std::string& prefix, cons
 // ---------------------------------------------------------------- OctreeKernels
 
 OctreeKernels::OctreeKernels(Device& device, const OctreeInputs& shape, OctreeStaticNodes statics, uint32_t capacity,
-                             uint32_t workItems)
-    : pool_(device, shape, std::move(statics), capacity, workItems), graph_(device) {
+                             uint32_t workItems, uint32_t maxCapacity)
+    : pool_(device, shape, std::move(statics), capacity, workItems, maxCapacity), graph_(device) {
   // In host memory the pyramids are packed straight into the buffer (no staging copy).
   const BufferUsage usage = device.hostMemory() ? BufferUsage::HostVisible : BufferUsage::DeviceLocal;
   cam_ = graph_.createPersistent("octree.cameras", shape.cameraTable().size() * 4, usage);
