@@ -194,5 +194,36 @@ TEST(Server, WithoutARobotThereAreNoRobotPasses) {
   for (const auto& name : server.graph().executionOrder()) EXPECT_EQ(name.find(".robot"), std::string::npos) << name;
 }
 
+// The frame-time budget's arithmetic on made-up frames (no clock involved): no budget before a
+// cost is known or while frames fit the target; a first budget from the cost per node, then one
+// that follows the frames' times (at most halved or doubled a frame); lifted again once a frame
+// fits without its help.
+TEST(FrameBudget, SizesTheNodeBudgetFromWhatFramesCost) {
+  FrameBudget b(20.0);
+  EXPECT_EQ(b.nodes(), 0u);
+  b.observe(10.0, 1'000'000, false);  // 10 ns a node, inside the target
+  EXPECT_EQ(b.nodes(), 0u);
+  b.observe(60.0, 6'000'000, false);  // a flood: 60 ms
+  // 20 ms at 10 ns a node is 2 M checks, over the assumed overshoot.
+  EXPECT_NEAR(double(b.nodes()), 2e6 / FrameBudget::kFirstOvershoot, 1e3);
+  const uint32_t first = b.nodes();
+  b.observe(40.0, 8 * uint64_t(first), true);  // twice the target: halved
+  EXPECT_EQ(b.nodes(), first / 2);
+  b.observe(25.0, 3 * uint64_t(first / 2), true);  // a little over: 0.9 x 20 / 25 of it
+  EXPECT_NEAR(double(b.nodes()), double(first / 2) * 0.72, 2.0);
+  const uint32_t shrunk = b.nodes();
+  b.observe(17.0, shrunk, true);  // inside, but not by much: kept
+  EXPECT_EQ(b.nodes(), shrunk);
+  b.observe(4.0, shrunk, true);  // far inside: grown, at most doubled
+  EXPECT_EQ(b.nodes(), 2 * shrunk);
+  // A tiny target never budgets below the floor.
+  FrameBudget tiny(1e-6);
+  tiny.observe(10.0, 1'000'000, false);
+  EXPECT_EQ(tiny.nodes(), FrameBudget::kMinNodes);
+  // Fitting the target without a budget's help lifts it.
+  b.observe(5.0, 500'000, false);
+  EXPECT_EQ(b.nodes(), 0u);
+}
+
 }  // namespace
 }  // namespace hg

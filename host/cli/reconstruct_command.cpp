@@ -76,6 +76,10 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_option("--node-budget", a.nodeBudget,
                 "Nodes the octree may check per frame before it stops refining, leaving the rest coarse: occupied "
                 "or unknown, never free (0: no limit; kernels/octree/octree.h)");
+  c->add_option("--frame-budget-ms", a.frameBudgetMs,
+                "A target for the octree's time per frame, met by a node budget sized from the last frames' cost "
+                "(0: none; host/server/frame_budget.h)")
+      ->check(CLI::Range(0.0, 1e6));
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -150,6 +154,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   wc.freeVotes = a.freeVotes;
   wc.freeMajority = a.freeMajority;
   wc.nodeBudget = a.nodeBudget;
+  wc.frameBudgetMs = a.frameBudgetMs;
   const double staticMs = msSince(t);
   Server server(*dev, wc);
 
@@ -192,7 +197,8 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     Workcell reference = wc;
     reference.freeVotes = 1;  // the paper's rule: ground-truth silhouettes need no agreement
     reference.freeMajority = false;
-    reference.nodeBudget = 0;  // the whole tree: what a coarse frame leaves unknown counts as excess
+    reference.nodeBudget = 0;
+    reference.frameBudgetMs = 0;  // the whole tree: what a coarse frame leaves unknown counts as excess
     gtServer = std::make_unique<Server>(*dev, reference);
   }
 
@@ -312,6 +318,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"occupied_m3", st.occupiedVolume},
                 {"unknown_m3", st.unknownVolume},
                 {"coarse_depth", st.coarseDepth},
+                {"node_budget", tm.nodeBudget},
                 {"abstained_share", allPixels ? abstainedPixels / allPixels : 0.0}};
     {
       const OctreeTreeHeader header = octreeHeader(rec->octree().words());
@@ -436,9 +443,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 "/ max %.1f ms, nodes checked p50 %.0f / p95 %.0f / max %.0f; slowest frames %s\n",
                 serverDist.count, serverDist.p50, serverDist.p95, serverDist.max, levelsDist.p50, levelsDist.p95,
                 levelsDist.max, visitedDist.p50, visitedDist.p95, visitedDist.max, slowestText.c_str());
-  if (serverDist.count && (a.nodeBudget || !coarseFrames.empty()))
-    std::printf("  frames left coarse by the node budget (%u): %zu of %zu\n", a.nodeBudget, coarseFrames.size(),
-                serverDist.count);
+  if (serverDist.count && (a.nodeBudget || a.frameBudgetMs > 0 || !coarseFrames.empty()))
+    std::printf("  frames left coarse by the node budget (%u%s): %zu of %zu\n", a.nodeBudget,
+                a.frameBudgetMs > 0 ? (", sized for " + std::to_string(int(std::lround(a.frameBudgetMs))) + " ms").c_str() : "",
+                coarseFrames.size(), serverDist.count);
   json levelJson = json::array();
   for (uint32_t d = 0; d <= a.depth; ++d)
     levelJson.push_back({{"depth", d},
@@ -505,6 +513,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"nodes_checked", visitedDist.toJson()},
                            {"slowest_frames", slowestJson},
                            {"node_budget", a.nodeBudget},
+                           {"frame_budget_ms", a.frameBudgetMs},
                            {"coarse_frames", coarseFrames},
                            {"levels", levelJson}}},
                          {"host_waits",

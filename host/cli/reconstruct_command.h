@@ -31,6 +31,7 @@ struct ReconstructArgs {
   bool freeMajority = true;
   bool failOnFalseNegative = false;
   uint32_t nodeBudget = 0;
+  double frameBudgetMs = 0;
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& args);

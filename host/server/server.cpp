@@ -38,6 +38,8 @@ Server::Server(Device& device, Workcell workcell)
             workcell_.octreeNodes),
       hasRobot_(std::any_of(workcell_.robot.links.begin(), workcell_.robot.links.end(),
                             [](const TriangleMesh& m) { return !m.triangles.empty(); })) {
+  if (workcell_.frameBudgetMs < 0) throw InputError("server: a negative frame budget");
+  if (workcell_.frameBudgetMs > 0) frameBudget_ = std::make_unique<FrameBudget>(workcell_.frameBudgetMs);
   // In host memory the table and the silhouettes are written in place (no staging copy).
   const BufferUsage usage = device_.hostMemory() ? BufferUsage::HostVisible : BufferUsage::DeviceLocal;
   cameras_ = device_.createBuffer({inputs_.cameraTable().size() * 4, usage, "server.cameras"});
@@ -145,6 +147,10 @@ std::shared_ptr<const Reconstruction> Server::step(const FrameInputs& in) {
     if (f.silhouette) captureTime = std::max(captureTime, f.captureTime);
   }
   if (!fits || !graph_) rebuild();
+  tm.nodeBudget = workcell_.nodeBudget;
+  if (frameBudget_ && frameBudget_->nodes())
+    tm.nodeBudget = tm.nodeBudget ? std::min(tm.nodeBudget, frameBudget_->nodes()) : frameBudget_->nodes();
+  inputs_.setNodeBudget(tm.nodeBudget);
   bool force = presence_.changed(inputs_) || in.fullUpdate;
   for (;;) {
     pool_.beginFrame(force);
@@ -172,6 +178,7 @@ std::shared_ptr<const Reconstruction> Server::step(const FrameInputs& in) {
   const OctreeView view(*words, workcell_.cell, inputs_.grid().maxDepth, inputs_.grid().unknownDepth);
   OctreeStats stats = view.stats();
   stats.deviceMs = tm.octreeDeviceMs;
+  if (frameBudget_) frameBudget_->observe(tm.octreeDeviceMs, stats.visited, stats.coarseDepth != 0);
   tm.stepMs = msSince(t0);
   stats.ms = tm.stepMs;
   return std::make_shared<const Reconstruction>(frame_++, captureTime, std::move(words), workcell_.cell,

@@ -17,6 +17,7 @@
 
 #include "engine/frame_graph.h"
 #include "host/reconstruct/octree_view.h"
+#include "host/server/frame_budget.h"
 #include "host/server/workcell.h"
 #include "kernels/octree/octree.h"
 #include "kernels/quadtree/quadtree.h"
@@ -52,6 +53,7 @@ struct ServerTimings {
   uint32_t submits = 0;      // submissions of the frame graph (2 when the pool overflowed)
   uint32_t extraTransfers = 0;     // synchronous transfers besides them (a pool that grew, a tree past the estimate)
   uint32_t indirectReadbacks = 0;  // group counts the backend read back to the host (no native indirect dispatch)
+  uint32_t nodeBudget = 0;         // the node budget the frame ran under (0: none)
 };
 
 class Reconstruction {
@@ -111,6 +113,7 @@ class Server {
   std::vector<uint32_t> staging_;
   std::unique_ptr<FrameGraph> graph_;
   std::vector<std::shared_ptr<std::vector<uint32_t>>> storages_;
+  std::unique_ptr<FrameBudget> frameBudget_;  // with Workcell::frameBudgetMs
   uint64_t frame_ = 0;
 };
 

@@ -38,6 +38,9 @@ struct Workcell {
   // Nodes a frame may check before it stops refining, conservatively (OctreeGrid::nodeBudget;
   // 0: no limit).
   uint32_t nodeBudget = 0;
+  // A target for the octree's time per frame (ms; 0: none), met by a node budget sized from the
+  // last frames' cost (host/server/frame_budget.h); with nodeBudget the smaller bound holds.
+  double frameBudgetMs = 0;
   RasterOptions robotMasks = octreeRobotMaskOptions();
   // Nodes the octree's pool starts with (0: sized by depth, see OctreePool); it grows as needed.
   uint32_t octreeNodes = 0;

@@ -553,6 +553,17 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     work[ib + HG_OCT_I_NEXT] = octGone(HG_OCT_TREE_ARG oldChild);
     return;
   }
+  if (p.depth == work[HG_OCT_WH_SPLIT] && item >= work[HG_OCT_WH_ROOM]) {
+    // Past the node budget: unknown and whole, without a check (see octScanFinish).
+    hg_uint bits = octLeafBits(HG_OCT_UNKNOWN, false) | oldBits;
+    if (isNew || oldState != HG_OCT_UNKNOWN || hasChildren) bits |= HG_OCT_B_CHANGED;
+    hg_uint act = hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE;
+    tree[nb + HG_OCT_N_RESULT] = HG_OCT_UNKNOWN;
+    tree[nb + HG_OCT_N_VOTES] = HG_OCT_VOTES_NONE;
+    work[ib + HG_OCT_I_ACT] = act | (bits << 2u);
+    work[ib + HG_OCT_I_NEXT] = hasChildren ? octGone(HG_OCT_TREE_ARG oldChild) : 0u;
+    return;
+  }
   hg_uint xy = work[ib + HG_OCT_I_XY];
   hg_uint span = 1u << (p.maxDepth - p.depth);
   hg_uint gx = (xy & 0xFFFFu) * span, gy = (xy >> 16u) * span, gz = (zf & 0xFFFFu) * span;
@@ -733,13 +744,15 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
   bool over = overWork || overPool;
   if (over) tree[HG_OCT_H_OVERFLOW] |= (overWork ? HG_OCT_OVER_WORK : 0u) | (overPool ? HG_OCT_OVER_POOL : 0u);
   // The node budget: when the next level would take the frame's checks past it, that level is
-  // the last one refined (its nodes decide without splitting: occupied where a camera sees
-  // foreground, else unknown, never free for want of a split). It is checked whole, so a frame
-  // checks at most the budget plus one level's items.
+  // the last one refined: its first items up to the budget decide without splitting (occupied
+  // where a camera sees foreground, else unknown: never free for want of a split), the rest are
+  // left unknown without a check. So a frame checks at most the budget.
   hg_uint checkedSoFar = work[HG_OCT_WH_CHECKED] + checked;
   work[HG_OCT_WH_CHECKED] = checkedSoFar;
-  if (p.budget != 0u && d < work[HG_OCT_WH_SPLIT] && (checkedSoFar >= p.budget || items > p.budget - checkedSoFar))
+  if (p.budget != 0u && d < work[HG_OCT_WH_SPLIT] && (checkedSoFar >= p.budget || items > p.budget - checkedSoFar)) {
     work[HG_OCT_WH_SPLIT] = d;
+    work[HG_OCT_WH_ROOM] = checkedSoFar >= p.budget ? 0u : p.budget - checkedSoFar;
+  }
   work[HG_OCT_WH_ALLOCS] = allocs;
   work[HG_OCT_WH_RELEASES] = releases;
   work[HG_OCT_WH_START + d] = next;

@@ -53,7 +53,9 @@
 #define HG_OCT_WH_SPLIT 72     // nodes above this depth may split: the host writes maxDepth, octree.scan
                                // lowers it where the frame's node budget runs out (see octree.h)
 #define HG_OCT_WH_CHECKED 73   // items the levels so far checked this frame
-#define HG_OCT_WH_WORDS 74
+#define HG_OCT_WH_ROOM 74      // items of level HG_OCT_WH_SPLIT the budget leaves to check; the
+                               // rest are left unknown unchecked (the host writes ~0)
+#define HG_OCT_WH_WORDS 75
 
 // Work item: a node to visit this frame and what the visit decided.
 #define HG_OCT_I_NODE 0    // node index in the pool

@@ -267,6 +267,7 @@ void OctreePool::beginFrame(bool force) {
   // every node of the frame votes afresh.
   work0_.assign(HG_OCT_WH_WORDS + HG_OCT_ITEM_WORDS, 0);
   work0_[HG_OCT_WH_SPLIT] = maxDepth_;
+  work0_[HG_OCT_WH_ROOM] = ~0u;
   work0_[HG_OCT_WH_COUNT] = 1;
   work0_[HG_OCT_WH_ARGS] = 1, work0_[HG_OCT_WH_ARGS + 1] = 1, work0_[HG_OCT_WH_ARGS + 2] = 1;
   OctreeWorkItem root{};
