@@ -64,10 +64,11 @@
 // A node budget (OctreeGrid::nodeBudget) bounds a frame's work when segmentation floods: octree.scan
 // counts the nodes checked so far, and where the next level's items would take the frame past
 // the budget, that level is the last that may split ("below maxDepth" above becomes "above that
-// level"). Its nodes decide as the deepest level's do, occupied or unknown, so the coarse tree
-// frees only what the whole one frees. The tree header says at which depth (coarse); such a
-// frame's coarse leaves have no changed pixel to bring them back, so the pool makes the next
-// frame check every node. The largest pool (HG_OCT_MAX_NODES) that fills runs its frames under
+// level"). Its first items, as many as the budget leaves, decide as the deepest level's do,
+// occupied or unknown; the rest are left unknown without a check. So a frame checks at most the
+// budget, and the coarse tree frees only what the whole one frees. The tree header says at which
+// depth (coarse); such a frame's coarse leaves have no changed pixel to bring them back, so the
+// pool makes the next frame check every node. The largest pool (HG_OCT_MAX_NODES) that fills runs its frames under
 // a budget of its own until one fits again.
 #include <cstdint>
 #include <memory>
@@ -92,8 +93,9 @@ struct OctreeGrid {
   // dressed like the wall behind him in some views is still seen in more of the others).
   bool freeMajority = false;
   // Nodes a frame may check (0: no limit): where the next level would pass it, that level is
-  // the last refined, and its nodes that would split stay whole leaves, occupied where a camera
-  // sees foreground on them, else unknown. The frame after checks every node.
+  // the last refined: its nodes up to the budget stay whole leaves, occupied where a camera sees
+  // foreground on them, else unknown, and the rest unknown unchecked. The frame after checks
+  // every node.
   uint32_t nodeBudget = 0;
 };
 
