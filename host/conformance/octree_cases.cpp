@@ -258,10 +258,15 @@ std::string runOctree(Device& dev, const OctCase& oc) {
     });
     if (!words.empty()) return words;
     const std::vector<uint8_t> want = octreeReferencePreorder(in, statics), got = octreePreorder(t);
-    if (const uint32_t coarse = octreeHeader(t).coarse) {
+    const OctreeTreeHeader header = octreeHeader(t);
+    uint64_t checked = 0;
+    for (uint32_t d = 0; d <= grid.maxDepth; ++d) checked += header.levels[d].checked;
+    if (oc.budget && (f == 1 || f == 2 || f == 4) && checked > oc.budget)
+      return std::to_string(checked) + " nodes checked under a budget of " + std::to_string(oc.budget);
+    if (const uint32_t coarse = header.coarse) {
       // Left coarse by the budget: conservative against the whole tree, and consistent.
       ++coarseFrames;
-      if (coarse >= grid.maxDepth) return "coarse at depth " + std::to_string(coarse);
+      if (coarse > grid.maxDepth) return "coarse at depth " + std::to_string(coarse);
       size_t i = 0, j = 0;
       if (const long at = freeOutsideWhole(got, i, want, j); at >= 0)
         return "node " + std::to_string(at) + " in pre-order is free in the coarse tree (depth " + std::to_string(coarse) +

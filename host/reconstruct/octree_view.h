@@ -27,7 +27,7 @@ struct OctreeStats {
   uint64_t kept = 0;        // subtrees kept without a check (no changed pixel under them)
   uint64_t leaves = 0, occupiedLeaves = 0, unknownLeaves = 0, nodes = 0;
   double occupiedVolume = 0, unknownVolume = 0;  // m^3
-  uint32_t coarseDepth = 0;  // the node budget stopped refining at this depth (0: the tree is whole)
+  uint32_t coarseDepth = 0;  // the depth at which the node budget ran out (0: the tree is whole)
   double ms = 0;        // the whole update on the host's clock: uploads, levels, download
   double deviceMs = 0;  // the levels' passes on the device's clock
 };

@@ -749,7 +749,8 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
   // left unknown without a check. So a frame checks at most the budget.
   hg_uint checkedSoFar = work[HG_OCT_WH_CHECKED] + checked;
   work[HG_OCT_WH_CHECKED] = checkedSoFar;
-  if (p.budget != 0u && d < work[HG_OCT_WH_SPLIT] && (checkedSoFar >= p.budget || items > p.budget - checkedSoFar)) {
+  if (p.budget != 0u && d <= p.maxDepth && work[HG_OCT_WH_ROOM] == 0xFFFFFFFFu &&
+      (checkedSoFar >= p.budget || items > p.budget - checkedSoFar)) {
     work[HG_OCT_WH_SPLIT] = d;
     work[HG_OCT_WH_ROOM] = checkedSoFar >= p.budget ? 0u : p.budget - checkedSoFar;
   }
@@ -761,7 +762,7 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
   work[HG_OCT_WH_ARGS + 3u * d + 1u] = 1u;
   work[HG_OCT_WH_ARGS + 3u * d + 2u] = 1u;
   if (p.depth != p.maxDepth || tree[HG_OCT_H_OVERFLOW] != 0u) return;
-  tree[HG_OCT_H_COARSE] = work[HG_OCT_WH_SPLIT] < p.maxDepth ? work[HG_OCT_WH_SPLIT] : 0u;
+  tree[HG_OCT_H_COARSE] = work[HG_OCT_WH_ROOM] != 0xFFFFFFFFu ? work[HG_OCT_WH_SPLIT] : 0u;
   hg_uint used = allocs < free0 ? allocs : free0;
   hg_uint blocks = tree[HG_OCT_H_BLOCKS] + grown;
   hg_uint freeNow = free0 - used + releases;

@@ -99,7 +99,7 @@
 #define HG_OCT_H_FREE 4      // free blocks in the ring
 #define HG_OCT_H_BLOCKS 5    // blocks ever allocated (the pool's bump pointer)
 #define HG_OCT_H_TAKEN 6     // blocks the last frame took
-#define HG_OCT_H_COARSE 7    // the depth below which the last frame's budget stopped refining; 0: none
+#define HG_OCT_H_COARSE 7    // the depth at which the last frame's node budget ran out; 0: it did not
 #define HG_OCT_H_STATS 8     // per level HG_OCT_STAT_WORDS counts, kept by octree.scan
 #define HG_OCT_S_CHECKED 0   // this frame: items with HG_OCT_B_CHECKED
 #define HG_OCT_S_KEPT 1      // this frame: ... HG_OCT_B_KEPT
@@ -136,7 +136,7 @@ struct OctreeTreeHeader {
   hg_uint ringFree;  // free blocks in the ring
   hg_uint blocks;    // blocks ever allocated
   hg_uint taken;     // blocks the last frame took
-  hg_uint coarse;    // nodes at this depth were left unsplit by the node budget (0: the frame was whole)
+  hg_uint coarse;    // the depth at which the node budget ran out (0: the frame was whole)
   OctreeLevelStats levels[HG_OCT_MAX_DEPTH + 1];
 };
 // The work item as the host writes the root's (the fields' meanings by pass as above).
