@@ -87,6 +87,13 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
 
 namespace {
 
+// A mask the host holds (ground truth, a peer's) into the camera's pyramid, its change flags
+// against the previous frame's (every pixel changed on the first).
+void rebuildPyramid(QuadtreePyramid& p, const uint8_t* mask, const Camera& cam, bool first) {
+  const QuadtreeLayout layout(cam.width, cam.height);
+  p = QuadtreePyramid(layout, quadtreeReference(layout, mask, first ? nullptr : p.words().data()));
+}
+
 
 // The default workcell at 960x540 in the cache, generated on first use.
 std::string defaultDataset(int threads) {
@@ -211,14 +218,14 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::vector<RgbImage> previewImages(nc);
   std::vector<std::vector<uint8_t>> previewSil(nc), previewOct(nc), previewAbstain(nc);
   double abstainShareSum = 0, unknownExcessSum = 0, occupiedExcessSum = 0;
-  // The silhouettes' person pixels against the ground truth after start-up (all cameras), and
-  // the lowest recall of any camera on a frame with a person clearly in its view.
   // Per frame after start-up, for the tail (issue 16): the server's time, the octree levels' time
   // and the nodes checked; per level, summed over those frames: nodes checked, kept, changed.
   std::vector<double> serverMsFrames, levelsMsFrames, visitedFrames;
   std::vector<std::array<uint64_t, 3>> levelWork(a.depth + 1, {0, 0, 0});
   std::vector<std::pair<double, uint32_t>> slowest;  // (server ms, frame)
   std::vector<uint32_t> coarseFrames;  // frames the node budget left coarse
+  // The silhouettes' person pixels against the ground truth after start-up (all cameras), and
+  // the lowest recall of any camera on a frame with a person clearly in its view.
   SegmentScore segScore;
   double minRecall = 1.0;
   int minRecallFrame = -1, minRecallCamera = -1;
@@ -249,8 +256,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       if (gtSil || gtServer) {
         grown = growMask(person, cams[c].width, cams[c].height);
         t = Clock::now();
-        const QuadtreeLayout layout(cams[c].width, cams[c].height);
-        gtPyramids[c] = QuadtreePyramid(layout, quadtreeReference(layout, grown.data(), f ? gtPyramids[c].words().data() : nullptr));
+        rebuildPyramid(gtPyramids[c], grown.data(), cams[c], f == 0);
         if (gtSil) seg += msSince(t);
         gtIn.cameras[c].silhouette = &gtPyramids[c];
       }
@@ -260,9 +266,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       } else if (peerSil) {
         t = Clock::now();
         peers[c]->apply(img.rgb.data(), cams[c].width, cams[c].height, peerMasks[c]);
-        const QuadtreeLayout layout(cams[c].width, cams[c].height);
-        peerPyramids[c] = QuadtreePyramid(layout, quadtreeReference(layout, peerMasks[c].data(),
-                                                                    f ? peerPyramids[c].words().data() : nullptr));
+        rebuildPyramid(peerPyramids[c], peerMasks[c].data(), cams[c], f == 0);
         seg += msSince(t);
         in.cameras[c].silhouette = &peerPyramids[c];
         silMask = &peerMasks[c];
