@@ -59,6 +59,10 @@ struct KernelDesc {
   std::span<const uint32_t> spirv;    // SPIR-V compiled at build time from the family's .comp
   std::string_view openclSource;      // the family's .cl with its includes resolved
   std::string openclEntry;            // kernel function name inside openclSource
+  // Invocations from which the CPU backend spreads a dispatch over its threads (0: its default,
+  // sized for kernels of a few operations an invocation): a kernel whose invocations cost
+  // microseconds pays for fanning out already at a few workgroups.
+  uint32_t cpuParallelFrom = 0;
 };
 
 class KernelRegistry {

@@ -36,10 +36,11 @@ target_link_libraries(hg_export PUBLIC hg_server octomap)
 
 # Ground truth and scoring: the people's capsule geometry, the octree against it.
 add_library(hg_evaluation STATIC
+  reconstruct/frame_work.cpp
   reconstruct/miss_analysis.cpp
   reconstruct/octree_accuracy.cpp
   synth/capsule.cpp)
-target_link_libraries(hg_evaluation PUBLIC hg_server)
+target_link_libraries(hg_evaluation PUBLIC hg_server nlohmann_json::nlohmann_json OpenCV::core OpenCV::imgproc)
 
 # Files people already have: PNG, OpenCV calibration YAML, video and image sequences, datasets.
 add_library(hg_io STATIC

@@ -17,6 +17,7 @@ void addKernel(KernelRegistry& registry, const KernelSpec& spec) {
   d.spirv = spec.spirv;
   d.openclSource = spec.openclSource;
   d.openclEntry = spec.openclEntry;
+  d.cpuParallelFrom = spec.cpuParallelFrom;
   registry.add(std::move(d));
 }
 

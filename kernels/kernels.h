@@ -23,6 +23,7 @@ struct KernelSpec {
   std::span<const uint32_t> spirv;
   std::string_view openclSource;
   const char* openclEntry = "";
+  uint32_t cpuParallelFrom = 0;  // KernelDesc::cpuParallelFrom
 };
 void addKernel(KernelRegistry& registry, const KernelSpec& spec);
 

@@ -13,6 +13,7 @@ namespace hg {
 namespace {
 
 constexpr uint32_t kSide = 64;
+constexpr uint32_t kDepth = 6;
 
 // Two cameras looking down the x and the y axis at the cell [-1, 1]^2 x [0, 2].
 std::vector<Camera> cameras() {
@@ -40,15 +41,14 @@ struct Votes {
   std::vector<uint8_t> sil[3], abstain[3];
 };
 
-// The state at p after one frame with the given masks (an empty abstention mask: none sent).
-OctState stateAt(const Votes& v, uint32_t freeVotes, const Eigen::Vector3d& p, bool majority = false,
-                 const std::vector<Camera>& cams = cameras()) {
+// The tree after one frame with the given masks (an empty abstention mask: none sent).
+std::vector<uint32_t> frameTree(const Votes& v, uint32_t freeVotes, bool majority, const std::vector<Camera>& cams) {
   static auto dev = createDevice(BackendKind::Cpu);
   OctreeGrid grid;
   grid.lo = {-1, -1, 0};
   grid.hi = {1, 1, 2};
-  grid.maxDepth = 6;
-  grid.unknownDepth = 6;
+  grid.maxDepth = kDepth;
+  grid.unknownDepth = kDepth;
   grid.freeVotes = freeVotes;
   grid.freeMajority = majority;
   OctreeInputs in(cams, grid);
@@ -59,8 +59,17 @@ OctState stateAt(const Votes& v, uint32_t freeVotes, const Eigen::Vector3d& p, b
     in.set(uint32_t(c), &sil[c], nullptr, v.abstain[c].empty() ? nullptr : &abstain[c]);
   }
   OctreeKernels k(*dev, in, OctreeStaticNodes(3, 0));
-  const OctreeView view(k.run(in, true), Box3{grid.lo, grid.hi}, grid.maxDepth, grid.unknownDepth);
-  return view.stateAt(p);
+  const std::span<const uint32_t> t = k.run(in, true);
+  return {t.begin(), t.end()};
+}
+
+OctreeView viewOf(const std::vector<uint32_t>& tree) { return OctreeView(tree, Box3{{-1, -1, 0}, {1, 1, 2}}, kDepth, kDepth); }
+
+// The state at p after one frame with the given masks.
+OctState stateAt(const Votes& v, uint32_t freeVotes, const Eigen::Vector3d& p, bool majority = false,
+                 const std::vector<Camera>& cams = cameras()) {
+  const std::vector<uint32_t> tree = frameTree(v, freeVotes, majority, cams);
+  return viewOf(tree).stateAt(p);
 }
 
 const Eigen::Vector3d kPerson{0, 0, 1};
@@ -119,6 +128,37 @@ TEST(OctreeVotes, MajorityHoldsWhatTheFewerCamerasFree) {
   EXPECT_EQ(stateAt(v, 1, kPerson, true, cams), OctState::Occupied);  // 1 free against 2
   const Eigen::Vector3d away{0.7, -0.7, 0.3};
   EXPECT_EQ(stateAt(v, 1, away, true, cams), OctState::Free);
+}
+
+// Where two of three cameras see foreground over a node, the third's free votes on its parts are
+// one against two: the majority can free no part of it, so the node stays whole (occupied) rather
+// than splitting to the deepest level along the third camera's silhouette edge. Where only one
+// camera sees foreground, the split is made and frees what the two others see as background.
+TEST(OctreeVotes, MajorityDoesNotSplitWhereNoPartCanBeFreed) {
+  std::vector<Camera> cams = cameras();
+  cams.push_back(Camera::lookAt({6, 0.5, 1}, {0, 0, 1}, {0, 0, 1}, kSide, kSide, 30));
+  Votes v;
+  v.sil[0] = disc(cams[0], kPerson, 14);
+  v.sil[1] = disc(cams[1], kPerson, 14);
+  v.sil[2] = disc(cams[2], kPerson, 3);
+  const std::vector<uint32_t> tree = frameTree(v, 2, true, cams);
+  const OctreeView view = viewOf(tree);
+  // Inside the two wide discs, outside the third camera's narrow one.
+  const Eigen::Vector3d side{0, 0, 1.25};
+  Eigen::Vector2d px;
+  ASSERT_TRUE(cams[2].project(side, px));
+  ASSERT_GT((px - Eigen::Vector2d(kSide / 2.0, kSide / 2.0)).norm(), 5.0);
+  EXPECT_EQ(view.stateAt(side), OctState::Occupied);
+  uint32_t depth = 0;
+  view.leafAt(side, nullptr, &depth);
+  EXPECT_LT(depth, kDepth);  // a coarse leaf: no split where nothing could come out free
+  uint64_t pruned = 0;
+  const OctreeTreeHeader h = octreeHeader(tree);
+  for (uint32_t d = 0; d <= kDepth; ++d) pruned += h.levels[d].pruned;
+  EXPECT_GT(pruned, 0u);
+  // With the third camera's view alone against one other, the same edge does split and frees.
+  v.sil[1] = std::vector<uint8_t>(size_t(kSide) * kSide, 0);
+  EXPECT_EQ(stateAt(v, 2, side, true, cams), OctState::Free);
 }
 
 }  // namespace

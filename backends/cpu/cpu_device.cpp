@@ -263,11 +263,13 @@ class CpuCommandList final : public CommandList {
     base.localSize = k.desc().localSize;
     base.buffers = views;
     base.params = params.data();
-    // Fanning out costs a few microseconds; below this many invocations one thread wins.
+    // Fanning out costs a few microseconds; below this many invocations one thread wins (unless
+    // the kernel says its invocations are heavier).
     constexpr uint64_t kMinParallelInvocations = 8192;
     const uint64_t invocations =
         total * k.desc().localSize[0] * k.desc().localSize[1] * k.desc().localSize[2];
-    if (invocations < kMinParallelInvocations) {
+    const uint64_t from = k.desc().cpuParallelFrom ? k.desc().cpuParallelFrom : kMinParallelInvocations;
+    if (invocations < from || total < 2) {
       CpuKernelArgs a = base;
       a.groupBegin = 0;
       a.groupEnd = static_cast<uint32_t>(total);

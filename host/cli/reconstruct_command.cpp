@@ -15,6 +15,7 @@
 #include "host/occlusion/occlusion_pipeline.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octomap_export.h"
+#include "host/reconstruct/frame_work.h"
 #include "host/reconstruct/miss_analysis.h"
 #include "host/reconstruct/octree_accuracy.h"
 #include "host/reconstruct/octree_export.h"
@@ -219,9 +220,14 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::vector<std::vector<uint8_t>> previewSil(nc), previewOct(nc), previewAbstain(nc);
   double abstainShareSum = 0, unknownExcessSum = 0, occupiedExcessSum = 0;
   // Per frame after start-up, for the tail (issue 16): the server's time, the octree levels' time
-  // and the nodes checked; per level, summed over those frames: nodes checked, kept, changed.
+  // and the nodes checked; summed over those frames, where the work went (frame_work.h): nodes
+  // by level, cause and camera, and the changed pixels behind them.
   std::vector<double> serverMsFrames, levelsMsFrames, visitedFrames;
-  std::vector<std::array<uint64_t, 3>> levelWork(a.depth + 1, {0, 0, 0});
+  FrameWork runWork;
+  std::vector<PixelChanges> runPixels(nc);
+  std::vector<std::vector<uint8_t>> prevSil(nc), prevRobot(nc);
+  std::vector<std::string> camNames(nc);
+  for (size_t c = 0; c < nc; ++c) camNames[c] = cams[c].name;
   std::vector<std::pair<double, uint32_t>> slowest;  // (server ms, frame)
   std::vector<uint32_t> coarseFrames;  // frames the node budget left coarse
   // The silhouettes' person pixels against the ground truth after start-up (all cameras), and
@@ -248,6 +254,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     FrameInputs gtIn;
     gtIn.cameras.resize(nc);
     double abstainedPixels = 0, allPixels = 0;
+    std::vector<PixelChanges> framePixels(nc);
     for (size_t c = 0; c < nc; ++c) {
       const RgbImage img = readDatasetFrame(ds, uint32_t(c), f);
       const std::vector<uint8_t>* silMask;
@@ -294,6 +301,13 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
           minRecallCamera = int(c);
         }
       }
+      {
+        static const std::vector<uint8_t> noRobot;
+        const std::vector<uint8_t>& robotMask = cameraMasks ? cameraMasks->mask(c) : noRobot;
+        framePixels[c] = pixelChanges(prevSil[c], *silMask, prevRobot[c], robotMask, cams[c].width, cams[c].height);
+        prevSil[c] = *silMask;
+        prevRobot[c] = robotMask;
+      }
       in.cameras[c].captureTime = gtIn.cameras[c].captureTime = ds.joints[f].time;
       in.cameras[c].q = gtIn.cameras[c].q = q;
       if (f == previewFrame) {
@@ -326,18 +340,17 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"abstained_share", allPixels ? abstainedPixels / allPixels : 0.0}};
     {
       const OctreeTreeHeader header = octreeHeader(rec->octree().words());
+      const FrameWork work = FrameWork::fromHeader(header, a.depth);
       json levels = json::array();
-      for (uint32_t d = 0; d <= a.depth; ++d) {
-        const OctreeLevelStats& l = header.levels[d];
-        levels.push_back({l.checked, l.kept, l.changed});
-        if (f >= segOpt.trainingFrames) {
-          levelWork[d][0] += l.checked;
-          levelWork[d][1] += l.kept;
-          levelWork[d][2] += l.changed;
-        }
-      }
+      for (const LevelWork& l : work.levels) levels.push_back({l.checked, l.kept, l.changed});
       row["levels_checked_kept_changed"] = std::move(levels);
+      row["work"] = work.toJson(camNames, false);
+      json px = json::object();
+      for (size_t c = 0; c < nc; ++c) px[camNames[c]] = framePixels[c].toJson();
+      row["changed_pixels"] = std::move(px);
       if (f >= segOpt.trainingFrames) {
+        runWork += work;
+        for (size_t c = 0; c < nc; ++c) runPixels[c] += framePixels[c];
         if (st.coarseDepth) coarseFrames.push_back(f);
         serverMsFrames.push_back(tm.stepMs);
         levelsMsFrames.push_back(tm.octreeDeviceMs);
@@ -452,12 +465,27 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 a.frameBudgetMs > 0 ? (", sized for " + std::to_string(int(std::lround(a.frameBudgetMs))) + " ms").c_str() : "",
                 coarseFrames.size(), serverDist.count);
   json levelJson = json::array();
-  for (uint32_t d = 0; d <= a.depth; ++d)
+  runWork.levels.resize(a.depth + 1);
+  for (uint32_t d = 0; d <= a.depth; ++d) {
+    const LevelWork& l = runWork.levels[d];
     levelJson.push_back({{"depth", d},
-                         {"checked", levelWork[d][0]},
-                         {"kept", levelWork[d][1]},
-                         {"changed", levelWork[d][2]},
-                         {"checked_per_frame", serverDist.count ? double(levelWork[d][0]) / double(serverDist.count) : 0.0}});
+                         {"checked", l.checked},
+                         {"kept", l.kept},
+                         {"changed", l.changed},
+                         {"checked_per_frame", serverDist.count ? double(l.checked) / double(serverDist.count) : 0.0}});
+  }
+  // Where the work went, per frame after start-up (issue 16's cause breakdown).
+  const double workFrames = double(std::max<size_t>(1, serverDist.count));
+  json pixelsJson = json::object();
+  for (size_t c = 0; c < nc; ++c) pixelsJson[camNames[c]] = runPixels[c].toJson(workFrames);
+  if (serverDist.count) {
+    const LevelWork t = runWork.total();
+    std::printf("  work per frame after start-up: %.0f nodes checked (%.0f for a change, %.0f new), splits for a mixed "
+                "vote %.0f, for visibility %.0f, not made for freeing nothing %.0f; voting settled early on %.0f\n",
+                double(t.checked) / workFrames, double(t.checked - t.fresh) / workFrames, double(t.fresh) / workFrames,
+                double(t.splitMixed) / workFrames, double(t.splitVisibility) / workFrames, double(t.pruned) / workFrames,
+                double(t.early) / workFrames);
+  }
   std::string fnRanges;
   for (size_t i = 0; i < fnFrames.size(); ++i) {
     size_t j = i;
@@ -519,7 +547,9 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"node_budget", a.nodeBudget},
                            {"frame_budget_ms", a.frameBudgetMs},
                            {"coarse_frames", coarseFrames},
-                           {"levels", levelJson}}},
+                           {"levels", levelJson},
+                           {"work_per_frame", runWork.toJson(camNames, true, workFrames)},
+                           {"changed_pixels_per_frame", pixelsJson}}},
                          {"host_waits",
                           {{"submits_per_frame", submits / n},
                            {"extra_transfers", extra},

@@ -23,23 +23,23 @@ kernel void octree_scan(global const uint* cam, global const uint* pyr, global c
   local uint partItems[HG_OCT_SCAN_LOCAL_X];
   local uint partAllocs[HG_OCT_SCAN_LOCAL_X];
   local uint partReleases[HG_OCT_SCAN_LOCAL_X];
-  local uint sums[12];  // the statistic bits and released leaves, summed over the chunks
+  local uint sums[HG_OCT_STAT_BITS + 3u];  // the statistic bits and released leaves, summed over the chunks
   const uint t = get_local_id(0);
   const uint n = work[HG_OCT_WH_COUNT + p.depth];
   const uint start = work[HG_OCT_WH_START + p.depth];
   const uint next = start + n;
   const uint chunk = (n + HG_OCT_SCAN_LOCAL_X - 1u) / HG_OCT_SCAN_LOCAL_X;
   const uint b = start + min(t * chunk, n), e = start + min(t * chunk + chunk, n);
-  if (t < 12u) sums[t] = 0u;
+  for (uint k = t; k < HG_OCT_STAT_BITS + 3u; k += HG_OCT_SCAN_LOCAL_X) sums[k] = 0u;
   const OctScanCounts c = octScanCount(work, tree, b, e);
   partItems[t] = c.items;
   partAllocs[t] = c.allocs;
   partReleases[t] = c.releases;
   barrier(CLK_LOCAL_MEM_FENCE);
-  for (uint k = 0u; k < 9u; ++k)
+  for (uint k = 0u; k < HG_OCT_STAT_BITS; ++k)
     if (c.bits[k] != 0u) atomic_add(&sums[k], c.bits[k]);
   for (uint k = 0u; k < 3u; ++k)
-    if (c.gone[k] != 0u) atomic_add(&sums[9u + k], c.gone[k]);
+    if (c.gone[k] != 0u) atomic_add(&sums[HG_OCT_STAT_BITS + k], c.gone[k]);
   barrier(CLK_LOCAL_MEM_FENCE);
   if (t == 0u) {
     // Allocations and releases are numbered from the frame's start.
@@ -56,8 +56,8 @@ kernel void octree_scan(global const uint* cam, global const uint* pyr, global c
       total.allocs += va;
       total.releases += vr;
     }
-    for (uint k = 0u; k < 9u; ++k) total.bits[k] = sums[k];
-    for (uint k = 0u; k < 3u; ++k) total.gone[k] = sums[9u + k];
+    for (uint k = 0u; k < HG_OCT_STAT_BITS; ++k) total.bits[k] = sums[k];
+    for (uint k = 0u; k < 3u; ++k) total.gone[k] = sums[HG_OCT_STAT_BITS + k];
     octScanLevel(work, tree, p, next, total);
   }
   barrier(CLK_LOCAL_MEM_FENCE | CLK_GLOBAL_MEM_FENCE);

@@ -41,7 +41,7 @@ void main() { octEmitNode(p, gl_GlobalInvocationID.x); }
 shared uint partItems[HG_OCT_SCAN_LOCAL_X];
 shared uint partAllocs[HG_OCT_SCAN_LOCAL_X];
 shared uint partReleases[HG_OCT_SCAN_LOCAL_X];
-shared uint sums[12];  // the statistic bits and released leaves, summed over the chunks
+shared uint sums[HG_OCT_STAT_BITS + 3u];  // the statistic bits and released leaves, summed over the chunks
 void main() {
   uint t = gl_LocalInvocationID.x;
   uint n = work[HG_OCT_WH_COUNT + p.depth];
@@ -49,17 +49,17 @@ void main() {
   uint next = start + n;
   uint chunk = (n + HG_OCT_SCAN_LOCAL_X - 1u) / HG_OCT_SCAN_LOCAL_X;
   uint b = start + min(t * chunk, n), e = start + min(t * chunk + chunk, n);
-  if (t < 12u) sums[t] = 0u;
+  for (uint k = t; k < HG_OCT_STAT_BITS + 3u; k += HG_OCT_SCAN_LOCAL_X) sums[k] = 0u;
   OctScanCounts c = octScanCount(b, e);
   partItems[t] = c.items;
   partAllocs[t] = c.allocs;
   partReleases[t] = c.releases;
   memoryBarrierShared();
   barrier();
-  for (uint k = 0u; k < 9u; ++k)
+  for (uint k = 0u; k < HG_OCT_STAT_BITS; ++k)
     if (c.bits[k] != 0u) atomicAdd(sums[k], c.bits[k]);
   for (uint k = 0u; k < 3u; ++k)
-    if (c.gone[k] != 0u) atomicAdd(sums[9u + k], c.gone[k]);
+    if (c.gone[k] != 0u) atomicAdd(sums[HG_OCT_STAT_BITS + k], c.gone[k]);
   memoryBarrierShared();
   barrier();
   if (t == 0u) {
@@ -77,8 +77,8 @@ void main() {
       total.allocs += va;
       total.releases += vr;
     }
-    for (uint k = 0u; k < 9u; ++k) total.bits[k] = sums[k];
-    for (uint k = 0u; k < 3u; ++k) total.gone[k] = sums[9u + k];
+    for (uint k = 0u; k < HG_OCT_STAT_BITS; ++k) total.bits[k] = sums[k];
+    for (uint k = 0u; k < 3u; ++k) total.gone[k] = sums[HG_OCT_STAT_BITS + k];
     octScanLevel(p, next, total);
   }
   memoryBarrierShared();

@@ -307,6 +307,9 @@ HG_FN bool octChanged(HG_OCT_BUFS_PARAM hg_uint cb, hg_uint pbase, OctRect r) {
   return false;
 }
 
+// Whether a static obstacle hides some part of static node st from camera c.
+HG_FN bool octPartlyHidden(HG_OCT_BUFS_PARAM hg_uint st, hg_uint c) { return ((sta[3u * st + 1u] >> c) & 1u) != 0u; }
+
 // Camera c's vote on a node with touched pixels pr and static occlusion node st.
 HG_FN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   hg_uint cb = c * HG_OCT_CAM_WORDS;
@@ -325,7 +328,7 @@ HG_FN hg_uint octVote(HG_OCT_BUFS_PARAM hg_uint c, OctRect pr, hg_uint st) {
   hg_uint unsure = (flags & HG_OCT_CAM_ABSTAIN) != 0u
                        ? octWalk(HG_OCT_BUFS_ARG cb, cam[cb + HG_OCT_CAM_ABSTAIN_OFF], pr, 0u)
                        : HG_OCT_Q_EMPTY;
-  bool hidden = ((sta[3u * st + 1u] >> c) & 1u) != 0u;
+  bool hidden = octPartlyHidden(HG_OCT_BUFS_ARG st, c);
   if ((pr.flags & HG_OCT_P_INSIDE) != 0u && robot == HG_OCT_Q_EMPTY && unsure == HG_OCT_Q_EMPTY && !hidden)
     return HG_OCT_V_FREE;
   // What no part of the node can escape: the arm or the camera's abstention over all of it, or a
@@ -389,6 +392,9 @@ HG_STRUCT(OctVotes) {
   hg_uint visibility;  // an undecided vote
   hg_uint seen;        // some camera sees foreground on it
   hg_uint freeCam;     // the first camera that voted free, + 1 (0: none)
+  hg_uint occupied;    // cameras that see foreground on all of it and no static obstacle over a
+                       // part: they see foreground on every part too (octMayFree)
+  hg_uint mayFree;     // cameras that may vote free on a part: free, mixed and undecided votes
 };
 
 HG_FN OctVotes octNoVotes() {
@@ -399,6 +405,8 @@ HG_FN OctVotes octNoVotes() {
   a.visibility = 0u;
   a.seen = 0u;
   a.freeCam = 0u;
+  a.occupied = 0u;
+  a.mayFree = 0u;
   return a;
 }
 
@@ -410,7 +418,9 @@ HG_FN hg_uint octVoteCode(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, hg_uint st) {
   return (v == HG_OCT_V_MIXED && r.x1 - r.x0 <= 2 && r.y1 - r.y0 <= 2) ? v + 1u : v;
 }
 
-HG_FN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
+// `partlyHidden`: a static obstacle hides a part of the node from camera c (its static node's
+// partial bit), so the camera may not see some part at all.
+HG_FN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code, bool partlyHidden) {
   if (code == HG_OCT_V_FREE) {
     if (a.free == 0u) a.freeCam = c + 1u;
     a.free += 1u;
@@ -422,6 +432,10 @@ HG_FN OctVotes octAddVote(OctVotes a, hg_uint c, hg_uint code) {
     a.seers += 1u;
   }
   if (code == HG_OCT_V_UNDECIDED) a.visibility = 1u;
+  if (code == HG_OCT_V_OCCUPIED) {
+    if (!partlyHidden) a.occupied += 1u;
+  } else if (code == HG_OCT_V_FREE || code == HG_OCT_V_MIXED || code == HG_OCT_V_MIXED + 1u || code == HG_OCT_V_UNDECIDED)
+    a.mayFree += 1u;
   return a;
 }
 
@@ -452,16 +466,39 @@ HG_FN bool octFreed(OctreeLevelParams p, OctVotes a) {
   return a.free != 0u && (a.free >= p.freeVotes || a.free >= a.seers) && (p.majority == 0u || 2u * a.free > a.seers);
 }
 
-HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a) { return p.majority == 0u && a.free >= p.freeVotes; }
+// Whether a node, or some part of it, can still be freed when at most `mayFree` cameras may vote
+// free on it and `occupied` see foreground on all of it with no static obstacle over a part (so
+// they judge every part and see foreground there: a part's touched pixels are some of the node's,
+// give or take a hair of rounding, which can only add a pixel and make the vote mixed). A part's
+// free votes f then face at least f + occupied judges: it needs f >= k unless none sees it
+// occupied, and with the majority rule f > occupied. Where this fails, no part of the node can be
+// freed, so it does not split: the whole tree's verdicts, with fewer nodes.
+HG_FN bool octMayFree(OctreeLevelParams p, hg_uint mayFree, hg_uint occupied) {
+  return mayFree != 0u && (mayFree >= p.freeVotes || occupied == 0u) && (p.majority == 0u || mayFree > occupied);
+}
+
+// Whether the votes so far settle the verdict whatever the `remaining` cameras vote: k free votes
+// that (with the majority rule) outnumber every other judge there could be, or foreground that
+// no possible set of free votes can outvote (octMayFree). Voting stops there, in camera order,
+// on every backend and in the full re-evaluation alike.
+HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a, hg_uint remaining) {
+  if (a.free >= p.freeVotes && (p.majority == 0u || 2u * a.free > a.seers + remaining)) return true;
+  return a.occupied != 0u && !octMayFree(p, a.mayFree + remaining, a.occupied);
+}
 
 // Whether a free node keeps only the vote of the camera that freed it (the paper's rule alone).
 HG_FN bool octSingleFreeVote(OctreeLevelParams p) { return p.freeVotes == 1u && p.majority == 0u; }
 
 // The node's new state from the votes (octree.h states the rules).
 // Nodes at `splitDepth` and below do not split (maxDepth, or where the node budget ran out).
+// Whether the votes ask for a split: finer nodes could be told apart (octree.h).
+HG_FN bool octSplitAsked(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
+  return p.depth < splitDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
+}
+
 HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
   if (octFreed(p, a)) return HG_OCT_FREE;
-  bool split = p.depth < splitDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
+  bool split = octSplitAsked(p, a, splitDepth) && octMayFree(p, a.mayFree, a.occupied);
   return split ? HG_OCT_MIXED : (a.seen != 0u ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
 }
 
@@ -469,8 +506,9 @@ HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
 HG_FN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
                          hg_uint st) {
   OctVotes a = octNoVotes();
-  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a); ++c)
-    a = octAddVote(a, c, octVoteCode(HG_OCT_BUFS_ARG c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st));
+  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a, p.cameras - c); ++c)
+    a = octAddVote(a, c, octVoteCode(HG_OCT_BUFS_ARG c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st),
+                   octPartlyHidden(HG_OCT_BUFS_ARG st, c));
   return octVerdict(p, a, p.maxDepth);
 }
 
@@ -592,8 +630,12 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   } else if (!fresh) {
     for (hg_uint c = 0u; c < p.cameras; ++c) {
       if (!octPresent(HG_OCT_BUFS_ARG c) || !octCandidate(cand, c)) continue;
-      // A leaf out of the camera's sight: nothing the camera shows changes its vote.
-      if (!hasChildren && octStoredVote(votes, c) == HG_OCT_V_OUT) continue;
+      // A leaf out of the camera's sight: nothing the camera shows changes its vote. Nor does
+      // anything change a leaf's verdict in a camera its voting stopped before (no stored vote,
+      // octVotingDone): the cameras before it settle it again as long as none of them changes.
+      if (!hasChildren && c < HG_OCT_VOTE_CAMERAS &&
+          (octStoredVote(votes, c) == HG_OCT_V_OUT || octStoredVote(votes, c) == HG_OCT_VOTE_NONE))
+        continue;
       rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
       if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren)) {
@@ -611,7 +653,8 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   OctVotes a = octNoVotes();
   hg_uint st = work[ib + HG_OCT_I_STATIC];
   hg_uint newVotes = HG_OCT_VOTES_NONE;
-  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a); ++c) {
+  hg_uint c = 0u;
+  for (; c < p.cameras && !octVotingDone(p, a, p.cameras - c); ++c) {
     if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
     hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
     if (code == HG_OCT_VOTE_NONE) {
@@ -622,7 +665,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
       code = octVoteCode(HG_OCT_BUFS_ARG c, rs[c], st);
     }
     newVotes = octStoreVote(newVotes, c, code);
-    a = octAddVote(a, c, code);
+    a = octAddVote(a, c, code, octPartlyHidden(HG_OCT_BUFS_ARG st, c));
   }
   hg_uint splitDepth = work[HG_OCT_WH_SPLIT] < p.maxDepth ? work[HG_OCT_WH_SPLIT] : p.maxDepth;
   state = octVerdict(p, a, splitDepth);
@@ -637,6 +680,11 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   hg_uint act = split ? (hasChildren ? HG_OCT_A_CHECK : HG_OCT_A_FRESH) : (hasChildren ? HG_OCT_A_RELEASE : HG_OCT_A_NONE);
   hg_uint bits = HG_OCT_B_CHECKED | octLeafBits(state, split) | oldBits;
   if (isNew || state != oldState || hasChildren != split) bits |= HG_OCT_B_CHANGED;
+  if (isNew) bits |= HG_OCT_B_NEW;
+  if (split) bits |= a.evidence != 0u ? HG_OCT_B_SPLIT_MIXED : HG_OCT_B_SPLIT_VIS;
+  else if (state != HG_OCT_FREE && octSplitAsked(p, a, splitDepth)) bits |= HG_OCT_B_PRUNED;
+  if (c < p.cameras) bits |= HG_OCT_B_EARLY;
+  bits |= (changedCams & ((1u << HG_OCT_STAT_CAMERAS) - 1u)) << HG_OCT_B_CAM_SHIFT;
   tree[nb + HG_OCT_N_RESULT] = state | (state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT : 0u);
   tree[nb + HG_OCT_N_VOTES] = votes;
   // Children checked against their previous selves test only the cameras changed near this one.
@@ -775,12 +823,12 @@ HG_FN void octScanFinish(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, hg
 }
 
 // What octree.scan counts over a run of items [b, e): the next level's items, blocks taken and
-// released, the statistic bits (HG_OCT_B_*, 9) and the leaves of released blocks (3).
+// released, the statistic bits (HG_OCT_B_*) and the leaves of released blocks (3).
 HG_STRUCT(OctScanCounts) {
   hg_uint items;
   hg_uint allocs;
   hg_uint releases;
-  hg_uint bits[9];
+  hg_uint bits[HG_OCT_STAT_BITS];
   hg_uint gone[3];
 };
 
@@ -789,7 +837,7 @@ HG_FN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
   n.items = 0u;
   n.allocs = 0u;
   n.releases = 0u;
-  for (hg_uint k = 0u; k < 9u; ++k) n.bits[k] = 0u;
+  for (hg_uint k = 0u; k < HG_OCT_STAT_BITS; ++k) n.bits[k] = 0u;
   for (hg_uint k = 0u; k < 3u; ++k) n.gone[k] = 0u;
   for (hg_uint i = b; i < e; ++i) {
     hg_uint a = work[octItemBase(i) + HG_OCT_I_ACT];
@@ -798,7 +846,7 @@ HG_FN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
     n.items += octItemCount(act, g);
     n.allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
     n.releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
-    for (hg_uint k = 0u; k < 9u; ++k) n.bits[k] += (a >> (2u + k)) & 1u;
+    for (hg_uint k = 0u; k < HG_OCT_STAT_BITS; ++k) n.bits[k] += (a >> (2u + k)) & 1u;
     for (hg_uint k = 0u; k < 3u; ++k) n.gone[k] += (g >> (4u * k)) & 15u;
   }
   return n;
@@ -820,6 +868,8 @@ HG_FN void octScanNumber(HG_OCT_TREE_PARAM hg_uint b, hg_uint e, hg_uint next, h
 // octree.scan's last step for the level's totals n (allocs and releases counted from the frame's
 // start), its items ending at item `next`.
 HG_FN void octScanLevel(HG_OCT_TREE_PARAM OctreeLevelParams p, hg_uint next, OctScanCounts n) {
+  hg_uint sb = HG_OCT_H_STATS + HG_OCT_STAT_WORDS * p.depth;
+  for (hg_uint k = 0u; k < 5u + HG_OCT_STAT_CAMERAS; ++k) tree[sb + HG_OCT_S_NEW + k] = n.bits[9u + k];
   octScanFinish(HG_OCT_TREE_ARG p, next, n.items, n.allocs, n.releases, n.bits[0], n.bits[1], n.bits[2],
                 n.bits[3] - n.bits[6], n.bits[4] - n.bits[7], n.bits[5] - n.bits[8], n.gone[0], n.gone[1], n.gone[2]);
 }

@@ -88,6 +88,15 @@
 #define HG_OCT_B_OCC 16u
 #define HG_OCT_B_UNK 32u
 #define HG_OCT_B_OLD_SHIFT 3u // bits 6..8: the same three before the frame
+// Where a frame's work goes (item 1 of issue 16; counted per level like the bits above):
+#define HG_OCT_B_NEW 512u         // checked as a child its parent split this frame
+#define HG_OCT_B_SPLIT_MIXED 1024u // split for a camera's mixed vote over more than 2x2 pixels
+#define HG_OCT_B_SPLIT_VIS 2048u  // split for visibility alone (an undecided vote, above unknownDepth)
+#define HG_OCT_B_PRUNED 4096u     // a split the votes ask for that could free nothing (octMayFree)
+#define HG_OCT_B_EARLY 8192u      // its voting settled before the last camera (octVotingDone)
+#define HG_OCT_B_CAM_SHIFT 14u    // bits 14..23: checked for a change under it in camera 0..9
+#define HG_OCT_STAT_CAMERAS 10u
+#define HG_OCT_STAT_BITS 24u      // the bits octree.scan sums
 
 // Tree header: persistent across frames.
 #define HG_OCT_H_NODES 0     // nodes in use
@@ -107,7 +116,13 @@
 #define HG_OCT_S_LEAVES 3    // the tree's leaves at the level
 #define HG_OCT_S_OCCUPIED 4  // ... occupied leaves
 #define HG_OCT_S_UNKNOWN 5   // ... unknown leaves
-#define HG_OCT_STAT_WORDS 6
+#define HG_OCT_S_NEW 6       // this frame: ... HG_OCT_B_NEW
+#define HG_OCT_S_SPLIT_MIXED 7
+#define HG_OCT_S_SPLIT_VIS 8
+#define HG_OCT_S_PRUNED 9
+#define HG_OCT_S_EARLY 10
+#define HG_OCT_S_CAMERA 11   // HG_OCT_STAT_CAMERAS words: ... checked for a change in camera c
+#define HG_OCT_STAT_WORDS 21
 #define HG_OCT_HEADER_WORDS (HG_OCT_H_STATS + HG_OCT_STAT_WORDS * (HG_OCT_MAX_DEPTH + 1))
 
 // Node record.
@@ -127,6 +142,12 @@ struct OctreeLevelStats {
   hg_uint leaves;    // the tree's leaves at the level
   hg_uint occupied;  // ... occupied leaves
   hg_uint unknown;   // ... unknown leaves
+  hg_uint fresh;     // this frame: checked as children split this frame
+  hg_uint splitMixed;  // this frame: split for a mixed vote (HG_OCT_B_SPLIT_MIXED)
+  hg_uint splitVisibility;  // ... for visibility alone
+  hg_uint pruned;    // this frame: splits asked for that could free nothing, not made
+  hg_uint early;     // this frame: checks whose voting settled before the last camera
+  hg_uint cameraChanged[HG_OCT_STAT_CAMERAS];  // this frame: checked for a change in camera c
 };
 struct OctreeTreeHeader {
   hg_uint nodes;     // nodes in use

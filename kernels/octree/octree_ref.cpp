@@ -129,11 +129,15 @@ namespace {
 
 void registerOctreeKernels(KernelRegistry& r) {
   auto k = [&](const char* name, uint32_t local, CpuKernelFn fn, std::span<const uint32_t> spirv, const char* entry,
-               CpuKernelFn fast = nullptr) {
+               CpuKernelFn fast = nullptr, uint32_t parallelFrom = 0) {
     addKernel(r, {.name = name, .buffers = 5, .paramBytes = sizeof(OctreeLevelParams), .localX = local,
-                  .reference = fn, .fast = fast, .spirv = spirv, .openclSource = hg_cl_octree, .openclEntry = entry});
+                  .reference = fn, .fast = fast, .spirv = spirv, .openclSource = hg_cl_octree, .openclEntry = entry,
+                  .cpuParallelFrom = parallelFrom});
   };
-  k("octree.check", HG_OCT_LOCAL_X, checkRef, HG_SPV(hg_spv_octree_check), "octree_check", octreeCheckFast());
+  // A check projects a node into every camera (about a microsecond each): two workgroups already
+  // pay for a second thread, so the small top levels use both cores too.
+  k("octree.check", HG_OCT_LOCAL_X, checkRef, HG_SPV(hg_spv_octree_check), "octree_check", octreeCheckFast(),
+    2 * HG_OCT_LOCAL_X);
   k("octree.scan", HG_OCT_SCAN_LOCAL_X, scanRef, HG_SPV(hg_spv_octree_scan), "octree_scan");
   k("octree.emit", HG_OCT_LOCAL_X, emitRef, HG_SPV(hg_spv_octree_emit), "octree_emit");
   addKernel(r, {.name = "octree.robot", .buffers = 3, .paramBytes = sizeof(OctreeRobotParams),
