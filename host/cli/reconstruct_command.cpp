@@ -325,6 +325,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"server_ms", tm.stepMs},
                 {"robot_masks_device_ms", tm.robotDeviceMs},
                 {"octree_levels_ms", tm.octreeDeviceMs},
+                {"octree_check_scan_emit_ms", {tm.octreeCheckMs, tm.octreeScanMs, tm.octreeEmitMs}},
                 {"snapshot_ms", tm.snapshotMs},
                 {"submits", tm.submits},
                 {"extra_transfers", tm.extraTransfers},

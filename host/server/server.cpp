@@ -166,7 +166,12 @@ std::shared_ptr<const Reconstruction> Server::step(const FrameInputs& in) {
   for (const PassTiming& p : graph_->passTimings()) {
     const double ms = p.gpuNs * 1e-6;
     tm.deviceMs += ms;
-    if (startsWith(p.name, "octree.")) tm.octreeDeviceMs += ms;
+    if (startsWith(p.name, "octree.")) {
+      tm.octreeDeviceMs += ms;
+      if (p.name.ends_with(".check")) tm.octreeCheckMs += ms;
+      else if (p.name.ends_with(".scan")) tm.octreeScanMs += ms;
+      else if (p.name.ends_with(".emit")) tm.octreeEmitMs += ms;
+    }
     else if (p.name.find(".robot") != std::string::npos) tm.robotDeviceMs += ms;
   }
   const auto ts = std::chrono::steady_clock::now();

@@ -49,6 +49,9 @@ struct ServerTimings {
   double deviceMs = 0;       // every pass of the frame on the device's clock
   double robotDeviceMs = 0;  // of it, the robot masks' raster, pyramids and merge
   double octreeDeviceMs = 0; // of it, the octree's levels
+  double octreeCheckMs = 0;  // ... of which octree.check (projections and votes), octree.scan and
+  double octreeScanMs = 0;   // octree.emit (the tree's bookkeeping)
+  double octreeEmitMs = 0;
   double snapshotMs = 0;     // copying the tree into the snapshot
   uint32_t submits = 0;      // submissions of the frame graph (2 when the pool overflowed)
   uint32_t extraTransfers = 0;     // synchronous transfers besides them (a pool that grew, a tree past the estimate)

@@ -26,6 +26,7 @@
 #define HG_F(x) static_cast<float>(x)
 #define HG_AS_FLOAT(u) std::bit_cast<float>(static_cast<hg_uint>(u))
 #define HG_FLOORF(x) std::floor(x)
+#define HG_POPCOUNT(x) static_cast<hg_uint>(std::popcount(static_cast<hg_uint>(x)))
 #define HG_PRECISE
 #define HG_PARAM(decl) [[maybe_unused]] decl,
 #define HG_ARG(name) name,
@@ -39,6 +40,7 @@
 #define HG_F(x) ((float)(x))
 #define HG_AS_FLOAT(u) as_float((uint)(u))
 #define HG_FLOORF(x) floor(x)
+#define HG_POPCOUNT(x) popcount((uint)(x))
 #define HG_PRECISE
 #define HG_PARAM(decl) global decl,
 #define HG_ARG(name) name,
@@ -52,6 +54,7 @@
 #define HG_F(x) float(x)
 #define HG_AS_FLOAT(u) uintBitsToFloat(uint(u))
 #define HG_FLOORF(x) floor(x)
+#define HG_POPCOUNT(x) uint(bitCount(uint(x)))
 #define HG_PRECISE precise
 #define HG_PARAM(decl)
 #define HG_ARG(name)

@@ -33,7 +33,16 @@
 //     which holds every descendant's, and hands the cameras that had one to its children: only
 //     those can have a change under them, so they test no other;
 //   - a node keeps its cameras' votes (HG_OCT_N_VOTES, cameras 0..9); re-checked because some
-//     cameras changed, it takes the others' votes from its previous self.
+//     cameras changed, it takes the others' votes from its previous self;
+//   - voting stops once the votes so far settle the verdict whatever the rest vote (the votes
+//     taken over from the parent, below, count first; octVotingDone), and a leaf does not test
+//     the cameras it did not read for changes;
+//   - a node that splits hands its children its free votes and its occupied ones where no
+//     static obstacle covers a part (cameras 0..7): they take them over without projecting
+//     into those cameras, and without testing their pixels for changes, until the parent's vote
+//     stops being inheritable (then they re-vote: HG_OCT_RESET_SHIFT bits of their candidates).
+//     The reference walk takes them over too, so this is the tree's definition, and a sound one:
+//     a part's geometry lies inside its parent's, whose touched pixels hold its whole projection.
 //
 // The CPU backend runs octree.check with the corner projection in AVX2 lanes
 // (octree_fast.cpp), lane k doing corner k's scalar operations in the same order.
@@ -58,6 +67,10 @@
 //   - some camera is UNDECIDED and the node is above unknownDepth: visibility boundaries (view
 //     frustum, the arm's and static obstacles' shadows) are resolved only that far, since a
 //     finer boundary of space nobody sees frees little and would cost most of the nodes;
+// and, with k > 1 or the majority rule, some part of it could still come out free: a node that
+// `occupied` cameras see as all foreground (with no static obstacle over a part) faces at least
+// that many judges on every part, so it splits only when more cameras than that may vote free on
+// a part (mixed, free or undecided votes; octMayFree) — the whole tree's verdicts, fewer nodes;
 // else it is OCCUPIED when some camera sees foreground on it, else UNKNOWN. Both are not free:
 // the reconstruction is conservative.
 //

@@ -384,6 +384,10 @@ HG_FN bool octCameraChanged(HG_OCT_BUFS_PARAM hg_uint c, OctRect r, bool hasChil
 HG_FN bool octCandidate(hg_uint cand, hg_uint c) { return c >= HG_OCT_MASK_CAMERAS || ((cand >> c) & 1u) != 0u; }
 HG_FN hg_uint octMaskBit(hg_uint c) { return c < HG_OCT_MASK_CAMERAS ? (1u << c) : 0u; }
 
+HG_FN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
+  return (cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) != 0u;
+}
+
 // The votes so far on one node.
 HG_STRUCT(OctVotes) {
   hg_uint free;        // cameras that voted free
@@ -457,6 +461,36 @@ HG_FN hg_uint octSplitVotes(hg_uint votes) {
   return votes;
 }
 
+// A vote a node's children take over without looking (cameras below HG_OCT_INHERIT_CAMERAS): free
+// (all background, inside the image, nothing over it: so over every part), an abstention of a
+// present camera (out of view, the arm or the camera's own abstention over all of it, a static
+// obstacle's shadow the static octree resolves no finer: so over every part), or occupied wholly
+// inside the image with no static obstacle over a part (all foreground, judged: so every part
+// is; `occInside` bit c says the node's projection in camera c is inside the image, or that it
+// took the vote over itself). A part's touched pixels are the node's give or take a hair of
+// rounding, while the geometry it stands for lies inside the node's: taking the vote over is
+// sound, and it spares the part's projection in that camera.
+HG_FN bool octInheritable(HG_OCT_BUFS_PARAM hg_uint st, hg_uint c, hg_uint code, hg_uint occInside) {
+  return c < HG_OCT_INHERIT_CAMERAS &&
+         (code == HG_OCT_V_FREE || code == HG_OCT_V_ABSTAIN ||
+          (code == HG_OCT_V_OCCUPIED && ((occInside >> c) & 1u) != 0u && !octPartlyHidden(HG_OCT_BUFS_ARG st, c)));
+}
+
+// The votes a node with children hands them (octree.emit writes the word into each child's
+// HG_OCT_I_NEXT, which octree.check reads before its own use of it): the inheritable ones, the
+// rest HG_OCT_VOTE_NONE.
+HG_FN hg_uint octPassVotes(HG_OCT_BUFS_PARAM hg_uint votes, hg_uint st, hg_uint occInside) {
+  hg_uint pass = HG_OCT_VOTES_NONE;
+  for (hg_uint c = 0u; c < HG_OCT_INHERIT_CAMERAS; ++c)
+    if (octInheritable(HG_OCT_BUFS_ARG st, c, octStoredVote(votes, c), occInside))
+      pass = octStoreVote(pass, c, octStoredVote(votes, c));
+  return pass;
+}
+HG_FN hg_uint octPassed(hg_uint pass, hg_uint c) { return c < HG_OCT_INHERIT_CAMERAS ? octStoredVote(pass, c) : HG_OCT_VOTE_NONE; }
+// A child's vote in camera c taken over from its parent last time may be stale: the parent's
+// vote stopped being inheritable this frame (bit HG_OCT_RESET_SHIFT + c of the child's candidates).
+HG_FN bool octReset(hg_uint cand, hg_uint c) { return c < HG_OCT_INHERIT_CAMERAS && ((cand >> (HG_OCT_RESET_SHIFT + c)) & 1u) != 0u; }
+
 // Whether the votes so far free the node: k free votes, or all of the cameras that judged it
 // when fewer than k did (k = 1: one free vote, the paper's rule); with the majority rule the free
 // votes must also outnumber the cameras that see foreground on it. Votes are taken in camera
@@ -479,8 +513,9 @@ HG_FN bool octMayFree(OctreeLevelParams p, hg_uint mayFree, hg_uint occupied) {
 
 // Whether the votes so far settle the verdict whatever the `remaining` cameras vote: k free votes
 // that (with the majority rule) outnumber every other judge there could be, or foreground that
-// no possible set of free votes can outvote (octMayFree). Voting stops there, in camera order,
-// on every backend and in the full re-evaluation alike.
+// no possible set of free votes can outvote (octMayFree). Votes are counted in one order on every
+// backend and in the full re-evaluation alike (those taken over from the parent, then the others
+// in camera order), and voting stops there.
 HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a, hg_uint remaining) {
   if (a.free >= p.freeVotes && (p.majority == 0u || 2u * a.free > a.seers + remaining)) return true;
   return a.occupied != 0u && !octMayFree(p, a.mayFree + remaining, a.occupied);
@@ -502,14 +537,41 @@ HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
   return split ? HG_OCT_MIXED : (a.seen != 0u ? HG_OCT_OCCUPIED : HG_OCT_UNKNOWN);
 }
 
-// The node decided afresh (the recursive reference walk's step).
-HG_FN hg_uint octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
-                         hg_uint st) {
+// The node decided afresh (the recursive reference walk's step), taking over the votes its parent
+// passes: its state, and what it passes its own children if it splits.
+HG_STRUCT(OctDecision) {
+  hg_uint state;
+  hg_uint pass;
+};
+HG_FN OctDecision octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
+                            hg_uint st, hg_uint pass) {
   OctVotes a = octNoVotes();
-  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a, p.cameras - c); ++c)
-    a = octAddVote(a, c, octVoteCode(HG_OCT_BUFS_ARG c, octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span), st),
-                   octPartlyHidden(HG_OCT_BUFS_ARG st, c));
-  return octVerdict(p, a, p.maxDepth);
+  hg_uint votes = HG_OCT_VOTES_NONE;
+  hg_uint occInside = 0u;
+  // In octCheckNode's order: the votes taken over first, then the others until settled.
+  hg_uint left = p.cameras;
+  for (hg_uint t = 0u; t < p.cameras; ++t) {
+    hg_uint code = octPassed(pass, t);
+    if (code == HG_OCT_VOTE_NONE) continue;
+    votes = octStoreVote(votes, t, code);
+    a = octAddVote(a, t, code, octPartlyHidden(HG_OCT_BUFS_ARG st, t));
+    occInside |= octMaskBit(t);
+    left -= 1u;
+  }
+  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a, left); ++c) {
+    if (octPassed(pass, c) != HG_OCT_VOTE_NONE) continue;
+    left -= 1u;
+    if (!octPresent(HG_OCT_BUFS_ARG c)) continue;  // no vote, none handed down (as octCheckNode)
+    OctRect r = octProject(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+    hg_uint code = octVoteCode(HG_OCT_BUFS_ARG c, r, st);
+    if ((r.flags & HG_OCT_P_INSIDE) != 0u) occInside |= octMaskBit(c);
+    votes = octStoreVote(votes, c, code);
+    a = octAddVote(a, c, code, octPartlyHidden(HG_OCT_BUFS_ARG st, c));
+  }
+  OctDecision d;
+  d.state = octVerdict(p, a, p.maxDepth);
+  d.pass = octPassVotes(HG_OCT_BUFS_ARG octSplitVotes(votes), st, occInside);
+  return d;
 }
 
 HG_FN hg_uint octNodeBase(hg_uint i) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * i; }
@@ -517,10 +579,6 @@ HG_FN hg_uint octItemBase(hg_uint i) { return HG_OCT_WH_WORDS + HG_OCT_ITEM_WORD
 // The ring of free blocks: after the pool of `capacity` nodes, one word per block it can hold.
 HG_FN hg_uint octRingBlocks(hg_uint capacity) { return (capacity - 1u) / 8u; }
 HG_FN hg_uint octRingBase(hg_uint capacity) { return HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * capacity; }
-
-HG_FN bool octPresent(HG_OCT_BUFS_PARAM hg_uint c) {
-  return (cam[c * HG_OCT_CAM_WORDS + HG_OCT_CAM_FLAGS] & HG_OCT_CAM_PRESENT) != 0u;
-}
 
 // A node's share of its level's leaf counts (HG_OCT_B_LEAF, _OCC, _UNK).
 HG_FN hg_uint octLeafBits(hg_uint state, bool hasChildren) {
@@ -578,6 +636,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   hg_uint ib = octItemBase(work[HG_OCT_WH_START + p.depth] + item);
   hg_uint nb = octNodeBase(work[ib + HG_OCT_I_NODE]);
   hg_uint zf = work[ib + HG_OCT_I_ZF];
+  hg_uint pass = work[ib + HG_OCT_I_NEXT];  // the parent's inheritable votes (octPassVotes)
   bool isNew = (zf & HG_OCT_F_FRESH) != 0u;
   hg_uint oldResult = isNew ? HG_OCT_UNKNOWN : tree[nb + HG_OCT_N_RESULT];
   hg_uint oldChild = isNew ? 0u : tree[nb + HG_OCT_N_CHILD];
@@ -606,6 +665,7 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   hg_uint span = 1u << (p.maxDepth - p.depth);
   hg_uint gx = (xy & 0xFFFFu) * span, gy = (xy >> 16u) * span, gz = (zf & 0xFFFFu) * span;
   hg_uint votes = isNew ? HG_OCT_VOTES_NONE : tree[nb + HG_OCT_N_VOTES];
+  hg_uint oldVotes = votes;
   hg_uint state = oldState;
   hg_uint freeCam = (oldResult >> HG_OCT_R_FREE_CAM_SHIFT) & 63u;
   hg_uint cand = work[ib + HG_OCT_I_CAND];
@@ -620,7 +680,11 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     // A free node stays free while the camera that freed it sees nothing new there: that
     // camera's vote alone decides, whatever the others see. (A free node has no children.)
     hg_uint c = freeCam - 1u;
-    if (octCandidate(cand, c)) {
+    if (octPassed(pass, c) != HG_OCT_VOTE_NONE) {
+      changed = octPassed(pass, c) != octStoredVote(votes, c);
+    } else if (octReset(cand, c)) {
+      changed = true;
+    } else if (octCandidate(cand, c)) {
       rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
       changed = octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren);
@@ -629,13 +693,23 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     votes = octStoreVote(HG_OCT_VOTES_NONE, c, changed ? HG_OCT_VOTE_NONE : octStoredVote(votes, c));
   } else if (!fresh) {
     for (hg_uint c = 0u; c < p.cameras; ++c) {
-      if (!octPresent(HG_OCT_BUFS_ARG c) || !octCandidate(cand, c)) continue;
-      // A leaf out of the camera's sight: nothing the camera shows changes its vote. Nor does
-      // anything change a leaf's verdict in a camera its voting stopped before (no stored vote,
+      if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
+      hg_uint old = octStoredVote(votes, c);
+      // A vote taken over from the parent changes with the parent's, whatever the pixels do
+      // (and is always counted: see the voting below).
+      bool taken = octPassed(pass, c) != HG_OCT_VOTE_NONE;
+      // Nothing changes a leaf's verdict in a camera its voting stopped before (no stored vote,
       // octVotingDone): the cameras before it settle it again as long as none of them changes.
-      if (!hasChildren && c < HG_OCT_VOTE_CAMERAS &&
-          (octStoredVote(votes, c) == HG_OCT_V_OUT || octStoredVote(votes, c) == HG_OCT_VOTE_NONE))
+      bool unread = !hasChildren && c < HG_OCT_VOTE_CAMERAS && old == HG_OCT_VOTE_NONE;
+      if (taken || (octReset(cand, c) && !unread)) {
+        if (!taken || octPassed(pass, c) != old) {
+          changed = true;
+          changedCams |= 1u << c;
+        }
         continue;
+      }
+      // A leaf out of the camera's sight: nothing the camera shows changes its vote.
+      if (unread || !octCandidate(cand, c) || (!hasChildren && old == HG_OCT_V_OUT)) continue;
       rs[c] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG c * HG_OCT_CAM_WORDS, gx, gy, gz, span);
       projected |= 1u << c;
       if (octCameraChanged(HG_OCT_BUFS_ARG c, rs[c], hasChildren)) {
@@ -653,8 +727,19 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   OctVotes a = octNoVotes();
   hg_uint st = work[ib + HG_OCT_I_STATIC];
   hg_uint newVotes = HG_OCT_VOTES_NONE;
-  hg_uint c = 0u;
-  for (; c < p.cameras && !octVotingDone(p, a, p.cameras - c); ++c) {
+  // The votes taken over from the parent first, in camera order (they cost nothing and may
+  // settle the verdict alone), then the others in camera order until it is settled.
+  hg_uint left = p.cameras;  // cameras yet to vote
+  for (hg_uint t = 0u; t < p.cameras; ++t) {
+    hg_uint code = octPassed(pass, t);
+    if (code == HG_OCT_VOTE_NONE) continue;
+    newVotes = octStoreVote(newVotes, t, code);
+    a = octAddVote(a, t, code, octPartlyHidden(HG_OCT_BUFS_ARG st, t));
+    left -= 1u;
+  }
+  for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a, left); ++c) {
+    if (octPassed(pass, c) != HG_OCT_VOTE_NONE) continue;
+    left -= 1u;
     if (!octPresent(HG_OCT_BUFS_ARG c)) continue;
     hg_uint code = (fresh || ((changedCams >> c) & 1u) != 0u) ? HG_OCT_VOTE_NONE : octStoredVote(votes, c);
     if (code == HG_OCT_VOTE_NONE) {
@@ -683,12 +768,43 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   if (isNew) bits |= HG_OCT_B_NEW;
   if (split) bits |= a.evidence != 0u ? HG_OCT_B_SPLIT_MIXED : HG_OCT_B_SPLIT_VIS;
   else if (state != HG_OCT_FREE && octSplitAsked(p, a, splitDepth)) bits |= HG_OCT_B_PRUNED;
-  if (c < p.cameras) bits |= HG_OCT_B_EARLY;
+  if (left != 0u) bits |= HG_OCT_B_EARLY;
   bits |= (changedCams & ((1u << HG_OCT_STAT_CAMERAS) - 1u)) << HG_OCT_B_CAM_SHIFT;
   tree[nb + HG_OCT_N_RESULT] = state | (state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT : 0u);
   tree[nb + HG_OCT_N_VOTES] = votes;
-  // Children checked against their previous selves test only the cameras changed near this one.
-  if (act == HG_OCT_A_CHECK) work[ib + HG_OCT_I_CAND] = changedMask;
+  // Children checked against their previous selves test only the cameras changed near this one,
+  // and re-vote in those whose vote they took over from this one when it is no longer inheritable.
+  // Which of its occupied votes it may hand its children (octInheritable): those it took over,
+  // and its own where it lies inside the camera's image (kept in its item for octree.emit).
+  hg_uint occInside = 0u;
+  if (split) {
+    for (hg_uint r = 0u; r < HG_OCT_INHERIT_CAMERAS && r < p.cameras; ++r) {
+      if (octStoredVote(votes, r) != HG_OCT_V_OCCUPIED || octPartlyHidden(HG_OCT_BUFS_ARG st, r)) continue;
+      if (octPassed(pass, r) == HG_OCT_V_OCCUPIED) {
+        occInside |= 1u << r;
+        continue;
+      }
+      if (((projected >> r) & 1u) == 0u) {
+        rs[r] = HG_OCT_PROJECT(HG_OCT_BUFS_ARG r * HG_OCT_CAM_WORDS, gx, gy, gz, span);
+        projected |= 1u << r;
+      }
+      if ((rs[r].flags & HG_OCT_P_INSIDE) != 0u) occInside |= 1u << r;
+    }
+    work[ib + HG_OCT_I_ZF] = (zf & ((1u << HG_OCT_ZF_OCC_SHIFT) - 1u)) | (occInside << HG_OCT_ZF_OCC_SHIFT);
+  }
+  if (act == HG_OCT_A_CHECK) {
+    // Whether its children may hold a vote taken over from it (a node's projection, so whether
+    // it is inside the image, does not change between frames; its static node does not either).
+    hg_uint reset = 0u;
+    for (hg_uint r = 0u; r < HG_OCT_INHERIT_CAMERAS; ++r) {
+      hg_uint o = octStoredVote(oldVotes, r), n = octStoredVote(votes, r);
+      bool mayHaveTaken = o == HG_OCT_V_FREE || o == HG_OCT_V_ABSTAIN ||
+                          (o == HG_OCT_V_OCCUPIED && !octPartlyHidden(HG_OCT_BUFS_ARG st, r));
+      if (o != n && mayHaveTaken && !octInheritable(HG_OCT_BUFS_ARG st, r, n, occInside))
+        reset |= 1u << (HG_OCT_RESET_SHIFT + r);
+    }
+    work[ib + HG_OCT_I_CAND] = changedMask | reset;
+  }
   work[ib + HG_OCT_I_ACT] = act | (bits << 2u);
   work[ib + HG_OCT_I_NEXT] = act == HG_OCT_A_RELEASE ? octGone(HG_OCT_TREE_ARG oldChild) : 0u;
 }
@@ -734,6 +850,9 @@ HG_FN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, 
   }
   hg_uint next = work[ib + HG_OCT_I_NEXT];
   hg_uint x = xy & 0xFFFFu, y = xy >> 16u, z = zf & 0xFFFFu;
+  // The votes the children take over (a released block's items read none).
+  hg_uint pass = act == HG_OCT_A_RELEASE ? HG_OCT_VOTES_NONE
+                                          : octPassVotes(HG_OCT_BUFS_ARG tree[nb + HG_OCT_N_VOTES], st, zf >> HG_OCT_ZF_OCC_SHIFT);
   // A released block's nodes with children of their own (octree.scan numbered only those).
   if (act != HG_OCT_A_RELEASE) keep = 255u;
   for (hg_uint k = 0u; k < 8u; ++k) {
@@ -745,6 +864,7 @@ HG_FN void octEmitNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p, 
     work[cb + HG_OCT_I_ZF] = (2u * z + (k >> 2u)) | flags;
     work[cb + HG_OCT_I_STATIC] = stChild != 0u ? stChild + k : st;
     work[cb + HG_OCT_I_CAND] = cand;
+    work[cb + HG_OCT_I_NEXT] = pass;
     if (act == HG_OCT_A_FRESH) tree[octNodeBase(first + k) + HG_OCT_N_CHILD] = 0u;
   }
 }
@@ -846,7 +966,10 @@ HG_FN OctScanCounts octScanCount(HG_OCT_TREE_PARAM hg_uint b, hg_uint e) {
     n.items += octItemCount(act, g);
     n.allocs += act == HG_OCT_A_FRESH ? 1u : 0u;
     n.releases += act == HG_OCT_A_RELEASE ? 1u : 0u;
-    for (hg_uint k = 0u; k < HG_OCT_STAT_BITS; ++k) n.bits[k] += (a >> (2u + k)) & 1u;
+    // Only the bits that are set (a few of the 24): the lowest set bit's index is the count of
+    // the bits below it.
+    for (hg_uint m = (a >> 2u) & ((1u << HG_OCT_STAT_BITS) - 1u); m != 0u; m &= m - 1u)
+      n.bits[HG_POPCOUNT((m & (0u - m)) - 1u)] += 1u;
     for (hg_uint k = 0u; k < 3u; ++k) n.gone[k] += (g >> (4u * k)) & 15u;
   }
   return n;

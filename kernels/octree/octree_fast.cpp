@@ -131,9 +131,20 @@ void checkAvx2(const CpuKernelArgs& a) {
   auto* work = a.buffers[3].as<uint32_t>();
   auto* tree = a.buffers[4].as<uint32_t>();
   const auto& p = a.param<OctreeLevelParams>();
+  // The nodes an item reads are scattered over the pool (blocks are reused from a ring): fetch
+  // the record a few items ahead while this one is checked, as a GPU's many warps would hide it.
+  const uint32_t count = work[HG_OCT_WH_COUNT + p.depth], first = work[HG_OCT_WH_START + p.depth];
+  constexpr uint32_t kAhead = 8;
   for (uint32_t g = a.groupBegin; g < a.groupEnd; ++g) {
     const uint32_t base = a.groupId(g)[0] * a.localSize[0];
-    for (uint32_t l = 0; l < a.localSize[0]; ++l) octfast::hg::octCheckNode(cam, pyr, sta, work, tree, p, base + l);
+    for (uint32_t l = 0; l < a.localSize[0]; ++l) {
+      const uint32_t i = base + l;
+      if (i + kAhead < count) {
+        const uint32_t ahead = work[octfast::hg::octItemBase(first + i + kAhead) + HG_OCT_I_NODE];
+        __builtin_prefetch(&tree[octfast::hg::octNodeBase(ahead)]);
+      }
+      octfast::hg::octCheckNode(cam, pyr, sta, work, tree, p, i);
+    }
   }
 }
 

@@ -62,9 +62,12 @@
 #define HG_OCT_I_XY 1      // x | y << 16 at the level's depth
 #define HG_OCT_I_ZF 2      // z | HG_OCT_F_* flags
 #define HG_OCT_I_STATIC 3  // static occlusion node that covers it
-#define HG_OCT_I_CAND 4    // cameras (0..23) that may have a change under it; after octree.check
-                           // of a node whose children are checked: the cameras with a change near it
-#define HG_OCT_I_NEXT 5    // after octree.check: the released leaves (octGone) of a release;
+#define HG_OCT_I_CAND 4    // cameras (0..23) that may have a change under it, and (bits 24..31)
+                           // cameras whose vote it took over from its parent is stale (octReset);
+                           // after octree.check of a node whose children are checked: the same
+                           // for its children
+#define HG_OCT_I_NEXT 5    // before octree.check: the votes its parent passes (octPassVotes);
+                           // after: the released leaves (octGone) of a release;
                            // after octree.scan: the item index of its children's first item
 #define HG_OCT_I_ACT 6     // action (HG_OCT_A_*) | statistic bits << 2 (octree.check), then
                            // action | block ordinal << 2 (octree.scan)
@@ -75,6 +78,8 @@
 #define HG_OCT_F_FORCE (1u << 16)    // vote afresh in every camera (a frame that checks everything)
 #define HG_OCT_F_FRESH (1u << 17)    // a node allocated this frame: nothing to compare with
 #define HG_OCT_F_RELEASE (1u << 18)  // in a subtree released this frame: count it out, release below
+#define HG_OCT_ZF_OCC_SHIFT 24u      // after octree.check of a node that splits: its occupied votes
+                                     // it may hand its children (bits 24..31, octInheritable)
 // Actions on a node's children.
 #define HG_OCT_A_NONE 0u
 #define HG_OCT_A_CHECK 1u    // its children are checked
@@ -192,6 +197,8 @@ struct OctreeNodeRecord {
 #define HG_OCT_UNKNOWN 3u
 #define HG_OCT_R_FREE_CAM_SHIFT 8u  // bits 8..13 of a free node: the camera that freed it, + 1
 #define HG_OCT_MASK_CAMERAS 24u      // cameras with a bit in HG_OCT_I_CAND
+#define HG_OCT_INHERIT_CAMERAS 8u    // cameras whose votes children may take over (octInheritable)
+#define HG_OCT_RESET_SHIFT 24u       // ... and their bits in HG_OCT_I_CAND: re-vote (octReset)
 
 // octree.check / octree.emit: one invocation per item of level `depth`, dispatched indirectly.
 // octree.scan: one workgroup; numbers the level's actions (the children's items, the blocks

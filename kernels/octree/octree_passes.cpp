@@ -281,7 +281,8 @@ void OctreePool::beginFrame(bool force) {
   work0_[HG_OCT_WH_ARGS] = 1, work0_[HG_OCT_WH_ARGS + 1] = 1, work0_[HG_OCT_WH_ARGS + 2] = 1;
   OctreeWorkItem root{};
   root.zf = (force ? HG_OCT_F_FORCE : 0u) | (bare_ ? HG_OCT_F_FRESH | HG_OCT_F_FORCE : 0u);
-  root.candidates = 0xFFFFFFFFu;  // any camera may have changed
+  root.candidates = (1u << HG_OCT_MASK_CAMERAS) - 1u;  // any camera may have changed
+  root.next = HG_OCT_VOTES_NONE;  // a root takes over no votes
   std::memcpy(&work0_[HG_OCT_WH_WORDS], &root, sizeof root);
   if (bare_) {
     // A bare root: one node in use, unknown, with no camera's vote.

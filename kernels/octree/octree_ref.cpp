@@ -76,16 +76,16 @@ struct Walk {
   const OctreeStaticNodes& sta;
   std::vector<uint32_t> pyr;
   std::vector<uint8_t> out;
-  void visit(uint32_t d, uint32_t x, uint32_t y, uint32_t z, uint32_t st) {
+  void visit(uint32_t d, uint32_t x, uint32_t y, uint32_t z, uint32_t st, uint32_t pass) {
     const OctreeLevelParams p = in.params(d, 0, 0);
     const uint32_t span = 1u << (p.maxDepth - d);
-    const uint32_t state = octDecide(in.cameraTable().data(), pyr.data(), sta.data(), p, x * span, y * span,
-                                     z * span, span, st);
-    out.push_back(uint8_t(state));
-    if (state != HG_OCT_MIXED) return;
+    const OctDecision dec = octDecide(in.cameraTable().data(), pyr.data(), sta.data(), p, x * span, y * span,
+                                      z * span, span, st, pass);
+    out.push_back(uint8_t(dec.state));
+    if (dec.state != HG_OCT_MIXED) return;
     const uint32_t stChild = sta[3 * st];
     for (uint32_t k = 0; k < 8; ++k)
-      visit(d + 1, 2 * x + (k & 1), 2 * y + ((k >> 1) & 1), 2 * z + (k >> 2), stChild ? stChild + k : st);
+      visit(d + 1, 2 * x + (k & 1), 2 * y + ((k >> 1) & 1), 2 * z + (k >> 2), stChild ? stChild + k : st, dec.pass);
   }
 };
 
@@ -121,7 +121,7 @@ std::vector<uint8_t> octreePreorder(std::span<const uint32_t> tree) {
 
 std::vector<uint8_t> octreeReferencePreorder(const OctreeInputs& inputs, const OctreeStaticNodes& statics) {
   Walk w{inputs, statics, inputs.packedPyramids(), {}};
-  w.visit(0, 0, 0, 0, 0);
+  w.visit(0, 0, 0, 0, 0, HG_OCT_VOTES_NONE);
   return std::move(w.out);
 }
 
