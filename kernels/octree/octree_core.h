@@ -491,11 +491,24 @@ HG_FN hg_uint octPassed(hg_uint pass, hg_uint c) { return c < HG_OCT_INHERIT_CAM
 // vote stopped being inheritable this frame (bit HG_OCT_RESET_SHIFT + c of the child's candidates).
 HG_FN bool octReset(hg_uint cand, hg_uint c) { return c < HG_OCT_INHERIT_CAMERAS && ((cand >> (HG_OCT_RESET_SHIFT + c)) & 1u) != 0u; }
 
+// The votes taken over from the parent, counted first in camera order (they cost nothing and may
+// settle the verdict alone; the pass word is also the node's vote word for those cameras).
+HG_FN OctVotes octTakeOver(HG_OCT_BUFS_PARAM OctVotes a, hg_uint pass, hg_uint st) {
+  for (hg_uint c = 0u; c < HG_OCT_INHERIT_CAMERAS; ++c)
+    if (octPassed(pass, c) != HG_OCT_VOTE_NONE) a = octAddVote(a, c, octPassed(pass, c), octPartlyHidden(HG_OCT_BUFS_ARG st, c));
+  return a;
+}
+HG_FN hg_uint octTakenCount(hg_uint pass) {
+  hg_uint n = 0u;
+  for (hg_uint c = 0u; c < HG_OCT_INHERIT_CAMERAS; ++c) n += octPassed(pass, c) != HG_OCT_VOTE_NONE ? 1u : 0u;
+  return n;
+}
+
 // Whether the votes so far free the node: k free votes, or all of the cameras that judged it
 // when fewer than k did (k = 1: one free vote, the paper's rule); with the majority rule the free
-// votes must also outnumber the cameras that see foreground on it. Votes are taken in camera
-// order until this holds (with the majority rule: all of them), so every backend and the full
-// re-evaluation stop at the same camera.
+// votes must also outnumber the cameras that see foreground on it. Votes are taken in one order
+// until the verdict is settled (octVotingDone), so every backend and the full re-evaluation stop
+// at the same camera.
 HG_FN bool octFreed(OctreeLevelParams p, OctVotes a) {
   return a.free != 0u && (a.free >= p.freeVotes || a.free >= a.seers) && (p.majority == 0u || 2u * a.free > a.seers);
 }
@@ -524,13 +537,13 @@ HG_FN bool octVotingDone(OctreeLevelParams p, OctVotes a, hg_uint remaining) {
 // Whether a free node keeps only the vote of the camera that freed it (the paper's rule alone).
 HG_FN bool octSingleFreeVote(OctreeLevelParams p) { return p.freeVotes == 1u && p.majority == 0u; }
 
-// The node's new state from the votes (octree.h states the rules).
-// Nodes at `splitDepth` and below do not split (maxDepth, or where the node budget ran out).
-// Whether the votes ask for a split: finer nodes could be told apart (octree.h).
+// Whether the votes ask for a split: finer nodes could be told apart (octree.h). Nodes at
+// `splitDepth` and below do not split (maxDepth, or where the node budget ran out).
 HG_FN bool octSplitAsked(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
   return p.depth < splitDepth && (a.evidence != 0u || (a.visibility != 0u && p.depth < p.unknownDepth));
 }
 
+// The node's new state from the votes (octree.h states the rules).
 HG_FN hg_uint octVerdict(OctreeLevelParams p, OctVotes a, hg_uint splitDepth) {
   if (octFreed(p, a)) return HG_OCT_FREE;
   bool split = octSplitAsked(p, a, splitDepth) && octMayFree(p, a.mayFree, a.occupied);
@@ -545,19 +558,13 @@ HG_STRUCT(OctDecision) {
 };
 HG_FN OctDecision octDecide(HG_OCT_BUFS_PARAM OctreeLevelParams p, hg_uint gx, hg_uint gy, hg_uint gz, hg_uint span,
                             hg_uint st, hg_uint pass) {
-  OctVotes a = octNoVotes();
-  hg_uint votes = HG_OCT_VOTES_NONE;
-  hg_uint occInside = 0u;
   // In octCheckNode's order: the votes taken over first, then the others until settled.
-  hg_uint left = p.cameras;
-  for (hg_uint t = 0u; t < p.cameras; ++t) {
-    hg_uint code = octPassed(pass, t);
-    if (code == HG_OCT_VOTE_NONE) continue;
-    votes = octStoreVote(votes, t, code);
-    a = octAddVote(a, t, code, octPartlyHidden(HG_OCT_BUFS_ARG st, t));
-    occInside |= octMaskBit(t);
-    left -= 1u;
-  }
+  OctVotes a = octTakeOver(HG_OCT_BUFS_ARG octNoVotes(), pass, st);
+  hg_uint votes = pass;
+  hg_uint occInside = 0u;
+  for (hg_uint t = 0u; t < HG_OCT_INHERIT_CAMERAS; ++t)
+    if (octPassed(pass, t) != HG_OCT_VOTE_NONE) occInside |= octMaskBit(t);
+  hg_uint left = p.cameras - octTakenCount(pass);
   for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a, left); ++c) {
     if (octPassed(pass, c) != HG_OCT_VOTE_NONE) continue;
     left -= 1u;
@@ -724,19 +731,11 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     work[ib + HG_OCT_I_NEXT] = 0u;
     return;
   }
-  OctVotes a = octNoVotes();
   hg_uint st = work[ib + HG_OCT_I_STATIC];
-  hg_uint newVotes = HG_OCT_VOTES_NONE;
-  // The votes taken over from the parent first, in camera order (they cost nothing and may
-  // settle the verdict alone), then the others in camera order until it is settled.
-  hg_uint left = p.cameras;  // cameras yet to vote
-  for (hg_uint t = 0u; t < p.cameras; ++t) {
-    hg_uint code = octPassed(pass, t);
-    if (code == HG_OCT_VOTE_NONE) continue;
-    newVotes = octStoreVote(newVotes, t, code);
-    a = octAddVote(a, t, code, octPartlyHidden(HG_OCT_BUFS_ARG st, t));
-    left -= 1u;
-  }
+  // The votes taken over from the parent first, then the others in camera order until settled.
+  OctVotes a = octTakeOver(HG_OCT_BUFS_ARG octNoVotes(), pass, st);
+  hg_uint newVotes = pass;
+  hg_uint left = p.cameras - octTakenCount(pass);  // cameras yet to vote
   for (hg_uint c = 0u; c < p.cameras && !octVotingDone(p, a, left); ++c) {
     if (octPassed(pass, c) != HG_OCT_VOTE_NONE) continue;
     left -= 1u;
@@ -772,8 +771,6 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
   bits |= (changedCams & ((1u << HG_OCT_STAT_CAMERAS) - 1u)) << HG_OCT_B_CAM_SHIFT;
   tree[nb + HG_OCT_N_RESULT] = state | (state == HG_OCT_FREE ? freeCam << HG_OCT_R_FREE_CAM_SHIFT : 0u);
   tree[nb + HG_OCT_N_VOTES] = votes;
-  // Children checked against their previous selves test only the cameras changed near this one,
-  // and re-vote in those whose vote they took over from this one when it is no longer inheritable.
   // Which of its occupied votes it may hand its children (octInheritable): those it took over,
   // and its own where it lies inside the camera's image (kept in its item for octree.emit).
   hg_uint occInside = 0u;
@@ -793,8 +790,10 @@ HG_FN void octCheckNode(HG_OCT_BUFS_PARAM HG_OCT_TREE_PARAM OctreeLevelParams p,
     work[ib + HG_OCT_I_ZF] = (zf & ((1u << HG_OCT_ZF_OCC_SHIFT) - 1u)) | (occInside << HG_OCT_ZF_OCC_SHIFT);
   }
   if (act == HG_OCT_A_CHECK) {
-    // Whether its children may hold a vote taken over from it (a node's projection, so whether
-    // it is inside the image, does not change between frames; its static node does not either).
+    // Children checked against their previous selves test only the cameras changed near this
+    // one, and re-vote in those whose vote they may have taken over from this one when it is no
+    // longer inheritable (a node's projection, so whether it is inside the image, does not
+    // change between frames; its static node does not either).
     hg_uint reset = 0u;
     for (hg_uint r = 0u; r < HG_OCT_INHERIT_CAMERAS; ++r) {
       hg_uint o = octStoredVote(oldVotes, r), n = octStoredVote(votes, r);
