@@ -24,6 +24,17 @@ add_library(hg_server STATIC
   server/server.cpp)
 target_link_libraries(hg_server PUBLIC hg_workcell hg_kernels hg_engine)
 
+# Distance queries between the robot, the octree and the static B-Reps, the speed heuristic and
+# certified path segments (paper 000 section 2.3): what planners read the reconstruction through.
+add_library(hg_distance STATIC
+  distance/brep_hierarchy.cpp
+  distance/distance_geometry.cpp
+  distance/distance_query.cpp
+  distance/octree_obstacles.cpp
+  distance/path_certification.cpp
+  distance/robot_hierarchy.cpp)
+target_link_libraries(hg_distance PUBLIC hg_server hg_workcell)
+
 # The camera node: segmentation and the silhouette's pyramid, one frame graph a frame.
 add_library(hg_camera_node STATIC segment/camera_node.cpp)
 target_link_libraries(hg_camera_node PUBLIC hg_kernels hg_engine)
@@ -99,7 +110,7 @@ target_link_libraries(hg_cli_support PUBLIC hg_backends hg_io nlohmann_json::nlo
 
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(hg_host INTERFACE)
-target_link_libraries(hg_host INTERFACE hg_server hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
+target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
   hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
 add_executable(hullgraph cli/main.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp cli/segment_command.cpp cli/synth_command.cpp)

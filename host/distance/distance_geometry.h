@@ -1,0 +1,71 @@
+#pragma once
+// Exact minimum distances between the leaf primitives of the distance queries (paper 000 section
+// 2.3): robot triangles against octree leaf boxes and against the triangles of B-Rep faces, and
+// the box-box lower bound the hierarchies are traversed with. Everything is in double; the robot's
+// float vertices convert exactly. Each function returns the distance and the closest pair of
+// points (on the first and on the second primitive); touching or intersecting primitives give 0.
+//
+// Why these feature pairs suffice: two disjoint convex polytopes attain their minimum distance at
+// a vertex of one against the other (vertex-face, vertex-edge, vertex-vertex) or at an edge
+// against an edge; an edge parallel to a face can always slide to one of those. So a disjoint
+// pair needs only point-primitive and segment-segment distances, and an intersecting pair is
+// caught by an overlap test first.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "engine/geometry.h"
+
+namespace hg {
+
+using Vec3 = Eigen::Vector3d;
+
+struct ClosestPair {
+  double distance = 0;
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // on the first and on the second primitive
+};
+
+struct Triangle3 {
+  Vec3 v[3];
+};
+
+// The closest point of triangle t to p (degenerate triangles included: a segment or a point).
+Vec3 closestPointOnTriangle(const Vec3& p, const Triangle3& t);
+// The closest points of segments p0-p1 and q0-q1 (either may be a point): returns the squared
+// distance, and the points in cp / cq.
+double segmentSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1, Vec3& cp, Vec3& cq);
+// Whether segment p0-p1 meets triangle t (the point in `hit`); false for a degenerate triangle,
+// whose contact the edge tests find.
+bool segmentHitsTriangle(const Vec3& p0, const Vec3& p1, const Triangle3& t, Vec3& hit);
+
+ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t);
+// Triangle against the solid box (a triangle inside the box is at distance 0).
+ClosestPair triangleBox(const Triangle3& t, const Box3& box);
+// Whether the triangle meets the solid box: the separating-axis test of Akenine-Moeller (box
+// faces, the triangle's normal, and the nine edge cross products), exact up to double rounding.
+bool triangleOverlapsBox(const Triangle3& t, const Box3& box);
+
+// The distance between two boxes (0 when they overlap): a lower bound of the distance between
+// anything inside them.
+inline double boxBoxDistance(const Box3& a, const Box3& b) {
+  double s = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double g = std::max(a.lo[i] - b.hi[i], b.lo[i] - a.hi[i]);
+    if (g > 0) s += g * g;
+  }
+  return std::sqrt(s);
+}
+inline double pointBoxDistanceSquared(const Vec3& p, const Box3& b, Vec3* closest = nullptr) {
+  const Vec3 c = p.cwiseMax(b.lo).cwiseMin(b.hi);
+  if (closest) *closest = c;
+  return (p - c).squaredNorm();
+}
+
+// The reported distance of a computed one: rounded towards zero by more than the rounding error
+// of the computations above (a few ulps of distances below 100 m), so that a distance is never
+// reported larger than it is.
+inline constexpr double kDistanceSlack = 1e-9;  // metres
+inline double conservativeDistance(double d) { return d > kDistanceSlack ? d - kDistanceSlack : 0.0; }
+
+}  // namespace hg
