@@ -252,7 +252,9 @@ TEST(DistanceQuery, SelfFilterLeavesTheArmOutButSeesAPersonTouchingIt) {
   const RobotModel arm = defaultArm();
   const std::vector<double> q = {0.4, -0.6, 1.2, 0.0, 0.8, 0.0};
   const uint32_t depth = 6;
-  SelfFilter filter{&arm, q, -1};
+  SelfFilter filter;
+  filter.robot = &arm;
+  filter.q = q;
   {  // the arm alone: all of it filtered, nothing left near the robot
     const HandTree t = armTree(arm, q, depth, nullptr, 0);
     auto obstacles = std::make_shared<OctreeObstacles>(t.view(), filter);

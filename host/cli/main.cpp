@@ -17,6 +17,7 @@
 #include "host/cli/progress.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/occlusion_command.h"
+#include "host/cli/distance_command.h"
 #include "host/cli/reconstruct_command.h"
 #include "host/cli/segment_command.h"
 #include "host/cli/synth_command.h"
@@ -274,6 +275,8 @@ int run(int argc, char** argv) {
   auto* segmentCmd = addSegmentCommand(app, segmentArgs);
   ReconstructArgs reconstructArgs;
   auto* reconstructCmd = addReconstructCommand(app, reconstructArgs);
+  DistanceArgs distanceArgs;
+  auto* distanceCmd = addDistanceCommand(app, distanceArgs);
 
   // CLI11 reports a mistyped subcommand as "A subcommand is required"; name it instead.
   for (int i = 1; i < argc; ++i) {
@@ -312,6 +315,7 @@ int run(int argc, char** argv) {
   if (*staticCmd) return runStaticOcclusion(staticArgs, g.threads);
   if (*segmentCmd) return runSegment(segmentArgs, g.backend);
   if (*reconstructCmd) return runReconstruct(reconstructArgs, g.backend, g.threads);
+  if (*distanceCmd) return runDistance(distanceArgs, g.backend, g.threads);
   return 2;
 }
 

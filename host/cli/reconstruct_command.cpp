@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
+#include "host/cli/sequence_replay.h"
 #include "host/common/distribution.h"
 #include "host/common/mask_ops.h"
 #include "host/io/contact_sheet.h"
@@ -86,36 +87,6 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   return c;
 }
 
-namespace {
-
-// A mask the host holds (ground truth, a peer's) into the camera's pyramid, its change flags
-// against the previous frame's (every pixel changed on the first).
-void rebuildPyramid(QuadtreePyramid& p, const uint8_t* mask, const Camera& cam, bool first) {
-  const QuadtreeLayout layout(cam.width, cam.height);
-  p = QuadtreePyramid(layout, quadtreeReference(layout, mask, first ? nullptr : p.words().data()));
-}
-
-
-// The default workcell at 960x540 in the cache, generated on first use.
-std::string defaultDataset(int threads) {
-  const fs::path dir = cacheDir("datasets") / ("default-960x540-" + hex64(fnv1a64(defaultSceneJson())));
-  if (fs::exists(dir / "robot" / "joints.csv")) return dir.string();
-  Scene scene = defaultScene();
-  scene.setImageSize(960, 540);
-  std::printf("reconstruct: generating the default workcell (8 cameras, 960x540, %u frames) into %s, once\n",
-              scene.frames, dir.string().c_str());
-  ProgressBar bar("synth", scene.frames);
-  SynthOptions opt;
-  opt.outDir = dir.string();  // written into a staging folder and moved into place whole
-  opt.threads = threads;
-  opt.progress = [&](uint32_t done, uint32_t) { bar.update(done); };
-  writeDataset(scene, json::parse(defaultSceneJson()), opt);
-  bar.finish();
-  return dir.string();
-}
-
-}  // namespace
-
 int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOptions, int threads) {
   const auto wall = Clock::now();
   // A peer (OpenCV's subtractors) in place of the camera nodes: the same server, votes and
@@ -152,33 +123,14 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   // Once per rig: the static occlusion octree of the B-Reps, then the server.
   auto t = Clock::now();
   const uint32_t staticDepth = a.staticDepth ? a.staticDepth : std::min(a.depth, 8u);
-  Workcell wc;
-  wc.cameras = cams;
-  wc.cell = scene.cell;
-  wc.robot = scene.robot;
-  wc.statics = std::make_shared<const StaticOcclusion>(StaticOcclusion::build(cams, d.obstacles(), scene.cell, staticDepth, threads));
-  wc.depth = a.depth;
-  wc.unknownDepth = a.unknownDepth;
-  wc.freeVotes = a.freeVotes;
-  wc.freeMajority = a.freeMajority;
-  wc.nodeBudget = a.nodeBudget;
-  wc.frameBudgetMs = a.frameBudgetMs;
+  const Workcell wc = reconstructWorkcell(d, a, threads);
   const double staticMs = msSince(t);
   Server server(*dev, wc);
 
   // The camera nodes: each takes its frame and the arm's mask at the frame's pose (rendered on
   // the camera side, as the server's own masks are) and makes the silhouette's pyramid.
-  SegmentOptions segOpt;
-  segOpt.setFrameRate(scene.fps);
-  segOpt.trainingFrames = uint32_t(std::lround(scene.startup * scene.fps));
-  segOpt.robotHue = true;
-  segOpt.abstainProbability = a.abstainProbability;
-  segOpt.darkLevel = a.darkLevel;
-  segOpt.clipLevel = a.clipLevel;
-  segOpt.abstainDistance = a.abstainDistance;
-  a.background.apply(segOpt);
+  const SegmentOptions segOpt = reconstructSegmentOptions(scene, a);
   const bool abstain = !gtSil && !peerSil && !a.noAbstain;
-  for (int k = 0; k < 3; ++k) segOpt.robotColour[k] = uint8_t(std::clamp(std::lround(scene.robot.color[k] * 255.0), 0L, 255L));
   std::vector<std::unique_ptr<CameraNode>> nodes;
   std::unique_ptr<OcclusionPipeline> cameraMasks;
   std::vector<std::unique_ptr<PeerSubtractor>> peers;

@@ -1,6 +1,10 @@
 #include "host/distance/octree_obstacles.h"
 
+#include <cmath>
+#include <limits>
 #include <numeric>
+
+#include "engine/error.h"
 
 #include "host/distance/robot_hierarchy.h"
 
@@ -92,61 +96,166 @@ class RobotSolid {
   Box3 bounds_;
 };
 
+// The robot's masks per camera with summed-area tables, so that "is this rectangle all robot"
+// costs four reads.
+class ArmShadow {
+ public:
+  ArmShadow(const std::vector<Camera>& cameras, const std::vector<std::vector<uint8_t>>& masks) : cameras_(cameras) {
+    if (cameras.size() != masks.size())
+      throw InputError("self-filter: " + std::to_string(masks.size()) + " robot masks for " +
+                       std::to_string(cameras.size()) + " cameras");
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      const uint32_t w = cameras[c].width, h = cameras[c].height;
+      if (masks[c].size() != size_t(w) * h)
+        throw InputError("self-filter: camera " + cameras[c].name + "'s robot mask has " + std::to_string(masks[c].size()) +
+                         " pixels, not " + std::to_string(size_t(w) * h));
+      std::vector<uint32_t> sat(size_t(w + 1) * (h + 1), 0);
+      for (uint32_t y = 0; y < h; ++y) {
+        uint32_t row = 0;
+        for (uint32_t x = 0; x < w; ++x) {
+          row += masks[c][size_t(y) * w + x] ? 1 : 0;
+          sat[size_t(y + 1) * (w + 1) + x + 1] = sat[size_t(y) * (w + 1) + x + 1] + row;
+        }
+      }
+      sat_.push_back(std::move(sat));
+    }
+  }
+
+  // Whether every camera with b in view has a robot pixel where the server's check of b looks
+  // (the quadtree cells over b's footprint, the bounding rectangle of its corners' projections),
+  // and some camera has b in view: then no camera could judge all of b past the arm. A corner
+  // behind a camera makes b count as seen (kept).
+  bool hides(const Box3& b) const {
+    bool seen = false;
+    for (size_t c = 0; c < cameras_.size(); ++c) {
+      const Camera& cam = cameras_[c];
+      double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 p(k & 1 ? b.hi.x() : b.lo.x(), k & 2 ? b.hi.y() : b.lo.y(), k & 4 ? b.hi.z() : b.lo.z());
+        Eigen::Vector2d px;
+        if (!cam.project(p, px)) return false;
+        x0 = std::min(x0, px.x()), x1 = std::max(x1, px.x()), y0 = std::min(y0, px.y()), y1 = std::max(y1, px.y());
+      }
+      // Pixel i covers [i - 0.5, i + 0.5).
+      const int64_t w = cam.width, h = cam.height;
+      const int64_t ix0 = std::max<int64_t>(0, int64_t(std::floor(x0 + 0.5))), ix1 = std::min(w - 1, int64_t(std::floor(x1 + 0.5)));
+      const int64_t iy0 = std::max<int64_t>(0, int64_t(std::floor(y0 + 0.5))), iy1 = std::min(h - 1, int64_t(std::floor(y1 + 0.5)));
+      if (ix0 > ix1 || iy0 > iy1) continue;  // out of this camera's view
+      // The server reads the robot's quadtree at cells as large as the footprint (up to 2 x 2
+      // of them): a robot pixel anywhere in those cells makes its vote undecided. The same cells
+      // here, aligned to the smallest power of two covering the footprint.
+      int64_t cellSide = 1;
+      while (cellSide < std::max(ix1 - ix0 + 1, iy1 - iy0 + 1)) cellSide *= 2;
+      const int64_t cx0 = ix0 / cellSide * cellSide, cy0 = iy0 / cellSide * cellSide;
+      const int64_t cx1 = std::min(w - 1, (ix1 / cellSide + 1) * cellSide - 1);
+      const int64_t cy1 = std::min(h - 1, (iy1 / cellSide + 1) * cellSide - 1);
+      const auto& s = sat_[c];
+      auto at = [&](int64_t x, int64_t y) { return int64_t(s[size_t(y) * (w + 1) + x]); };
+      const int64_t robot = at(cx1 + 1, cy1 + 1) - at(cx0, cy1 + 1) - at(cx1 + 1, cy0) + at(cx0, cy0);
+      if (robot == 0) return false;
+      seen = true;
+    }
+    return seen;
+  }
+
+ private:
+  const std::vector<Camera>& cameras_;
+  std::vector<std::vector<uint32_t>> sat_;
+};
+
 struct Builder {
   const OctreeView& view;
   const RobotSolid* solid;
-  double margin;
+  const ArmShadow* shadow;
+  double margin, reach;
   std::vector<Box3>& leaves;
   Hierarchy& tree;
   ObstacleCounts& counts;
   double cellVolume;
 
-  bool filtered(const Box3& b) const {
-    if (!solid || boxBoxDistance(b, solid->bounds()) > margin) return false;
+  // Whether all of b lies within the margin of the robot's solid (left out), part of it does
+  // (split further), or none of it does (kept whole).
+  enum class Near { None, Part, All, Shadow };
+  Near near(const Box3& b, OctState state, double& reachOut) const {
+    const double far = std::max(margin, shadow ? reach : 0.0);
+    if (!solid || boxBoxDistance(b, solid->bounds()) > far) return Near::None;
     const Vec3 c = 0.5 * (b.lo + b.hi);
     const double h = 0.5 * (b.hi - b.lo).norm();
-    const double u = solid->surfaceDistance(c, h + margin + 1e-12);
-    if (u + h <= margin) return true;                // within the margin of the surface, inside or out
-    return u >= h - margin && solid->inside(c);      // deep enough inside the solid
+    const double u = solid->surfaceDistance(c, h + far + 1e-12);
+    if (u + h <= margin) return Near::All;  // within the margin of the surface, inside or out
+    const bool in = solid->inside(c);
+    if (in && u >= h - margin) return Near::All;  // deep enough inside the solid
+    if (shadow && state == OctState::Unknown && u - h <= reach && shadow->hides(b)) {
+      reachOut = u + h;
+      return Near::Shadow;
+    }
+    // The box reaches within the margin of the surface (or holds part of the solid), but not all.
+    return (u - h <= margin || in) ? Near::Part : Near::None;
+  }
+
+  // An obstacle leaf of the octree (or a piece of one): kept, left out, or, where it straddles the
+  // margin's boundary, split in octants down to the finest depth so that only the pieces wholly
+  // within the margin are left out (a coarse unknown leaf inside the arm that pokes out of it
+  // would otherwise touch the robot wherever it is). The pieces keep the leaf's state.
+  int64_t obstacle(const Box3& b, uint32_t d, OctState state) {
+    double shadowReach = 0;
+    const Near n = near(b, state, shadowReach);
+    if (n == Near::All || n == Near::Shadow) {
+      const double volume = cellVolume / double(uint64_t(1) << (3 * d));
+      ++counts.filteredLeaves;
+      counts.filteredVolume += volume;
+      if (n == Near::Shadow) {
+        ++counts.shadowLeaves;
+        counts.shadowVolume += volume;
+        counts.shadowDepth = std::max(counts.shadowDepth, shadowReach);
+      }
+      return -1;
+    }
+    if (n == Near::Part && d < view.maxDepth()) {
+      uint32_t kids[8];
+      uint32_t k = 0;
+      for (uint32_t i = 0; i < 8; ++i) {
+        const int64_t c = obstacle(octant(b, i), d + 1, state);
+        if (c >= 0) kids[k++] = uint32_t(c);
+      }
+      ++counts.splitLeaves;
+      return inner(kids, k);
+    }
+    ++(state == OctState::Unknown ? counts.unknownLeaves : counts.occupiedLeaves);
+    DistanceNode leaf;
+    leaf.box = b;
+    leaf.begin = uint32_t(leaves.size());
+    leaves.push_back(b);
+    tree.nodes.push_back(leaf);
+    return int64_t(tree.nodes.size() - 1);
+  }
+
+  int64_t inner(const uint32_t* kids, uint32_t k) {
+    if (k == 0) return -1;
+    if (k == 1) return kids[0];
+    DistanceNode node;
+    node.box = emptyBox();
+    node.begin = uint32_t(tree.children.size());
+    node.count = k;
+    for (uint32_t i = 0; i < k; ++i) {
+      tree.children.push_back(kids[i]);
+      node.box = merge(node.box, tree.nodes[kids[i]].box);
+    }
+    tree.nodes.push_back(node);
+    return int64_t(tree.nodes.size() - 1);
   }
 
   // The node's index in `tree`, or -1 when nothing below it is an obstacle.
   int64_t walk(uint32_t n, uint32_t d, uint32_t x, uint32_t y, uint32_t z) {
     const OctNode node = view.node(n);
-    if (node.firstChild == 0) {
-      if (node.state == OctState::Free) return -1;
-      const Box3 b = view.box(d, x, y, z);
-      if (filtered(b)) {
-        ++counts.filteredLeaves;
-        counts.filteredVolume += cellVolume / double(uint64_t(1) << (3 * d));
-        return -1;
-      }
-      ++(node.state == OctState::Unknown ? counts.unknownLeaves : counts.occupiedLeaves);
-      DistanceNode leaf;
-      leaf.box = b;
-      leaf.begin = uint32_t(leaves.size());
-      leaves.push_back(b);
-      tree.nodes.push_back(leaf);
-      return int64_t(tree.nodes.size() - 1);
-    }
+    if (node.firstChild == 0) return node.state == OctState::Free ? -1 : obstacle(view.box(d, x, y, z), d, node.state);
     uint32_t kids[8];
     uint32_t k = 0;
     for (uint32_t i = 0; i < 8; ++i) {
       const int64_t c = walk(node.firstChild + i, d + 1, 2 * x + (i & 1), 2 * y + ((i >> 1) & 1), 2 * z + (i >> 2));
       if (c >= 0) kids[k++] = uint32_t(c);
     }
-    if (k == 0) return -1;
-    if (k == 1) return kids[0];
-    DistanceNode inner;
-    inner.box = emptyBox();
-    inner.begin = uint32_t(tree.children.size());
-    inner.count = k;
-    for (uint32_t i = 0; i < k; ++i) {
-      tree.children.push_back(kids[i]);
-      inner.box = merge(inner.box, tree.nodes[kids[i]].box);
-    }
-    tree.nodes.push_back(inner);
-    return int64_t(tree.nodes.size() - 1);
+    return inner(kids, k);
   }
 };
 
@@ -155,12 +264,14 @@ struct Builder {
 OctreeObstacles::OctreeObstacles(const OctreeView& octree, const SelfFilter& filter) {
   if (octree.words().empty()) return;
   std::unique_ptr<RobotSolid> solid;
+  std::unique_ptr<ArmShadow> shadow;
   const Vec3 cell = octree.root().hi - octree.root().lo;
   if (filter.robot) {
     margin_ = filter.margin >= 0 ? filter.margin : (cell / double(1u << octree.maxDepth())).norm();
     solid = std::make_unique<RobotSolid>(*filter.robot, filter.q);
+    if (!filter.masks.empty()) shadow = std::make_unique<ArmShadow>(filter.cameras, filter.masks);
   }
-  Builder b{octree, solid.get(), margin_, leaves_, tree_, counts_, cell.prod()};
+  Builder b{octree, solid.get(), shadow.get(), margin_, filter.reach, leaves_, tree_, counts_, cell.prod()};
   const int64_t root = b.walk(0, 0, 0, 0, 0);
   if (root < 0) {
     tree_ = {};
