@@ -147,8 +147,24 @@ TEST(DistanceGeometry, BoxBoxIsALowerBound) {
     const Triangle3 t{{x.lo, Vec3(x.hi.x(), x.lo.y(), x.lo.z()), x.hi}};
     EXPECT_LE(boxBoxDistance(x, y), triangleBox(t, y).distance + 1e-15);
   }
-  EXPECT_EQ(boxBoxDistance({{0, 0, 0}, {1, 1, 1}}, {{1, 0, 0}, {2, 1, 1}}), 0.0);
-  EXPECT_NEAR(boxBoxDistance({{0, 0, 0}, {1, 1, 1}}, {{2, 2, 1}, {3, 3, 3}}), std::sqrt(2.0), 1e-15);
+  EXPECT_EQ(boxBoxDistance(Box3{{0, 0, 0}, {1, 1, 1}}, Box3{{1, 0, 0}, {2, 1, 1}}), 0.0);
+  EXPECT_NEAR(boxBoxDistance(Box3{{0, 0, 0}, {1, 1, 1}}, Box3{{2, 2, 1}, {3, 3, 3}}), std::sqrt(2.0), 1e-15);
+}
+
+TEST(DistanceGeometry, SeparatingAxisBoundsAreLowerBoundsAndOftenTight) {
+  std::mt19937 rng(13);
+  int tight = 0;
+  for (int it = 0; it < 2000; ++it) {
+    const Vec3 lo = randomPoint(rng, 1.0);
+    const Box3 box{lo, lo + randomPoint(rng, 0.2).cwiseAbs() + Vec3::Constant(0.005)};
+    const Triangle3 t = randomTriangle(rng, 0.5, randomPoint(rng, 1.0));
+    const double d = triangleBox(t, box).distance;
+    const double sat = triangleBoxBound(t, box), plane = trianglePlaneBound(t, box);
+    EXPECT_LE(sat, d + 1e-12);
+    EXPECT_LE(plane, sat + 1e-12);
+    if (d > 0 && sat > 0.9 * d) ++tight;
+  }
+  EXPECT_GT(tight, 200);  // it must bound something, not return 0
 }
 
 TEST(DistanceGeometry, ReportedDistancesRoundTowardsZero) {

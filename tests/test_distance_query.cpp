@@ -170,11 +170,13 @@ TEST(DistanceQuery, FarTouchingAndPenetratingBreps) {
   const std::vector<double> q(arm.dof(), 0.0);
   DistanceQuery probe(arm, nullptr, nullptr);
   probe.setPose(q);
-  const Box3 bounds = probe.robot().tree().nodes[probe.robot().tree().root].box;
-  // A wall 3 m beyond the arm's reach along x: exactly the gap between the boxes' faces if the
-  // arm's furthest point in x lies on a face; at least no more than that gap (box bound).
+  const Box3 bounds = probe.robot().tree().nodes[Hierarchy::root].box();
+  double furthest = -1e9;  // the arm's furthest vertex along x
+  for (uint32_t i = 0; i < probe.robot().triangleCount(); ++i)
+    for (const Vec3& v : probe.robot().triangle(i).v) furthest = std::max(furthest, v.x());
+  // A wall 3 m beyond the arm's furthest vertex along x.
   const double gap = 3.0;
-  const double x = bounds.hi.x() + gap;
+  const double x = furthest + gap;
   auto wall = std::make_shared<BrepHierarchy>(std::vector<PolygonMesh>{makeBox("wall", {x, -5, -5}, {x + 0.1, 5, 5})});
   DistanceQuery far(arm, nullptr, wall);
   const DistanceResult r = far.distance(q);
@@ -185,7 +187,7 @@ TEST(DistanceQuery, FarTouchingAndPenetratingBreps) {
   EXPECT_TRUE(far.distance(q, 1.0).beyondCutoff);
   // Touching: the wall's face through the arm's furthest vertex.
   auto touching = std::make_shared<BrepHierarchy>(
-      std::vector<PolygonMesh>{makeBox("wall", {bounds.hi.x(), -5, -5}, {bounds.hi.x() + 0.1, 5, 5})});
+      std::vector<PolygonMesh>{makeBox("wall", {furthest, -5, -5}, {furthest + 0.1, 5, 5})});
   EXPECT_EQ(DistanceQuery(arm, nullptr, touching).distance(q).distance, 0.0);
   // Penetrating: a block through the upper arm.
   const Vec3 mid = 0.5 * (bounds.lo + bounds.hi);
@@ -209,19 +211,24 @@ TEST(DistanceQuery, RobotHierarchyBoundsItsTrianglesAtEveryPose) {
     h.setPose(q);
     const TriangleMesh world = arm.worldMesh(q, /*includeBase=*/false);
     ASSERT_EQ(world.size(), h.triangleCount());
-    // Every inner node's box holds its children's; every leaf's its triangle.
+    // Every inner node's box holds its children's (which follow it); every leaf's its triangle.
     const Hierarchy& t = h.tree();
-    for (const DistanceNode& n : t.nodes) {
+    size_t leaves = 0;
+    for (uint32_t i = 0; i < t.nodes.size(); ++i) {
+      const DistanceNode& n = t.nodes[i];
+      const Box3 box = n.box();
       auto inside = [&](const Box3& in) {
-        return (in.lo.array() >= n.box.lo.array()).all() && (in.hi.array() <= n.box.hi.array()).all();
+        return (in.lo.array() >= box.lo.array()).all() && (in.hi.array() <= box.hi.array()).all();
       };
       if (n.leaf()) {
+        ++leaves;
         for (const Vec3& v : h.triangle(n.begin).v) EXPECT_TRUE(inside({v, v}));
       } else {
-        for (uint32_t i = 0; i < n.count; ++i) EXPECT_TRUE(inside(t.nodes[t.children[n.begin + i]].box));
+        EXPECT_GT(n.begin, i);
+        for (uint32_t c = 0; c < n.count; ++c) EXPECT_TRUE(inside(t.nodes[n.begin + c].box()));
       }
     }
-    EXPECT_EQ(t.root, t.nodes.size() - 1);
+    EXPECT_EQ(leaves, h.triangleCount());
   }
   EXPECT_THROW(h.setPose({0.0, 1.0}), InputError);
 }

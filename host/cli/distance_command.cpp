@@ -235,7 +235,9 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
                {"speed", speedFactor(cut.distance, a.lambda)},
                {"exact_us", eUs},
                {"cutoff_us", cUs},
-               {"leaf_pairs", exact.counts.leafPairs}};
+               {"leaf_pairs", exact.counts.leafPairs},
+               {"node_pairs", exact.counts.nodePairs},
+               {"cutoff_node_pairs", cut.counts.nodePairs}};
     if (exact.source != DistanceSource::None)
       pj["nearest"] = {{"robot_point", {exact.pair.a.x(), exact.pair.a.y(), exact.pair.a.z()}},
                        {"obstacle_point", {exact.pair.b.x(), exact.pair.b.y(), exact.pair.b.z()}},

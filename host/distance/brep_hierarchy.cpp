@@ -30,6 +30,17 @@ ClosestPair triangleFace(const Triangle3& t, const BrepFace& f) {
   return best;
 }
 
+double triangleFaceBound(const Triangle3& t, const BrepFace& f, double lb) {
+  lb = std::max(lb, trianglePlaneBound(t, f.box));
+  if (f.normal.isZero()) return lb;
+  const double d0 = f.normal.dot(t.v[0]) - f.offset, d1 = f.normal.dot(t.v[1]) - f.offset,
+               d2 = f.normal.dot(t.v[2]) - f.offset;
+  double gap = 0;
+  if (d0 > 0 && d1 > 0 && d2 > 0) gap = std::min({d0, d1, d2});
+  if (d0 < 0 && d1 < 0 && d2 < 0) gap = -std::max({d0, d1, d2});
+  return std::max(lb, gap * (1 - 1e-12));  // rounded down, as trianglePlaneBound
+}
+
 BrepHierarchy::BrepHierarchy(const std::vector<PolygonMesh>& obstacles, SplitRule rule) {
   for (uint32_t o = 0; o < obstacles.size(); ++o) {
     const PolygonMesh& m = obstacles[o];
@@ -42,25 +53,39 @@ BrepHierarchy::BrepHierarchy(const std::vector<PolygonMesh>& obstacles, SplitRul
       f.face = fi;
       f.box = emptyBox();
       for (uint32_t v : poly) f.box = merge(f.box, {m.vertices[v], m.vertices[v]});
-      for (size_t k = 1; k + 1 < poly.size(); ++k)
-        f.fan.push_back({{m.vertices[poly[0]], m.vertices[poly[k]], m.vertices[poly[k + 1]]}});
+      double largest = 0;
+      for (size_t k = 1; k + 1 < poly.size(); ++k) {
+        const Triangle3 t{{m.vertices[poly[0]], m.vertices[poly[k]], m.vertices[poly[k + 1]]}};
+        f.fan.push_back(t);
+        const Vec3 n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
+        if (n.norm() > largest) {
+          largest = n.norm();
+          f.normal = n / largest;
+          f.offset = f.normal.dot(t.v[0]);
+        }
+      }
+      // A face that is not planar has no plane to bound by.
+      for (uint32_t v : poly)
+        if (std::abs(f.normal.dot(m.vertices[v]) - f.offset) > 1e-9) f.normal = Vec3::Zero();
       faces_.push_back(std::move(f));
     }
   }
   if (faces_.empty()) return;
   std::vector<uint32_t> order(faces_.size());
   std::iota(order.begin(), order.end(), 0u);
-  tree_.root = build(order, 0, order.size(), rule);
+  BuildTree t;
+  t.root = build(t, order, 0, order.size(), rule);
+  tree_ = Hierarchy::pack(t);
 }
 
-uint32_t BrepHierarchy::build(std::vector<uint32_t>& faces, size_t lo, size_t hi, SplitRule rule) {
-  DistanceNode node;
+uint32_t BrepHierarchy::build(BuildTree& tree, std::vector<uint32_t>& faces, size_t lo, size_t hi, SplitRule rule) {
+  BuildNode node;
   node.box = emptyBox();
   for (size_t i = lo; i < hi; ++i) node.box = merge(node.box, faces_[faces[i]].box);
-  const uint32_t self = uint32_t(tree_.nodes.size());
-  tree_.nodes.push_back(node);
+  const uint32_t self = uint32_t(tree.nodes.size());
+  tree.nodes.push_back(node);
   if (hi - lo == 1) {
-    tree_.nodes[self].begin = faces[lo];
+    tree.nodes[self].begin = faces[lo];
     return self;
   }
   // Every axis, every split between neighbours in centre order: prefix and suffix boxes give
@@ -93,12 +118,12 @@ uint32_t BrepHierarchy::build(std::vector<uint32_t>& faces, size_t lo, size_t hi
     }
   }
   std::copy(bestOrder.begin(), bestOrder.end(), faces.begin() + lo);
-  const uint32_t left = build(faces, lo, lo + bestSplit, rule);
-  const uint32_t right = build(faces, lo + bestSplit, hi, rule);
-  tree_.nodes[self].begin = uint32_t(tree_.children.size());
-  tree_.nodes[self].count = 2;
-  tree_.children.push_back(left);
-  tree_.children.push_back(right);
+  const uint32_t left = build(tree, faces, lo, lo + bestSplit, rule);
+  const uint32_t right = build(tree, faces, lo + bestSplit, hi, rule);
+  tree.nodes[self].begin = uint32_t(tree.children.size());
+  tree.nodes[self].count = 2;
+  tree.children.push_back(left);
+  tree.children.push_back(right);
   return self;
 }
 
@@ -106,7 +131,7 @@ double BrepHierarchy::overlapVolume() const {
   double v = 0;
   for (const DistanceNode& n : tree_.nodes)
     if (!n.leaf())
-      v += volume(intersection(tree_.nodes[tree_.children[n.begin]].box, tree_.nodes[tree_.children[n.begin + 1]].box));
+      v += volume(intersection(tree_.nodes[n.begin].box(), tree_.nodes[n.begin + 1].box()));
   return v;
 }
 

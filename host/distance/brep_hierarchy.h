@@ -18,6 +18,8 @@ enum class SplitRule { MinOverlap, Sah };
 struct BrepFace {
   std::vector<Triangle3> fan;
   Box3 box;
+  Vec3 normal = Vec3::Zero();  // unit, from the fan's largest triangle; zero for a degenerate face
+  double offset = 0;           // normal . x on the plane
   uint32_t obstacle = 0, face = 0;  // which obstacle and which of its faces
 };
 
@@ -36,7 +38,7 @@ class BrepHierarchy {
   double overlapVolume() const;
 
  private:
-  uint32_t build(std::vector<uint32_t>& faces, size_t lo, size_t hi, SplitRule rule);
+  uint32_t build(BuildTree& tree, std::vector<uint32_t>& faces, size_t lo, size_t hi, SplitRule rule);
   std::vector<BrepFace> faces_;
   std::vector<std::string> names_;
   Hierarchy tree_;
@@ -44,5 +46,8 @@ class BrepHierarchy {
 
 // The exact distance between a triangle and a face (its fan's closest triangle).
 ClosestPair triangleFace(const Triangle3& t, const BrepFace& f);
+// A cheap lower bound of it: the triangle's distance from the face's plane, the face's box's from
+// the triangle's, and `lb`.
+double triangleFaceBound(const Triangle3& t, const BrepFace& f, double lb);
 
 }  // namespace hg

@@ -132,12 +132,34 @@ bool segmentHitsTriangle(const Vec3& p0, const Vec3& p1, const Triangle3& t, Vec
   return true;
 }
 
+namespace {
+
+// Whether all of t lies strictly on one side of s's plane (then they cannot meet).
+bool strictlyOneSide(const Triangle3& s, const Triangle3& t) {
+  const Vec3 n = (s.v[1] - s.v[0]).cross(s.v[2] - s.v[0]);
+  const double d0 = n.dot(t.v[0] - s.v[0]), d1 = n.dot(t.v[1] - s.v[0]), d2 = n.dot(t.v[2] - s.v[0]);
+  return (d0 > 0 && d1 > 0 && d2 > 0) || (d0 < 0 && d1 < 0 && d2 < 0);
+}
+
+// The squared distance between the boxes of two segments: a cheap lower bound that skips most of
+// the segment pairs once a close vertex pair is known.
+double segmentBoxesSquared(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  const Vec3 plo = p0.cwiseMin(p1), phi = p0.cwiseMax(p1), qlo = q0.cwiseMin(q1), qhi = q0.cwiseMax(q1);
+  const Vec3 gap = (plo - qhi).cwiseMax(qlo - phi).cwiseMax(0.0);
+  return gap.squaredNorm();
+}
+
+}  // namespace
+
 ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t) {
   Vec3 hit;
-  for (int i = 0; i < 3; ++i) {
-    if (segmentHitsTriangle(s.v[i], s.v[(i + 1) % 3], t, hit)) return {0.0, hit, hit};
-    if (segmentHitsTriangle(t.v[i], t.v[(i + 1) % 3], s, hit)) return {0.0, hit, hit};
-  }
+  // Only triangles that reach each other's planes can meet (the edge tests find a touch in the
+  // plane, coplanar ones included).
+  if (!strictlyOneSide(s, t) && !strictlyOneSide(t, s))
+    for (int i = 0; i < 3; ++i) {
+      if (segmentHitsTriangle(s.v[i], s.v[(i + 1) % 3], t, hit)) return {0.0, hit, hit};
+      if (segmentHitsTriangle(t.v[i], t.v[(i + 1) % 3], s, hit)) return {0.0, hit, hit};
+    }
   ClosestPair best{std::numeric_limits<double>::infinity(), s.v[0], t.v[0]};
   for (int i = 0; i < 3; ++i) {
     const Vec3 ct = closestPointOnTriangle(s.v[i], t);
@@ -148,11 +170,33 @@ ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t) {
   Vec3 cp, cq;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      const double d = segmentSegment(s.v[i], s.v[(i + 1) % 3], t.v[j], t.v[(j + 1) % 3], cp, cq);
-      keep(best, d, cp, cq);
+      const Vec3 &p0 = s.v[i], &p1 = s.v[(i + 1) % 3], &q0 = t.v[j], &q1 = t.v[(j + 1) % 3];
+      if (segmentBoxesSquared(p0, p1, q0, q1) >= best.distance) continue;
+      keep(best, segmentSegment(p0, p1, q0, q1, cp, cq), cp, cq);
     }
   best.distance = std::sqrt(best.distance);
   return best;
+}
+
+double triangleBoxBound(const Triangle3& t, const Box3& b) {
+  const Vec3 e0 = t.v[1] - t.v[0], e1 = t.v[2] - t.v[1], e2 = t.v[0] - t.v[2];
+  const Vec3 n = e0.cross(-e2);
+  const double nn = n.norm();
+  if (!(nn > 0)) return 0;
+  const Vec3 c = 0.5 * (b.lo + b.hi), h = 0.5 * (b.hi - b.lo);
+  double gap = (std::abs(n.dot(c - t.v[0])) - n.cwiseAbs().dot(h)) / nn;
+  // Each edge's outward normal in the triangle's plane: the triangle lies on its inner side, the
+  // opposite vertex furthest in.
+  const Vec3* edges[3] = {&e0, &e1, &e2};
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 u = edges[i]->cross(n);
+    const double un = u.norm();
+    if (!(un > 0)) continue;
+    const double triMax = u.dot(t.v[i]);  // both ends of edge i project here
+    const double boxMin = u.dot(c) - u.cwiseAbs().dot(h);
+    gap = std::max(gap, (boxMin - triMax) / un);
+  }
+  return gap > 0 ? gap * (1 - 1e-12) : 0;
 }
 
 bool triangleOverlapsBox(const Triangle3& t, const Box3& box) {
@@ -200,8 +244,9 @@ ClosestPair triangleBox(const Triangle3& t, const Box3& box) {
   }
   for (int i = 0; i < 3; ++i)
     for (const auto& e : kBoxEdges) {
-      const double d = segmentSegment(t.v[i], t.v[(i + 1) % 3], k[e[0]], k[e[1]], cp, cq);
-      keep(best, d, cp, cq);
+      const Vec3 &p0 = t.v[i], &p1 = t.v[(i + 1) % 3], &q0 = k[e[0]], &q1 = k[e[1]];
+      if (segmentBoxesSquared(p0, p1, q0, q1) >= best.distance) continue;
+      keep(best, segmentSegment(p0, p1, q0, q1, cp, cq), cp, cq);
     }
   best.distance = std::sqrt(best.distance);
   return best;

@@ -62,6 +62,22 @@ inline double pointBoxDistanceSquared(const Vec3& p, const Box3& b, Vec3* closes
   return (p - c).squaredNorm();
 }
 
+// A lower bound of the distance between a triangle and a box: the largest separation of the two
+// along the triangle's normal and its three in-plane edge normals (projections onto a unit axis
+// cannot be further apart than the sets are). 0 where they overlap on every such axis or the
+// triangle is degenerate. The box's own axes are the caller's box-box bound.
+double triangleBoxBound(const Triangle3& t, const Box3& b);
+// The plane part of it alone.
+inline double trianglePlaneBound(const Triangle3& t, const Box3& b) {
+  const Vec3 n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
+  const double len = n.norm();
+  if (!(len > 0)) return 0;
+  const Vec3 c = 0.5 * (b.lo + b.hi), h = 0.5 * (b.hi - b.lo);
+  const double gap = std::abs(n.dot(c - t.v[0])) - n.cwiseAbs().dot(h);
+  // Rounded down a little: a bound a rounding error too large could skip the closest pair.
+  return gap > 0 ? gap / len * (1 - 1e-12) : 0;
+}
+
 // The reported distance of a computed one: rounded towards zero by more than the rounding error
 // of the computations above (a few ulps of distances below 100 m), so that a distance is never
 // reported larger than it is.

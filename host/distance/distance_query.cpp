@@ -10,39 +10,26 @@ DistanceQuery::DistanceQuery(const RobotModel& robot, std::shared_ptr<const Octr
 
 DistanceResult DistanceQuery::query(double cutoff, double stopAt) {
   DistanceResult r;
-  double best = cutoff;
-  if (breps_ && !breps_->tree().empty()) {
-    const BrepHierarchy& b = *breps_;
-    const PairResult p = bestFirst(
-        robot_.tree(), b.tree(),
-        [&](uint32_t t, uint32_t f) { return triangleFace(robot_.triangle(t), b.face(f)); }, best, scratch_, r.counts,
-        stopAt);
-    if (p.found) {
-      best = p.pair.distance;
-      r.distance = best;
-      r.pair = p.pair;
-      r.robotTriangle = p.primA;
-      r.obstacle = p.primB;
-      r.source = DistanceSource::Static;
-    }
-  }
-  if (octree_ && !octree_->tree().empty() && !(r.source != DistanceSource::None && best <= stopAt)) {
-    const OctreeObstacles& o = *octree_;
-    // The self-filter's margin comes off the dynamic distance, so a leaf pair wins below best + m.
-    const double m = o.margin();
-    const PairResult p = bestFirst(
-        robot_.tree(), o.tree(), [&](uint32_t t, uint32_t l) { return triangleBox(robot_.triangle(t), o.leaf(l)); },
-        best + m, scratch_, r.counts, stopAt + m);
-    if (p.found) {
-      r.distance = std::max(0.0, p.pair.distance - m);
-      r.pair = p.pair;
-      r.robotTriangle = p.primA;
-      r.obstacle = p.primB;
-      r.source = DistanceSource::Dynamic;
-    }
-  }
-  if (r.source != DistanceSource::None) {
-    r.distance = conservativeDistance(r.distance);
+  // Set 0 the octree (its distances come down by the self-filter's margin), set 1 the B-Reps.
+  const ObstacleSet sets[2] = {{octree_ ? &octree_->tree() : nullptr, octree_ ? octree_->margin() : 0.0},
+                               {breps_ ? &breps_->tree() : nullptr, 0.0}};
+  const PairResult p = bestFirst(
+      robot_.tree(), sets,
+      [&](uint32_t set, uint32_t t, uint32_t o) {
+        return set == 0 ? triangleBox(robot_.triangle(t), octree_->leaf(o)) : triangleFace(robot_.triangle(t), breps_->face(o));
+      },
+      [&](uint32_t set, uint32_t t, const DistanceNode& node, double lb) {
+        const Triangle3& tri = robot_.triangle(t);
+        if (set == 1 && node.leaf()) return triangleFaceBound(tri, breps_->face(node.begin), lb);
+        return std::max(lb, triangleBoxBound(tri, set == 0 && node.leaf() ? octree_->leaf(node.begin) : node.box()));
+      },
+      cutoff, scratch_, r.counts, stopAt);
+  if (p.found) {
+    r.distance = conservativeDistance(p.reported);
+    r.pair = p.pair;
+    r.robotTriangle = p.primA;
+    r.obstacle = p.primB;
+    r.source = p.set == 0 ? DistanceSource::Dynamic : DistanceSource::Static;
   } else if (std::isfinite(cutoff)) {
     r.distance = cutoff;
     r.beyondCutoff = true;
@@ -77,7 +64,7 @@ DistanceResult DistanceQuery::bruteForce() {
     if (breps_)
       for (uint32_t f = 0; f < breps_->faceCount(); ++f) {
         ++r.counts.nodePairs;
-        if (boxBoxDistance(n.box, breps_->face(f).box) >= best) continue;
+        if (boxBoxDistance(n.box(), breps_->face(f).box) >= best) continue;
         ++r.counts.leafPairs;
         const ClosestPair c = triangleFace(tri, breps_->face(f));
         consider(c, c.distance, n.begin, f, DistanceSource::Static);
@@ -86,7 +73,7 @@ DistanceResult DistanceQuery::bruteForce() {
       const double m = octree_->margin();
       for (uint32_t l = 0; l < octree_->leafCount(); ++l) {
         ++r.counts.nodePairs;
-        if (boxBoxDistance(n.box, octree_->leaf(l)) - m >= best) continue;
+        if (boxBoxDistance(n.box(), octree_->leaf(l)) - m >= best) continue;
         ++r.counts.leafPairs;
         const ClosestPair c = triangleBox(tri, octree_->leaf(l));
         consider(c, std::max(0.0, c.distance - m), n.begin, l, DistanceSource::Dynamic);

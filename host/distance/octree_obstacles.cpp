@@ -43,7 +43,7 @@ class RobotSolid {
       const Triangle3& tri = h_.triangle(t);
       for (const Vec3& v : tri.v) p.box = merge(p.box, {v, v});
     }
-    bounds_ = h_.tree().empty() ? emptyBox() : h_.tree().nodes[h_.tree().root].box;
+    bounds_ = h_.tree().empty() ? emptyBox() : h_.tree().nodes[Hierarchy::root].box();
   }
 
   const Box3& bounds() const { return bounds_; }
@@ -51,7 +51,7 @@ class RobotSolid {
   // The distance from p to the surface, exact below `cap`; any value >= cap when it is further.
   double surfaceDistance(const Vec3& p, double cap) const {
     double best = cap;
-    if (!h_.tree().empty()) descend(h_.tree().root, p, best);
+    if (!h_.tree().empty()) descend(Hierarchy::root, p, best);
     return best;
   }
 
@@ -77,15 +77,15 @@ class RobotSolid {
 
   void descend(uint32_t n, const Vec3& p, double& best) const {
     const DistanceNode& node = h_.tree().nodes[n];
-    if (pointBoxDistanceSquared(p, node.box) >= best * best) return;
+    if (pointBoxDistanceSquared(p, node.box()) >= best * best) return;
     if (node.leaf()) {
       const Vec3 c = closestPointOnTriangle(p, h_.triangle(node.begin));
       best = std::min(best, (p - c).norm());
       return;
     }
     // Nearer child first, so the bound tightens early.
-    uint32_t a = h_.tree().children[node.begin], b = h_.tree().children[node.begin + 1];
-    if (pointBoxDistanceSquared(p, h_.tree().nodes[b].box) < pointBoxDistanceSquared(p, h_.tree().nodes[a].box))
+    uint32_t a = node.begin, b = node.begin + 1;
+    if (pointBoxDistanceSquared(p, h_.tree().nodes[b].box()) < pointBoxDistanceSquared(p, h_.tree().nodes[a].box()))
       std::swap(a, b);
     descend(a, p, best);
     descend(b, p, best);
@@ -169,7 +169,7 @@ struct Builder {
   const ArmShadow* shadow;
   double margin, reach;
   std::vector<Box3>& leaves;
-  Hierarchy& tree;
+  BuildTree& tree;
   ObstacleCounts& counts;
   double cellVolume;
 
@@ -222,7 +222,7 @@ struct Builder {
       return inner(kids, k);
     }
     ++(state == OctState::Unknown ? counts.unknownLeaves : counts.occupiedLeaves);
-    DistanceNode leaf;
+    BuildNode leaf;
     leaf.box = b;
     leaf.begin = uint32_t(leaves.size());
     leaves.push_back(b);
@@ -233,7 +233,7 @@ struct Builder {
   int64_t inner(const uint32_t* kids, uint32_t k) {
     if (k == 0) return -1;
     if (k == 1) return kids[0];
-    DistanceNode node;
+    BuildNode node;
     node.box = emptyBox();
     node.begin = uint32_t(tree.children.size());
     node.count = k;
@@ -271,12 +271,12 @@ OctreeObstacles::OctreeObstacles(const OctreeView& octree, const SelfFilter& fil
     solid = std::make_unique<RobotSolid>(*filter.robot, filter.q);
     if (!filter.masks.empty()) shadow = std::make_unique<ArmShadow>(filter.cameras, filter.masks);
   }
-  Builder b{octree, solid.get(), shadow.get(), margin_, filter.reach, leaves_, tree_, counts_, cell.prod()};
+  BuildTree build;
+  Builder b{octree, solid.get(), shadow.get(), margin_, filter.reach, leaves_, build, counts_, cell.prod()};
   const int64_t root = b.walk(0, 0, 0, 0, 0);
-  if (root < 0) {
-    tree_ = {};
-  } else {
-    tree_.root = uint32_t(root);
+  if (root >= 0) {
+    build.root = uint32_t(root);
+    tree_ = Hierarchy::pack(build);
   }
   counts_.nodes = tree_.nodes.size();
 }

@@ -20,11 +20,11 @@ uint32_t spread10(uint32_t v) {
 
 // Merges the nodes `level` pairwise, bottom-up, until one is left; returns it. An odd node out
 // moves up a level unchanged.
-uint32_t mergeBottomUp(Hierarchy& h, std::vector<uint32_t> level) {
+uint32_t mergeBottomUp(BuildTree& h, std::vector<uint32_t> level) {
   while (level.size() > 1) {
     std::vector<uint32_t> up;
     for (size_t i = 0; i + 1 < level.size(); i += 2) {
-      DistanceNode n;
+      BuildNode n;
       n.begin = uint32_t(h.children.size());
       n.count = 2;
       h.children.push_back(level[i]);
@@ -52,6 +52,7 @@ uint32_t mortonCode(const Vec3& p, const Box3& b) {
 }
 
 RobotHierarchy::RobotHierarchy(const RobotModel& robot, bool includeBase) : robot_(&robot) {
+  BuildTree build;
   std::vector<uint32_t> linkRoots;
   for (size_t l = includeBase ? 0 : 1; l < robot.links.size() && l <= robot.dof(); ++l) {
     const TriangleMesh& m = robot.links[l];
@@ -74,16 +75,17 @@ RobotHierarchy::RobotHierarchy(const RobotModel& robot, bool includeBase) : robo
     std::vector<uint32_t> leaves;
     for (const auto& [code, t] : order) {
       const auto& tri = m.triangles[t];
-      DistanceNode n;
+      BuildNode n;
       n.begin = uint32_t(corner_.size());
       corner_.push_back({vbase + tri[0], vbase + tri[1], vbase + tri[2]});
       link_.push_back(uint32_t(l));
-      leaves.push_back(uint32_t(tree_.nodes.size()));
-      tree_.nodes.push_back(n);
+      leaves.push_back(uint32_t(build.nodes.size()));
+      build.nodes.push_back(n);
     }
-    linkRoots.push_back(mergeBottomUp(tree_, std::move(leaves)));
+    linkRoots.push_back(mergeBottomUp(build, std::move(leaves)));
   }
-  if (!linkRoots.empty()) tree_.root = mergeBottomUp(tree_, std::move(linkRoots));
+  if (!linkRoots.empty()) build.root = mergeBottomUp(build, std::move(linkRoots));
+  tree_ = Hierarchy::pack(build);
   vertices_.resize(local_.size());
   world_.resize(corner_.size());
 }
@@ -91,18 +93,14 @@ RobotHierarchy::RobotHierarchy(const RobotModel& robot, bool includeBase) : robo
 void RobotHierarchy::setPose(const std::vector<double>& q) {
   const std::vector<Eigen::Isometry3d> f = robot_->frames(q);
   for (size_t i = 0; i < local_.size(); ++i) vertices_[i] = f[vertexLink_[i]] * local_[i];
-  // Build order puts every child before its parent, so one forward pass refits the tree.
   for (DistanceNode& n : tree_.nodes) {
-    if (n.leaf()) {
-      Triangle3& t = world_[n.begin];
-      const auto& c = corner_[n.begin];
-      for (int k = 0; k < 3; ++k) t.v[k] = vertices_[c[k]];
-      n.box.lo = t.v[0].cwiseMin(t.v[1]).cwiseMin(t.v[2]);
-      n.box.hi = t.v[0].cwiseMax(t.v[1]).cwiseMax(t.v[2]);
-    } else {
-      n.box = merge(tree_.nodes[tree_.children[n.begin]].box, tree_.nodes[tree_.children[n.begin + 1]].box);
-    }
+    if (!n.leaf()) continue;
+    Triangle3& t = world_[n.begin];
+    const auto& c = corner_[n.begin];
+    for (int k = 0; k < 3; ++k) t.v[k] = vertices_[c[k]];
+    n.setBox({t.v[0].cwiseMin(t.v[1]).cwiseMin(t.v[2]), t.v[0].cwiseMax(t.v[1]).cwiseMax(t.v[2])});
   }
+  tree_.refit();
 }
 
 }  // namespace hg

@@ -41,7 +41,7 @@ class RobotHierarchy {
   std::vector<uint32_t> vertexLink_;
   std::vector<Eigen::Vector3d> vertices_;             // in the world, at the current pose
   std::vector<Triangle3> world_;
-  Hierarchy tree_;  // nodes in build order: children before parents, the root last
+  Hierarchy tree_;
 };
 
 // 30-bit Morton code of a point in box b (10 bits per axis), the classification of the
