@@ -249,6 +249,22 @@ add_test(NAME cli.reconstruct_node_budget COMMAND ${HG_EXPECT} 0
   $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_CAMOUFLAGE_DIR} --depth 8 --node-budget 60000 --fail-on-false-negative
   --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-budget --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-budget.json)
 set_tests_properties(cli.reconstruct_node_budget PROPERTIES FIXTURES_REQUIRED synth_camouflage LABELS "cli;safety")
+# Distance queries on a snapshot (host/distance): the hierarchical queries agree with brute
+# force over all leaf pairs and the octree's distance never exceeds the people's true distance
+# (the command exits 1 otherwise); at depth 8 through the camera nodes' own silhouettes, and on
+# the tiny dataset with ground truth; a frame past the end is bad input.
+add_test(NAME cli.distance_segment COMMAND ${HG_EXPECT} 0
+  "against brute force \\(12 poses\\): largest difference [-+.e0-9]+ m, hierarchical above brute force: 0" --
+  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SAFETY_DIR} --frame 79 --depth 8 --poses 200 --brute 12
+  --report ${CMAKE_CURRENT_BINARY_DIR}/distance-segment.json --preview ${CMAKE_CURRENT_BINARY_DIR}/distance-segment.png)
+set_tests_properties(cli.distance_segment PROPERTIES FIXTURES_REQUIRED synth_safety LABELS "cli;safety")
+add_test(NAME cli.distance_gt COMMAND ${HG_EXPECT} 0 "trajectory: [0-9]+ of 2 segments certified" --
+  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 2 --depth 6 --silhouettes gt --poses 500 --brute 100
+  --report ${CMAKE_CURRENT_BINARY_DIR}/distance-gt.json)
+add_test(NAME cli.distance_bad_frame COMMAND ${HG_EXPECT} 2 "is past the dataset's last" --
+  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 3 --silhouettes gt)
+set_tests_properties(cli.distance_gt cli.distance_bad_frame PROPERTIES FIXTURES_REQUIRED synth_small LABELS "cli"
+  ENVIRONMENT "${HG_TEST_ENV}")
 # A peer's masks through the same server and scoring (the trade-off table's MOG2 rows), and an
 # unknown peer refused before any work.
 add_test(NAME cli.reconstruct_peer_silhouettes COMMAND ${HG_EXPECT} 0 "silhouettes' person pixels: precision 0\\.[0-9]+, recall 0\\.[0-9]+" --
