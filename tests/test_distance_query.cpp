@@ -99,6 +99,10 @@ void expectAgrees(DistanceQuery& dq, double lambda, int& near) {
   }
   EXPECT_LE(cut.distance, brute.distance + 1e-9);
   EXPECT_EQ(dq.collides(0.05), brute.distance <= 0.05);
+  // With a tolerance: never above the exact distance, at most the tolerance below it.
+  const DistanceResult loose = dq.distance(std::numeric_limits<double>::infinity(), 0.01);
+  EXPECT_LE(loose.distance, brute.distance + 1e-12);
+  EXPECT_GE(loose.distance, brute.distance - 0.01 - 1e-9);
 }
 
 TEST(DistanceQuery, AgreesWithBruteForceOnRandomOctreesAndPoses) {

@@ -238,7 +238,14 @@ ClosestPair triangleBox(const Triangle3& t, const Box3& box) {
   for (int i = 0; i < 3; ++i) {
     keep(best, pointBoxDistanceSquared(t.v[i], box, &cq), t.v[i], cq);
   }
+  // A corner no nearer the triangle's plane than the best so far cannot improve it.
+  const Vec3 n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
+  const double nn = n.squaredNorm();
   for (const Vec3& corner : k) {
+    if (nn > 0) {
+      const double h = n.dot(corner - t.v[0]);
+      if (h * h >= best.distance * nn) continue;
+    }
     const Vec3 ct = closestPointOnTriangle(corner, t);
     keep(best, (corner - ct).squaredNorm(), ct, corner);
   }

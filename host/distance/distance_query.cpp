@@ -8,7 +8,7 @@ DistanceQuery::DistanceQuery(const RobotModel& robot, std::shared_ptr<const Octr
                              std::shared_ptr<const BrepHierarchy> breps)
     : robot_(robot), octree_(std::move(octree)), breps_(std::move(breps)) {}
 
-DistanceResult DistanceQuery::query(double cutoff, double stopAt) {
+DistanceResult DistanceQuery::query(double cutoff, double stopAt, double tolerance) {
   DistanceResult r;
   // Set 0 the octree (its distances come down by the self-filter's margin), set 1 the B-Reps.
   const ObstacleSet sets[2] = {{octree_ ? &octree_->tree() : nullptr, octree_ ? octree_->margin() : 0.0},
@@ -23,7 +23,7 @@ DistanceResult DistanceQuery::query(double cutoff, double stopAt) {
         if (set == 1 && node.leaf()) return triangleFaceBound(tri, breps_->face(node.begin), lb);
         return std::max(lb, triangleBoxBound(tri, set == 0 && node.leaf() ? octree_->leaf(node.begin) : node.box()));
       },
-      cutoff, scratch_, r.counts, stopAt);
+      cutoff, scratch_, r.counts, stopAt, tolerance);
   if (p.found) {
     r.distance = conservativeDistance(p.reported);
     r.pair = p.pair;
@@ -37,10 +37,10 @@ DistanceResult DistanceQuery::query(double cutoff, double stopAt) {
   return r;
 }
 
-DistanceResult DistanceQuery::distance(double cutoff) { return query(cutoff, -1.0); }
+DistanceResult DistanceQuery::distance(double cutoff, double tolerance) { return query(cutoff, -1.0, tolerance); }
 
 bool DistanceQuery::collides(double margin) {
-  const DistanceResult r = query(std::nextafter(margin, std::numeric_limits<double>::infinity()), margin);
+  const DistanceResult r = query(std::nextafter(margin, std::numeric_limits<double>::infinity()), margin, 0.0);
   return r.source != DistanceSource::None && r.distance <= margin;
 }
 

@@ -41,11 +41,14 @@ class DistanceQuery {
   // for a q of the wrong size.
   void setPose(const std::vector<double>& q) { robot_.setPose(q); }
 
-  // At the last setPose. cutoff: +inf for the exact distance.
-  DistanceResult distance(double cutoff = std::numeric_limits<double>::infinity());
-  DistanceResult distance(const std::vector<double>& q, double cutoff = std::numeric_limits<double>::infinity()) {
+  // At the last setPose. cutoff: +inf for the exact distance. tolerance > 0: the distance may
+  // come out up to that much below the exact one (never above it), which skips the leaf pairs
+  // that could only improve it by less (the speed heuristic needs no sub-millimetre answer).
+  DistanceResult distance(double cutoff = std::numeric_limits<double>::infinity(), double tolerance = 0);
+  DistanceResult distance(const std::vector<double>& q, double cutoff = std::numeric_limits<double>::infinity(),
+                          double tolerance = 0) {
     setPose(q);
-    return distance(cutoff);
+    return distance(cutoff, tolerance);
   }
   // Whether some obstacle is within `margin` of the robot at the last setPose.
   bool collides(double margin = 0);
@@ -60,7 +63,7 @@ class DistanceQuery {
   const BrepHierarchy* breps() const { return breps_.get(); }
 
  private:
-  DistanceResult query(double cutoff, double stopAt);
+  DistanceResult query(double cutoff, double stopAt, double tolerance);
 
   RobotHierarchy robot_;
   std::shared_ptr<const OctreeObstacles> octree_;

@@ -157,9 +157,14 @@ struct TraversalScratch {
 // hierarchy where a's boxes are loose (long thin triangles) and lets exact tests wait until
 // nothing is closer. `stopAt`: a pair reported at or below it ends the search (a
 // collision query).
+//
+// `tolerance` > 0 stops once nothing left can be closer than the best found less the tolerance,
+// and reports the smaller of that best and the closest lower bound left: still never above the
+// true minimum, and at most `tolerance` below it (the pair is the best found).
 template <class Prim, class LeafBound>
 PairResult bestFirst(const Hierarchy& a, std::span<const ObstacleSet> sets, Prim&& prim, LeafBound&& leafBound,
-                     double bound, TraversalScratch& s, TraversalCounts& counts, double stopAt = -1.0) {
+                     double bound, TraversalScratch& s, TraversalCounts& counts, double stopAt = -1.0,
+                     double tolerance = 0.0) {
   PairResult r;
   r.pair.distance = std::numeric_limits<double>::infinity();
   if (a.empty()) return r;
@@ -184,6 +189,10 @@ PairResult bestFirst(const Hierarchy& a, std::span<const ObstacleSet> sets, Prim
     const TraversalScratch::Entry e = heap.back();
     heap.pop_back();
     if (e.key >= best) break;  // the heap's minimum: nothing left can be closer
+    if (r.found && e.key >= best - tolerance) {
+      r.reported = std::min(r.reported, e.key);
+      break;
+    }
     const Hierarchy& b = *sets[e.set].tree;
     const DistanceNode &x = a.nodes[e.a], &y = b.nodes[e.b];
     if (x.leaf() && y.leaf()) {
