@@ -104,11 +104,12 @@ void BM_RebuildCopyBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_RebuildCopyBaseline)->Name("distance/robot_rebuild_copy_baseline")->Unit(benchmark::kMicrosecond);
 
-// mode 0: exact, 1: cut-off 0.5 m, 2: collision (d <= 0), 3: brute force, 4: cut-off 0.5 m within 1 mm.
+// mode 0: exact, 1: cut-off 0.5 m, 2: collision (d <= 0), 3: brute force, 4: cut-off 0.5 m within
+// 1 mm, 5: exact against the octree alone.
 void BM_Distance(benchmark::State& state) {
   const DistanceRig& r = rig();
-  DistanceQuery q(r.scene.robot, r.obstacleTree, r.breps);
   const int mode = int(state.range(0));
+  DistanceQuery q(r.scene.robot, r.obstacleTree, mode == 5 ? nullptr : r.breps);
   TraversalCounts total;
   uint64_t queries = 0;
   size_t i = 0;
@@ -122,6 +123,7 @@ void BM_Distance(benchmark::State& state) {
       const DistanceResult d = mode == 0   ? q.distance()
                                : mode == 1 ? q.distance(0.5)
                                : mode == 4 ? q.distance(0.5, 0.001)
+                               : mode == 5 ? q.distance()
                                            : q.bruteForce();
       total.nodePairs += d.counts.nodePairs;
       total.leafPairs += d.counts.leafPairs;
@@ -138,6 +140,7 @@ void BM_Distance(benchmark::State& state) {
 BENCHMARK(BM_Distance)->Name("distance/exact")->Arg(0)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Distance)->Name("distance/cutoff_0.5m")->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Distance)->Name("distance/cutoff_0.5m_within_1mm")->Arg(4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Distance)->Name("distance/exact_octree_only")->Arg(5)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Distance)->Name("distance/collision")->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Distance)->Name("distance/brute_force")->Arg(3)->Iterations(3)->Unit(benchmark::kMillisecond);
 

@@ -162,6 +162,9 @@ TEST(DistanceGeometry, SeparatingAxisBoundsAreLowerBoundsAndOftenTight) {
     const double sat = triangleBoxBound(t, box), plane = trianglePlaneBound(t, box);
     EXPECT_LE(sat, d + 1e-12);
     EXPECT_LE(plane, sat + 1e-12);
+    const double axes = TriangleAxes(t).bound(box);  // both sides of every axis: at least sat
+    EXPECT_LE(axes, d + 1e-12);
+    EXPECT_GE(axes, sat - 1e-9);
     if (d > 0 && sat > 0.9 * d) ++tight;
   }
   EXPECT_GT(tight, 200);  // it must bound something, not return 0

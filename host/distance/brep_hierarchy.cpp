@@ -19,11 +19,11 @@ Box3 intersection(const Box3& x, const Box3& y) { return {x.lo.cwiseMax(y.lo), x
 
 }  // namespace
 
-ClosestPair triangleFace(const Triangle3& t, const BrepFace& f) {
+ClosestPair triangleFace(const Triangle3& t, const BrepFace& f, double bound) {
   ClosestPair best;
   best.distance = std::numeric_limits<double>::infinity();
   for (const Triangle3& s : f.fan) {
-    const ClosestPair c = triangleTriangle(t, s);
+    const ClosestPair c = triangleTriangle(t, s, std::min(bound, best.distance));
     if (c.distance < best.distance) best = c;
     if (best.distance == 0) break;
   }

@@ -45,7 +45,8 @@ class BrepHierarchy {
 };
 
 // The exact distance between a triangle and a face (its fan's closest triangle).
-ClosestPair triangleFace(const Triangle3& t, const BrepFace& f);
+// `bound`: as triangleTriangle's.
+ClosestPair triangleFace(const Triangle3& t, const BrepFace& f, double bound = std::numeric_limits<double>::infinity());
 // A cheap lower bound of it: the triangle's distance from the face's plane, the face's box's from
 // the triangle's, and `lb`.
 double triangleFaceBound(const Triangle3& t, const BrepFace& f, double lb);

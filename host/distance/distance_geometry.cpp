@@ -151,7 +151,7 @@ double segmentBoxesSquared(const Vec3& p0, const Vec3& p1, const Vec3& q0, const
 
 }  // namespace
 
-ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t) {
+ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t, double bound) {
   Vec3 hit;
   // Only triangles that reach each other's planes can meet (the edge tests find a touch in the
   // plane, coplanar ones included).
@@ -160,7 +160,7 @@ ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t) {
       if (segmentHitsTriangle(s.v[i], s.v[(i + 1) % 3], t, hit)) return {0.0, hit, hit};
       if (segmentHitsTriangle(t.v[i], t.v[(i + 1) % 3], s, hit)) return {0.0, hit, hit};
     }
-  ClosestPair best{std::numeric_limits<double>::infinity(), s.v[0], t.v[0]};
+  ClosestPair best{bound * bound, s.v[0], t.v[0]};
   for (int i = 0; i < 3; ++i) {
     const Vec3 ct = closestPointOnTriangle(s.v[i], t);
     keep(best, (s.v[i] - ct).squaredNorm(), s.v[i], ct);
@@ -174,7 +174,7 @@ ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t) {
       if (segmentBoxesSquared(p0, p1, q0, q1) >= best.distance) continue;
       keep(best, segmentSegment(p0, p1, q0, q1, cp, cq), cp, cq);
     }
-  best.distance = std::sqrt(best.distance);
+  best.distance = best.distance < bound * bound ? std::sqrt(best.distance) : std::numeric_limits<double>::infinity();
   return best;
 }
 
@@ -199,6 +199,39 @@ double triangleBoxBound(const Triangle3& t, const Box3& b) {
   return gap > 0 ? gap * (1 - 1e-12) : 0;
 }
 
+TriangleAxes::TriangleAxes(const Triangle3& t) {
+  const Vec3 e[3] = {t.v[1] - t.v[0], t.v[2] - t.v[1], t.v[0] - t.v[2]};
+  const Vec3 n = e[0].cross(-e[2]);
+  const double nn = n.norm();
+  for (int k = 0; k < 4; ++k) {
+    axis[k] = Vec3::Zero();
+    lo[k] = hi[k] = 0;
+  }
+  if (!(nn > 0)) return;
+  axis[0] = n / nn;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 u = e[i].cross(n);
+    const double un = u.norm();
+    if (un > 0) axis[i + 1] = u / un;
+  }
+  for (int k = 0; k < 4; ++k) {
+    const double p0 = axis[k].dot(t.v[0]), p1 = axis[k].dot(t.v[1]), p2 = axis[k].dot(t.v[2]);
+    lo[k] = std::min({p0, p1, p2});
+    hi[k] = std::max({p0, p1, p2});
+  }
+}
+
+double TriangleAxes::bound(const Box3& b) const {
+  const Vec3 c = 0.5 * (b.lo + b.hi), h = 0.5 * (b.hi - b.lo);
+  double gap = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double pc = axis[k].dot(c), r = axis[k].cwiseAbs().dot(h);
+    gap = std::max({gap, pc - r - hi[k], lo[k] - (pc + r)});
+  }
+  // Rounded down: unit axes carry a relative error of a few ulps.
+  return gap > 0 ? gap * (1 - 1e-12) - 1e-15 : 0;
+}
+
 bool triangleOverlapsBox(const Triangle3& t, const Box3& box) {
   const Vec3 c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
   const Vec3 v0 = t.v[0] - c, v1 = t.v[1] - c, v2 = t.v[2] - c;
@@ -220,7 +253,7 @@ bool triangleOverlapsBox(const Triangle3& t, const Box3& box) {
   return true;
 }
 
-ClosestPair triangleBox(const Triangle3& t, const Box3& box) {
+ClosestPair triangleBox(const Triangle3& t, const Box3& box, double bound) {
   const auto k = corners(box);
   if (triangleOverlapsBox(t, box)) {
     // A point in both, for the closest pair: a vertex inside, an edge entering, or a box edge
@@ -233,7 +266,7 @@ ClosestPair triangleBox(const Triangle3& t, const Box3& box) {
     const Vec3 c = t.v[0].cwiseMax(box.lo).cwiseMin(box.hi);
     return {0.0, t.v[0], c};
   }
-  ClosestPair best{std::numeric_limits<double>::infinity(), t.v[0], box.lo};
+  ClosestPair best{bound * bound, t.v[0], box.lo};
   Vec3 cp, cq;
   for (int i = 0; i < 3; ++i) {
     keep(best, pointBoxDistanceSquared(t.v[i], box, &cq), t.v[i], cq);
@@ -255,7 +288,7 @@ ClosestPair triangleBox(const Triangle3& t, const Box3& box) {
       if (segmentBoxesSquared(p0, p1, q0, q1) >= best.distance) continue;
       keep(best, segmentSegment(p0, p1, q0, q1, cp, cq), cp, cq);
     }
-  best.distance = std::sqrt(best.distance);
+  best.distance = best.distance < bound * bound ? std::sqrt(best.distance) : std::numeric_limits<double>::infinity();
   return best;
 }
 

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "engine/geometry.h"
 
@@ -39,9 +40,12 @@ double segmentSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3
 // whose contact the edge tests find.
 bool segmentHitsTriangle(const Vec3& p0, const Vec3& p1, const Triangle3& t, Vec3& hit);
 
-ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t);
+// `bound`: only distances below it matter; where none is, distance comes back +inf (the features
+// that cannot beat it are skipped).
+ClosestPair triangleTriangle(const Triangle3& s, const Triangle3& t,
+                             double bound = std::numeric_limits<double>::infinity());
 // Triangle against the solid box (a triangle inside the box is at distance 0).
-ClosestPair triangleBox(const Triangle3& t, const Box3& box);
+ClosestPair triangleBox(const Triangle3& t, const Box3& box, double bound = std::numeric_limits<double>::infinity());
 // Whether the triangle meets the solid box: the separating-axis test of Akenine-Moeller (box
 // faces, the triangle's normal, and the nine edge cross products), exact up to double rounding.
 bool triangleOverlapsBox(const Triangle3& t, const Box3& box);
@@ -67,6 +71,15 @@ inline double pointBoxDistanceSquared(const Vec3& p, const Box3& b, Vec3* closes
 // cannot be further apart than the sets are). 0 where they overlap on every such axis or the
 // triangle is degenerate. The box's own axes are the caller's box-box bound.
 double triangleBoxBound(const Triangle3& t, const Box3& b);
+// The same with the triangle's axes computed once: unit normal and in-plane edge normals with the
+// triangle's extent along each (the normal's extent is one plane offset), for a triangle tested
+// against many boxes.
+struct TriangleAxes {
+  Vec3 axis[4];         // normal, then the edge normals; zero where degenerate
+  double lo[4], hi[4];  // the triangle's projection onto each
+  explicit TriangleAxes(const Triangle3& t);
+  double bound(const Box3& b) const;
+};
 // The plane part of it alone.
 inline double trianglePlaneBound(const Triangle3& t, const Box3& b) {
   const Vec3 n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);

@@ -15,13 +15,14 @@ DistanceResult DistanceQuery::query(double cutoff, double stopAt, double toleran
                                {breps_ ? &breps_->tree() : nullptr, 0.0}};
   const PairResult p = bestFirst(
       robot_.tree(), sets,
-      [&](uint32_t set, uint32_t t, uint32_t o) {
-        return set == 0 ? triangleBox(robot_.triangle(t), octree_->leaf(o)) : triangleFace(robot_.triangle(t), breps_->face(o));
+      [&](uint32_t set, uint32_t t, uint32_t o, double below) {
+        return set == 0 ? triangleBox(robot_.triangle(t), octree_->leaf(o), below)
+                        : triangleFace(robot_.triangle(t), breps_->face(o), below);
       },
       [&](uint32_t set, uint32_t t, const DistanceNode& node, double lb) {
         const Triangle3& tri = robot_.triangle(t);
         if (set == 1 && node.leaf()) return triangleFaceBound(tri, breps_->face(node.begin), lb);
-        return std::max(lb, triangleBoxBound(tri, set == 0 && node.leaf() ? octree_->leaf(node.begin) : node.box()));
+        return std::max(lb, robot_.axes(t).bound(set == 0 && node.leaf() ? octree_->leaf(node.begin) : node.box()));
       },
       cutoff, scratch_, r.counts, stopAt, tolerance);
   if (p.found) {

@@ -150,8 +150,8 @@ struct TraversalScratch {
 
 // The minimum reported distance between primitives of a and of the obstacle sets that is below
 // `bound` (exclusive), or found = false if there is none. All sets share one heap, so the
-// nearest set's pairs bound every other's. prim(set, i, j) returns the exact ClosestPair of
-// primitive i of a and primitive j of that set; leafBound(set, i, node, boxBound) a lower bound,
+// nearest set's pairs bound every other's. prim(set, i, j, below) returns the exact ClosestPair of
+// primitive i of a and primitive j of that set where it is below `below` (else distance +inf); leafBound(set, i, node, boxBound) a lower bound,
 // at least boxBound and cheaper than prim, of primitive i of a against everything in that set's
 // node (a leaf or not): pairs with a leaf of a are queued by it, which prunes the obstacle
 // hierarchy where a's boxes are loose (long thin triangles) and lets exact tests wait until
@@ -197,7 +197,7 @@ PairResult bestFirst(const Hierarchy& a, std::span<const ObstacleSet> sets, Prim
     const DistanceNode &x = a.nodes[e.a], &y = b.nodes[e.b];
     if (x.leaf() && y.leaf()) {
       ++counts.leafPairs;
-      const ClosestPair c = prim(e.set, x.begin, y.begin);
+      const ClosestPair c = prim(e.set, x.begin, y.begin, best + sets[e.set].offset);
       const double reported = std::max(0.0, c.distance - sets[e.set].offset);
       if (reported < best) {
         best = reported;

@@ -88,6 +88,8 @@ RobotHierarchy::RobotHierarchy(const RobotModel& robot, bool includeBase) : robo
   tree_ = Hierarchy::pack(build);
   vertices_.resize(local_.size());
   world_.resize(corner_.size());
+  axes_.assign(corner_.size(), TriangleAxes(Triangle3{}));
+  axesValid_.assign(corner_.size(), 0);
 }
 
 void RobotHierarchy::setPose(const std::vector<double>& q) {
@@ -101,6 +103,7 @@ void RobotHierarchy::setPose(const std::vector<double>& q) {
     n.setBox({t.v[0].cwiseMin(t.v[1]).cwiseMin(t.v[2]), t.v[0].cwiseMax(t.v[1]).cwiseMax(t.v[2])});
   }
   tree_.refit();
+  std::fill(axesValid_.begin(), axesValid_.end(), uint8_t(0));
 }
 
 }  // namespace hg

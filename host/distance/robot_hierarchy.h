@@ -27,6 +27,14 @@ class RobotHierarchy {
 
   const Hierarchy& tree() const { return tree_; }
   const Triangle3& triangle(uint32_t i) const { return world_[i]; }
+  // Triangle i's separating axes at the current pose, made on first use after setPose.
+  const TriangleAxes& axes(uint32_t i) const {
+    if (!axesValid_[i]) {
+      axes_[i] = TriangleAxes(world_[i]);
+      axesValid_[i] = 1;
+    }
+    return axes_[i];
+  }
   size_t triangleCount() const { return world_.size(); }
   uint32_t linkOf(uint32_t triangle) const { return link_[triangle]; }
   // Triangle i's vertex indices (shared vertices share an index: the mesh's connectivity).
@@ -41,6 +49,8 @@ class RobotHierarchy {
   std::vector<uint32_t> vertexLink_;
   std::vector<Eigen::Vector3d> vertices_;             // in the world, at the current pose
   std::vector<Triangle3> world_;
+  mutable std::vector<TriangleAxes> axes_;
+  mutable std::vector<uint8_t> axesValid_;
   Hierarchy tree_;
 };
 
