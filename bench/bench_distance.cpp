@@ -13,6 +13,7 @@
 
 #include "bench/bench_devices.h"
 #include "host/common/mask_ops.h"
+#include "host/distance/distance_batch.h"
 #include "host/distance/distance_query.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octree_update.h"
@@ -143,6 +144,19 @@ BENCHMARK(BM_Distance)->Name("distance/cutoff_0.5m_within_1mm")->Arg(4)->Unit(be
 BENCHMARK(BM_Distance)->Name("distance/exact_octree_only")->Arg(5)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Distance)->Name("distance/collision")->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Distance)->Name("distance/brute_force")->Arg(3)->Iterations(3)->Unit(benchmark::kMillisecond);
+
+// Batches of all 200 poses over the host's threads (the cut-off 0.5 m query): poses per second.
+void BM_DistanceBatch(benchmark::State& state) {
+  const DistanceRig& r = rig();
+  DistanceBatch batch(r.scene.robot, r.obstacleTree, r.breps, unsigned(state.range(0)));
+  std::vector<DistanceResult> out;
+  for (auto _ : state) {
+    batch.run(r.poses, out, 0.5);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["poses_per_s"] = benchmark::Counter(double(r.poses.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DistanceBatch)->Name("distance/batch_cutoff_0.5m/threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The static B-Reps alone, split by the paper's minimum-overlap rule (0) or SAH (1).
 void BM_StaticDistance(benchmark::State& state) {

@@ -28,12 +28,14 @@ target_link_libraries(hg_server PUBLIC hg_workcell hg_kernels hg_engine)
 # certified path segments (paper 000 section 2.3): what planners read the reconstruction through.
 add_library(hg_distance STATIC
   distance/brep_hierarchy.cpp
+  distance/distance_batch.cpp
   distance/distance_geometry.cpp
   distance/distance_query.cpp
   distance/octree_obstacles.cpp
   distance/path_certification.cpp
   distance/robot_hierarchy.cpp)
-target_link_libraries(hg_distance PUBLIC hg_server hg_workcell)
+find_package(Threads REQUIRED)
+target_link_libraries(hg_distance PUBLIC hg_server hg_workcell Threads::Threads)
 
 # The camera node: segmentation and the silhouette's pyramid, one frame graph a frame.
 add_library(hg_camera_node STATIC segment/camera_node.cpp)

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "engine/error.h"
+#include "host/distance/distance_batch.h"
 #include "host/distance/distance_query.h"
 #include "host/distance/path_certification.h"
 #include "kernels/octree/octree.h"
@@ -296,6 +297,25 @@ TEST(DistanceQuery, SelfFilterLeavesTheArmOutButSeesAPersonTouchingIt) {
     EXPECT_NEAR(obstacles->margin(), (kCell.hi - kCell.lo).norm() / 64, 1e-12);
     EXPECT_NEAR(dq.bruteForce().distance, r.distance, 1e-9);
   }
+}
+
+TEST(DistanceBatch, TwoThreadsGiveTheSequentialAnswers) {
+  std::mt19937 rng(12);
+  const RobotModel arm = defaultArm();
+  const HandTree t = randomTree(rng, 5);
+  auto octree = std::make_shared<OctreeObstacles>(t.view());
+  auto breps = std::make_shared<BrepHierarchy>(someBreps());
+  std::vector<std::vector<double>> poses;
+  for (int i = 0; i < 333; ++i) poses.push_back(randomPose(rng, arm));
+  DistanceBatch batch(arm, octree, breps, 2);
+  EXPECT_EQ(batch.threads(), 2u);
+  std::vector<DistanceResult> out;
+  batch.run(poses, out, 0.4);
+  ASSERT_EQ(out.size(), poses.size());
+  DistanceQuery one(arm, octree, breps);
+  for (size_t i = 0; i < poses.size(); ++i) EXPECT_EQ(out[i].distance, one.distance(poses[i], 0.4).distance) << i;
+  poses[200].pop_back();
+  EXPECT_THROW(batch.run(poses, out), InputError);
 }
 
 TEST(PathCertification, JointRadiiBoundEveryPointsDistanceFromItsAxis) {
