@@ -15,6 +15,7 @@
 #include "host/common/mask_ops.h"
 #include "host/distance/distance_batch.h"
 #include "host/distance/distance_query.h"
+#include "host/distance/fcl_peer.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/reconstruct/octree_update.h"
 #include "host/synth/renderer.h"
@@ -157,6 +158,17 @@ void BM_DistanceBatch(benchmark::State& state) {
   state.counters["poses_per_s"] = benchmark::Counter(double(r.poses.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DistanceBatch)->Name("distance/batch_cutoff_0.5m/threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// FCL 0.7, the peer (host/distance/fcl_peer.h): the links as OBBRSS meshes against an
+// fcl::OcTree of the same obstacle leaves and the B-Rep mesh. Seconds per pose: two iterations.
+void BM_FclDistance(benchmark::State& state) {
+  const DistanceRig& r = rig();
+  const FclPeer fcl(r.scene.robot, r.obstacleTree.get(), r.breps.get(), (r.scene.cell.hi.x() - r.scene.cell.lo.x()) / 512);
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(fcl.distance(r.poses[i++ % r.poses.size()]).distance);
+  state.counters["voxels"] = double(fcl.voxels());
+}
+BENCHMARK(BM_FclDistance)->Name("distance/fcl")->Iterations(2)->Unit(benchmark::kMillisecond);
 
 // The static B-Reps alone, split by the paper's minimum-overlap rule (0) or SAH (1).
 void BM_StaticDistance(benchmark::State& state) {

@@ -37,6 +37,11 @@ add_library(hg_distance STATIC
 find_package(Threads REQUIRED)
 target_link_libraries(hg_distance PUBLIC hg_server hg_workcell Threads::Threads)
 
+# FCL as the distance queries' peer (the CLI's and the benchmarks' comparison only).
+find_package(fcl REQUIRED)
+add_library(hg_distance_fcl STATIC distance/fcl_peer.cpp)
+target_link_libraries(hg_distance_fcl PUBLIC hg_distance fcl octomap)
+
 # The camera node: segmentation and the silhouette's pyramid, one frame graph a frame.
 add_library(hg_camera_node STATIC segment/camera_node.cpp)
 target_link_libraries(hg_camera_node PUBLIC hg_kernels hg_engine)
@@ -112,7 +117,7 @@ target_link_libraries(hg_cli_support PUBLIC hg_backends hg_io nlohmann_json::nlo
 
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(hg_host INTERFACE)
-target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
+target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_distance_fcl hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
   hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
 add_executable(hullgraph cli/main.cpp cli/distance_command.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp

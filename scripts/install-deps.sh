@@ -19,6 +19,8 @@ PACKAGES=(
   libopencv-contrib-dev
   # OctoMap .bt export of the reconstruction, and its tools to read it back
   liboctomap-dev octomap-tools
+  # FCL, the distance queries' peer in `hullgraph distance` and the benchmarks
+  libfcl-dev
   # libFuzzer (clang's runtime) for the fuzz targets' smoke run; util-linux's flock for tests
   clang libclang-rt-14-dev util-linux
 )

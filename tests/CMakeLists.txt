@@ -255,11 +255,11 @@ set_tests_properties(cli.reconstruct_node_budget PROPERTIES FIXTURES_REQUIRED sy
 # the tiny dataset with ground truth; a frame past the end is bad input.
 add_test(NAME cli.distance_segment COMMAND ${HG_EXPECT} 0
   "against brute force \\(12 poses\\): largest difference [-+.e0-9]+ m, hierarchical above brute force: 0" --
-  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SAFETY_DIR} --frame 79 --depth 8 --poses 200 --brute 12
+  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SAFETY_DIR} --frame 79 --depth 8 --poses 200 --brute 12 --fcl 0
   --report ${CMAKE_CURRENT_BINARY_DIR}/distance-segment.json --preview ${CMAKE_CURRENT_BINARY_DIR}/distance-segment.png)
 set_tests_properties(cli.distance_segment PROPERTIES FIXTURES_REQUIRED synth_safety LABELS "cli;safety")
-add_test(NAME cli.distance_gt COMMAND ${HG_EXPECT} 0 "trajectory: [0-9]+ of 2 segments certified" --
-  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 2 --depth 6 --silhouettes gt --poses 500 --brute 100
+add_test(NAME cli.distance_gt COMMAND ${HG_EXPECT} 0 "FCL \\(20 poses, [0-9]+ voxels built" --
+  $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 2 --depth 6 --silhouettes gt --poses 500 --brute 100 --fcl 20
   --report ${CMAKE_CURRENT_BINARY_DIR}/distance-gt.json)
 add_test(NAME cli.distance_bad_frame COMMAND ${HG_EXPECT} 2 "is past the dataset's last" --
   $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 3 --silhouettes gt)

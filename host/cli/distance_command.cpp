@@ -12,6 +12,7 @@
 #include "host/cli/progress.h"
 #include "host/cli/sequence_replay.h"
 #include "host/distance/distance_query.h"
+#include "host/distance/fcl_peer.h"
 #include "host/distance/path_certification.h"
 #include "host/io/png.h"
 #include "host/occlusion/occlusion_pipeline.h"
@@ -31,6 +32,8 @@ CLI::App* addDistanceCommand(CLI::App& app, DistanceArgs& a) {
   c->add_option("--poses", a.poses, "Random poses within the joint limits (besides the trajectory's)")
       ->check(CLI::Range(0u, 10000000u));
   c->add_option("--brute", a.brute, "Poses also checked by brute force over all leaf pairs (slow at depth 9)")
+      ->check(CLI::Range(0u, 10000000u));
+  c->add_option("--fcl", a.fcl, "Poses also queried with FCL 0.7 (OBBRSS links against an fcl::OcTree and the B-Rep mesh)")
       ->check(CLI::Range(0u, 10000000u));
   c->add_option("--lambda", a.lambda, "The speed heuristic's distance and the queries' cut-off (metres)")
       ->check(CLI::Range(1e-6, 100.0));
@@ -163,6 +166,14 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
   auto breps = std::make_shared<const BrepHierarchy>(d.obstacles(), SplitRule::MinOverlap);
   const double brepMs = msSince(t);
   auto brepsSah = std::make_shared<const BrepHierarchy>(d.obstacles(), SplitRule::Sah);
+  std::unique_ptr<FclPeer> fcl;
+  double fclBuildMs = 0;
+  if (a.fcl) {
+    t = Clock::now();
+    const Vec3 cellSize = d.scene.cell.hi - d.scene.cell.lo;
+    fcl = std::make_unique<FclPeer>(robot, octree.get(), breps.get(), cellSize.x() / double(1u << a.depth));
+    fclBuildMs = msSince(t);
+  }
   const ObstacleCounts& oc = octree->counts();
   std::printf("distance: %s, frame %u (t = %.2f s), %s silhouettes, depth %u, backend %s\n", dir.c_str(), frame,
               ds.joints[frame].time, a.silhouettes.c_str(), a.depth, a.backend.c_str());
@@ -196,6 +207,9 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
   std::vector<double> rebuildUs, exactUs, exactPositiveUs, cutUs, cutPositiveUs, collideUs, sahUs, bruteUs;
   std::vector<double> leafPairs, cutLeafPairs;
   double maxDisagreement = 0, worstOverTruth = -std::numeric_limits<double>::infinity();
+  std::vector<double> fclUs;
+  double fclBelow = 0, fclAbove = 0;
+  uint32_t fclDone = 0;
   uint32_t bruteDone = 0, notConservative = 0, overTruth = 0, dynamicNearest = 0, positive = 0;
   json perPose = json::array();
   ProgressBar bar("distance", poses.size());
@@ -242,6 +256,19 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
       pj["nearest"] = {{"robot_point", {exact.pair.a.x(), exact.pair.a.y(), exact.pair.a.z()}},
                        {"obstacle_point", {exact.pair.b.x(), exact.pair.b.y(), exact.pair.b.z()}},
                        {"link", dq.robot().linkOf(exact.robotTriangle)}};
+    if (fcl && fclDone < a.fcl) {
+      t = Clock::now();
+      const FclPeer::Result f = fcl->distance(q);
+      fclUs.push_back(usSince(t));
+      ++fclDone;
+      // Against the exact distance before the self-filter's margin comes off: FCL's voxels hold
+      // every obstacle leaf (a superset, up to a voxel diagonal nearer), so it may come out that
+      // much below, never above.
+      const double diff = std::max(0.0, f.distance) - exact.pair.distance;
+      fclBelow = std::max(fclBelow, -diff);
+      fclAbove = std::max(fclAbove, diff);
+      pj["fcl"] = f.distance;
+    }
     if (bruteDone < a.brute) {
       t = Clock::now();
       const DistanceResult brute = dq.bruteForce();
@@ -305,6 +332,12 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
   std::printf("  %-28s %10.1f %10.1f %12s\n", "exact, B-Reps split by SAH", percentile(sahUs, 0.5), percentile(sahUs, 0.99), "-");
   if (bruteDone)
     std::printf("  %-28s %10.0f %10.0f %12s\n", "brute force", percentile(bruteUs, 0.5), percentile(bruteUs, 0.99), "-");
+  if (fclDone)
+    std::printf("  %-28s %10.0f %10.0f %12s\n", "FCL 0.7 (OBBRSS vs OcTree)", percentile(fclUs, 0.5), percentile(fclUs, 0.99), "-");
+  if (fclDone)
+    std::printf("  FCL (%u poses, %zu voxels built in %.0f ms): up to %.4f m below hullgraph (its voxels are a superset), up "
+                "to %.4f m above\n",
+                fclDone, fcl->voxels(), fclBuildMs, fclBelow, fclAbove);
   std::printf("  against brute force (%u poses): largest difference %.3g m, hierarchical above brute force: %u\n", bruteDone,
               maxDisagreement, notConservative);
   if (!people.empty())
@@ -362,7 +395,9 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
         {"exact", timesJson(exactUs)},
         {"collision", timesJson(collideUs)},
         {"exact_sah", timesJson(sahUs)},
-        {"brute_force", timesJson(bruteUs)}}},
+        {"brute_force", timesJson(bruteUs)},
+        {"fcl", timesJson(fclUs)}}},
+      {"fcl", {{"poses", fclDone}, {"voxels", fcl ? fcl->voxels() : 0}, {"build_ms", fclBuildMs}, {"most_below", fclBelow}, {"most_above", fclAbove}}},
       {"brute_force", {{"poses", bruteDone}, {"max_difference", maxDisagreement}, {"above_brute_force", notConservative}}},
       {"people", {{"poses_above_truth", overTruth}, {"largest_excess", std::max(0.0, worstOverTruth)}}},
       {"trajectory",

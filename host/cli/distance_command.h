@@ -14,7 +14,7 @@ namespace hg {
 struct DistanceArgs {
   std::string dataset, backend = "cpu", report, preview, silhouettes = "segment";
   int frame = -1;
-  uint32_t poses = 200, brute = 20, depth = 9;
+  uint32_t poses = 200, brute = 20, fcl = 3, depth = 9;
   double lambda = 0.5, margin = -1, shadowReach = 0.2;
   bool noShadow = false;
   uint64_t seed = 1;
