@@ -203,18 +203,21 @@ TriangleAxes::TriangleAxes(const Triangle3& t) {
   const Vec3 e[3] = {t.v[1] - t.v[0], t.v[2] - t.v[1], t.v[0] - t.v[2]};
   const Vec3 n = e[0].cross(-e[2]);
   const double nn = n.norm();
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kAxes; ++k) {
     axis[k] = Vec3::Zero();
     lo[k] = hi[k] = 0;
   }
   if (!(nn > 0)) return;
   axis[0] = n / nn;
-  for (int i = 0; i < 3; ++i) {
-    const Vec3 u = e[i].cross(n);
+  auto unit = [](const Vec3& u) {
     const double un = u.norm();
-    if (un > 0) axis[i + 1] = u / un;
+    return un > 0 ? Vec3(u / un) : Vec3(Vec3::Zero());
+  };
+  for (int i = 0; i < 3; ++i) {
+    axis[1 + i] = unit(e[i].cross(n));
+    for (int a = 0; a < 3; ++a) axis[4 + 3 * i + a] = unit(e[i].cross(Vec3::Unit(a)));
   }
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kAxes; ++k) {
     const double p0 = axis[k].dot(t.v[0]), p1 = axis[k].dot(t.v[1]), p2 = axis[k].dot(t.v[2]);
     lo[k] = std::min({p0, p1, p2});
     hi[k] = std::max({p0, p1, p2});
@@ -224,7 +227,7 @@ TriangleAxes::TriangleAxes(const Triangle3& t) {
 double TriangleAxes::bound(const Box3& b) const {
   const Vec3 c = 0.5 * (b.lo + b.hi), h = 0.5 * (b.hi - b.lo);
   double gap = 0;
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kAxes; ++k) {
     const double pc = axis[k].dot(c), r = axis[k].cwiseAbs().dot(h);
     gap = std::max({gap, pc - r - hi[k], lo[k] - (pc + r)});
   }

@@ -71,12 +71,15 @@ inline double pointBoxDistanceSquared(const Vec3& p, const Box3& b, Vec3* closes
 // cannot be further apart than the sets are). 0 where they overlap on every such axis or the
 // triangle is degenerate. The box's own axes are the caller's box-box bound.
 double triangleBoxBound(const Triangle3& t, const Box3& b);
-// The same with the triangle's axes computed once: unit normal and in-plane edge normals with the
-// triangle's extent along each (the normal's extent is one plane offset), for a triangle tested
-// against many boxes.
+// The same over more axes, computed once for a triangle tested against many boxes: the normal,
+// the in-plane edge normals and the nine edge-by-box-axis crosses, with the triangle's extent
+// along each.
 struct TriangleAxes {
-  Vec3 axis[4];         // normal, then the edge normals; zero where degenerate
-  double lo[4], hi[4];  // the triangle's projection onto each
+  static constexpr int kAxes = 13;
+  // normal, the in-plane edge normals, then each edge crossed with x, y and z (the separating
+  // axes of edge-edge pairs with any axis-aligned box); zero where degenerate
+  Vec3 axis[kAxes];
+  double lo[kAxes], hi[kAxes];  // the triangle's projection onto each
   explicit TriangleAxes(const Triangle3& t);
   double bound(const Box3& b) const;
 };
