@@ -343,9 +343,10 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
   if (!people.empty())
     std::printf("  octree distance against the people's true geometry: above it on %u of %zu poses (largest excess %.4f m)\n", overTruth,
                 poses.size(), std::max(0.0, worstOverTruth));
-  std::printf("  trajectory: %u of %zu segments certified free (slowest speed %.2f), %u in contact, %u unresolved; %u "
-              "queries in %.0f ms\n",
-              certified, ds.joints.size() - 1, minSpeed, contacts, unresolved, certQueries, certMs);
+  char slowest[48] = "";
+  if (certified) std::snprintf(slowest, sizeof slowest, " (slowest speed %.2f)", minSpeed);
+  std::printf("  trajectory: %u of %zu segments certified free%s, %u in contact, %u unresolved; %u queries in %.0f ms\n",
+              certified, ds.joints.size() - 1, slowest, contacts, unresolved, certQueries, certMs);
   std::printf("  frame %u's own pose: d = %.4f m (%s), speed %.2f\n", frame, atFrame.distance, sourceName(atFrame.source),
               speedFactor(atFrame.distance, a.lambda));
   if (atFrame.source == DistanceSource::Dynamic) {
@@ -405,7 +406,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
         {"certified", certified},
         {"contact", contacts},
         {"unresolved", unresolved},
-        {"slowest_speed", minSpeed},
+        {"slowest_speed", certified ? json(minSpeed) : json(nullptr)},
         {"queries", certQueries},
         {"ms", certMs}}},
       {"frame_pose", {{"distance", atFrame.distance}, {"source", sourceName(atFrame.source)}}},
