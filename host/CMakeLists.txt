@@ -30,6 +30,7 @@ add_library(hg_distance STATIC
   distance/brep_hierarchy.cpp
   distance/distance_batch.cpp
   distance/distance_geometry.cpp
+  distance/distance_kernel_scene.cpp
   distance/distance_query.cpp
   distance/octree_obstacles.cpp
   distance/path_certification.cpp
@@ -99,6 +100,8 @@ target_link_libraries(hg_segment_eval PUBLIC hg_camera_node OpenCV::core OpenCV:
 # the object files nothing refers to).
 add_library(hg_conformance SHARED
   conformance/conformance.cpp
+  conformance/distance_cases.cpp
+  conformance/distance_scenes.cpp
   conformance/fault_injection.cpp
   conformance/octree_cases.cpp
   conformance/quadtree_cases.cpp
@@ -106,7 +109,7 @@ add_library(hg_conformance SHARED
   conformance/raster_scenes.cpp
   conformance/segment_cases.cpp
   conformance/util_cases.cpp)
-target_link_libraries(hg_conformance PUBLIC hg_camera_node hg_backends hg_workcell hg_kernels)
+target_link_libraries(hg_conformance PUBLIC hg_camera_node hg_distance hg_backends hg_workcell hg_kernels)
 
 # What the CLI shares between commands: argument helpers, progress bars, previews.
 add_library(hg_cli_support STATIC

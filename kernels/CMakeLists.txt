@@ -3,6 +3,7 @@ hg_kernel_family(NAME quadtree GLSL_KERNELS base reduce OPENCL)
 hg_kernel_family(NAME raster GLSL_KERNELS triangles OPENCL)
 hg_kernel_family(NAME segment GLSL_KERNELS bnn spatial abstain gain compensate event OPENCL)
 hg_kernel_family(NAME octree GLSL_KERNELS check scan emit robot OPENCL)
+hg_kernel_family(NAME distance GLSL_KERNELS poses OPENCL)
 
 get_property(blobs GLOBAL PROPERTY HG_KERNEL_BLOBS)
 add_custom_target(hg_kernel_blobs DEPENDS ${blobs})
@@ -22,7 +23,9 @@ add_library(hg_kernels SHARED
   segment/segment_passes.cpp
   octree/octree_ref.cpp
   octree/octree_fast.cpp
-  octree/octree_passes.cpp)
+  octree/octree_passes.cpp
+  distance/distance_ref.cpp
+  distance/distance_passes.cpp)
 add_dependencies(hg_kernels hg_kernel_blobs)
 target_include_directories(hg_kernels
   PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels

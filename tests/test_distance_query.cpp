@@ -8,6 +8,7 @@
 #include <random>
 
 #include "engine/error.h"
+#include "host/conformance/distance_scenes.h"
 #include "host/distance/distance_batch.h"
 #include "host/distance/distance_query.h"
 #include "host/distance/path_certification.h"
@@ -15,72 +16,6 @@
 
 namespace hg {
 namespace {
-
-const Box3 kCell{{-2, -2, 0}, {2, 2, 2.5}};
-
-// An octree in the kernels' layout, built by hand: leaf(d, x, y, z) says whether a node is a
-// leaf and with which state.
-struct HandTree {
-  std::vector<uint32_t> words;
-  uint32_t depth = 0;
-
-  using Decide = std::function<int(uint32_t d, uint32_t x, uint32_t y, uint32_t z)>;  // state, or -1: split
-  HandTree(uint32_t maxDepth, const Decide& decide) : depth(maxDepth) {
-    words.assign(HG_OCT_HEADER_WORDS, 0);
-    allocate(1);
-    fill(0, 0, 0, 0, 0, decide);
-  }
-  OctreeView view() const { return OctreeView(words, kCell, depth, depth); }
-
- private:
-  uint32_t allocate(uint32_t n) {
-    const uint32_t first = uint32_t((words.size() - HG_OCT_HEADER_WORDS) / HG_OCT_NODE_WORDS);
-    for (uint32_t i = 0; i < n; ++i) words.insert(words.end(), {0u, HG_OCT_UNKNOWN, HG_OCT_VOTES_NONE});
-    return first;
-  }
-  void set(uint32_t n, uint32_t child, uint32_t state) {
-    words[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * n + HG_OCT_N_CHILD] = child;
-    words[HG_OCT_HEADER_WORDS + HG_OCT_NODE_WORDS * n + HG_OCT_N_RESULT] = state;
-  }
-  void fill(uint32_t n, uint32_t d, uint32_t x, uint32_t y, uint32_t z, const Decide& decide) {
-    const int s = d == depth ? std::max(decide(d, x, y, z), 0) : decide(d, x, y, z);
-    if (s >= 0) {
-      set(n, 0, uint32_t(s));
-      return;
-    }
-    const uint32_t first = allocate(8);
-    set(n, first, HG_OCT_MIXED);
-    for (uint32_t i = 0; i < 8; ++i) fill(first + i, d + 1, 2 * x + (i & 1), 2 * y + ((i >> 1) & 1), 2 * z + (i >> 2), decide);
-  }
-};
-
-// Random trees: splits likelier near the top; leaves mostly free, like a workcell.
-HandTree randomTree(std::mt19937& rng, uint32_t depth) {
-  return HandTree(depth, [&](uint32_t d, uint32_t, uint32_t, uint32_t) {
-    std::uniform_real_distribution<double> u(0, 1);
-    if (d < depth && u(rng) < (d < 2 ? 0.95 : 0.45)) return -1;
-    const double r = u(rng);
-    return r < 0.93 ? int(HG_OCT_FREE) : r < 0.97 ? int(HG_OCT_OCCUPIED) : int(HG_OCT_UNKNOWN);
-  });
-}
-
-std::vector<double> randomPose(std::mt19937& rng, const RobotModel& robot) {
-  std::vector<double> q;
-  for (const DhJoint& j : robot.joints) q.push_back(std::uniform_real_distribution<double>(j.qMin, j.qMax)(rng));
-  return q;
-}
-
-std::vector<PolygonMesh> someBreps() {
-  std::vector<PolygonMesh> b = {makeBox("table", {0.6, -0.4, 0}, {1.4, 0.4, 0.75}),
-                                makeBox("shelf", {-1.6, 1.2, 0}, {-0.8, 1.6, 1.8}),
-                                makeBox("post", {-0.2, -1.5, 0}, {0.0, -1.3, 2.0})};
-  PolygonMesh sliver;  // a zero-area face and one of two vertices (skipped)
-  sliver.name = "sliver";
-  sliver.vertices = {{0.5, 0.9, 1.0}, {0.7, 0.9, 1.0}, {0.9, 0.9, 1.0}};
-  sliver.faces = {{0, 1, 2}, {0, 1}};
-  b.push_back(sliver);
-  return b;
-}
 
 void expectAgrees(DistanceQuery& dq, double lambda, int& near) {
   const DistanceResult brute = dq.bruteForce();
@@ -246,7 +181,7 @@ HandTree armTree(const RobotModel& arm, const std::vector<double>& q, uint32_t d
   std::vector<Triangle3> tris;
   for (const auto& t : m.triangles)
     tris.push_back({{m.vertices[t[0]].cast<double>(), m.vertices[t[1]].cast<double>(), m.vertices[t[2]].cast<double>()}});
-  const OctreeView geometry(std::span<const uint32_t>(), kCell, depth, depth);
+  const OctreeView geometry(std::span<const uint32_t>(), distanceSceneCell(), depth, depth);
   auto occupied = [&](const Box3& b) {
     for (const Triangle3& t : tris)
       if (triangleOverlapsBox(t, b)) return true;
@@ -294,7 +229,7 @@ TEST(DistanceQuery, SelfFilterLeavesTheArmOutButSeesAPersonTouchingIt) {
     const DistanceResult r = dq.distance(q);
     ASSERT_EQ(r.source, DistanceSource::Dynamic) << radius;
     EXPECT_LE(r.distance, obstacles->margin()) << radius;
-    EXPECT_NEAR(obstacles->margin(), (kCell.hi - kCell.lo).norm() / 64, 1e-12);
+    EXPECT_NEAR(obstacles->margin(), (distanceSceneCell().hi - distanceSceneCell().lo).norm() / 64, 1e-12);
     EXPECT_NEAR(dq.bruteForce().distance, r.distance, 1e-9);
   }
 }

@@ -18,8 +18,8 @@ uint32_t spread10(uint32_t v) {
   return v;
 }
 
-// Merges the nodes `level` pairwise, bottom-up, until one is left; returns it. An odd node out
-// moves up a level unchanged.
+}  // namespace
+
 uint32_t mergeBottomUp(BuildTree& h, std::vector<uint32_t> level) {
   while (level.size() > 1) {
     std::vector<uint32_t> up;
@@ -37,8 +37,6 @@ uint32_t mergeBottomUp(BuildTree& h, std::vector<uint32_t> level) {
   }
   return level.front();
 }
-
-}  // namespace
 
 uint32_t mortonCode(const Vec3& p, const Box3& b) {
   uint32_t code = 0;

@@ -40,6 +40,10 @@ class RobotHierarchy {
   // Triangle i's vertex indices (shared vertices share an index: the mesh's connectivity).
   const std::array<uint32_t, 3>& corners(uint32_t i) const { return corner_[i]; }
   size_t vertexCount() const { return local_.size(); }
+  // Vertex i in its link's frame, and that link.
+  const Eigen::Vector3d& localVertex(uint32_t i) const { return local_[i]; }
+  uint32_t vertexLink(uint32_t i) const { return vertexLink_[i]; }
+  const RobotModel& model() const { return *robot_; }
 
  private:
   const RobotModel* robot_;
@@ -57,5 +61,9 @@ class RobotHierarchy {
 // 30-bit Morton code of a point in box b (10 bits per axis), the classification of the
 // bottom-up builds.
 uint32_t mortonCode(const Vec3& p, const Box3& b);
+
+// Merges the nodes `level` of h pairwise, bottom-up, until one is left, and returns it (an odd
+// node out moves up a level unchanged).
+uint32_t mergeBottomUp(BuildTree& h, std::vector<uint32_t> level);
 
 }  // namespace hg

@@ -9,6 +9,7 @@
 //   HG_PARAM(decl)   a buffer parameter, `decl,` in C++ and OpenCL C (a global pointer there),
 //                    nothing in GLSL, where the kernel declares the buffer under that name
 //   HG_ARG(name)     the matching argument
+//   HG_UNROLL        before a loop of a small constant trip count that must be unrolled
 //   HG_CORE_BEGIN / HG_CORE_END   around a core's functions (namespace hg in C++)
 //   HG_GLSL          defined in GLSL, where each kernel declares only its own buffers: a core
 //                    guards functions that touch one kernel's buffers with that KERNEL_* define
@@ -25,9 +26,15 @@
 #define HG_I(x) static_cast<hg_int>(x)
 #define HG_F(x) static_cast<float>(x)
 #define HG_AS_FLOAT(u) std::bit_cast<float>(static_cast<hg_uint>(u))
+#define HG_AS_UINT(f) std::bit_cast<hg_uint>(static_cast<float>(f))
 #define HG_FLOORF(x) std::floor(x)
+#define HG_SQRTF(x) std::sqrt(static_cast<float>(x))
+#define HG_MINF(a, b) std::fmin(static_cast<float>(a), static_cast<float>(b))
+#define HG_MAXF(a, b) std::fmax(static_cast<float>(a), static_cast<float>(b))
+#define HG_ABSF(x) std::fabs(static_cast<float>(x))
 #define HG_POPCOUNT(x) static_cast<hg_uint>(std::popcount(static_cast<hg_uint>(x)))
 #define HG_PRECISE
+#define HG_UNROLL _Pragma("GCC unroll 16")
 #define HG_PARAM(decl) [[maybe_unused]] decl,
 #define HG_ARG(name) name,
 #define HG_CORE_BEGIN namespace hg {
@@ -39,9 +46,15 @@
 #define HG_I(x) ((hg_int)(x))
 #define HG_F(x) ((float)(x))
 #define HG_AS_FLOAT(u) as_float((uint)(u))
+#define HG_AS_UINT(f) as_uint((float)(f))
 #define HG_FLOORF(x) floor(x)
+#define HG_SQRTF(x) sqrt((float)(x))
+#define HG_MINF(a, b) fmin((float)(a), (float)(b))
+#define HG_MAXF(a, b) fmax((float)(a), (float)(b))
+#define HG_ABSF(x) fabs((float)(x))
 #define HG_POPCOUNT(x) popcount((uint)(x))
 #define HG_PRECISE
+#define HG_UNROLL __attribute__((opencl_unroll_hint))
 #define HG_PARAM(decl) global decl,
 #define HG_ARG(name) name,
 #define HG_CORE_BEGIN
@@ -53,9 +66,15 @@
 #define HG_I(x) int(x)
 #define HG_F(x) float(x)
 #define HG_AS_FLOAT(u) uintBitsToFloat(uint(u))
+#define HG_AS_UINT(f) floatBitsToUint(float(f))
 #define HG_FLOORF(x) floor(x)
+#define HG_SQRTF(x) sqrt(float(x))
+#define HG_MINF(a, b) min(float(a), float(b))
+#define HG_MAXF(a, b) max(float(a), float(b))
+#define HG_ABSF(x) abs(float(x))
 #define HG_POPCOUNT(x) uint(bitCount(uint(x)))
 #define HG_PRECISE precise
+#define HG_UNROLL [[unroll]]  // the kernel enables GL_EXT_control_flow_attributes
 #define HG_PARAM(decl)
 #define HG_ARG(name)
 #define HG_CORE_BEGIN
