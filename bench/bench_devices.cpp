@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
     hg::registerQuadtreeBenchmarks(k);
     hg::registerDispatchBenchmarks(k);
     hg::registerRasterBenchmarks(k);
+    hg::registerDistanceBenchmarks(k);
     hg::registerSegmentBenchmarks(k);
     if (k == hg::BackendKind::Cpu) {
       hg::registerQuadtreeBenchmarks(k, 1);

@@ -25,5 +25,6 @@ namespace hg {
 void registerQuadtreeBenchmarks(BackendKind kind, unsigned cpuThreads = 0);
 void registerDispatchBenchmarks(BackendKind kind);
 void registerRasterBenchmarks(BackendKind kind);
+void registerDistanceBenchmarks(BackendKind kind);
 void registerSegmentBenchmarks(BackendKind kind, unsigned cpuThreads = 0);
 }  // namespace hg

@@ -14,6 +14,7 @@
 #include "bench/bench_devices.h"
 #include "host/common/mask_ops.h"
 #include "host/distance/distance_batch.h"
+#include "host/distance/distance_kernel_scene.h"
 #include "host/distance/distance_query.h"
 #include "host/distance/fcl_peer.h"
 #include "host/occlusion/static_occlusion.h"
@@ -189,5 +190,57 @@ void BM_StaticDistance(benchmark::State& state) {
 BENCHMARK(BM_StaticDistance)->Name("distance/breps_min_overlap")->Arg(0)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StaticDistance)->Name("distance/breps_sah")->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The distance kernel family (kernels/distance/) on a device: the rig's 200 poses repeated to a
+// batch of 8192 per dispatch sequence, the cut-off 0.5 m (arg 0) or exact (arg 1), robot leaves
+// of range(1) triangles. Poses per second on the host's clock (upload, dispatches, download), and
+// how far the results fall below the host's exact query on the same poses.
+void BM_DistanceKernel(benchmark::State& state, BackendKind kind) {
+  Device* dev = bench::deviceOrSkip(kind, state);
+  if (!dev) return;
+  const DistanceRig& r = rig();
+  const float cutoff = state.range(0) == 0 ? 0.5f : 1e6f;
+  DistanceQuery query(r.scene.robot, r.obstacleTree, r.breps);
+  const DistanceKernelScene ks =
+      makeDistanceKernelScene(query.robot(), r.obstacleTree.get(), r.breps.get(), uint32_t(state.range(1)));
+  std::vector<std::vector<double>> batch;
+  for (size_t i = 0; i < 8192; ++i) batch.push_back(r.poses[i % r.poses.size()]);
+  const std::vector<float> packed = packPoses(batch);
+  DistanceBatchKernel kernel(*dev, ks.scene);
+  std::vector<DistanceKernelResult> out;
+  kernel.run(packed, cutoff, out);  // pipelines and buffers warm
+  for (auto _ : state) {
+    kernel.run(packed, cutoff, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  double worst = 0;
+  uint64_t cut = 0, pairs = 0;
+  for (size_t i = 0; i < r.poses.size(); ++i) {
+    const double exact = query.distance(r.poses[i], cutoff).distance;
+    worst = std::max(worst, exact - out[i].distance);
+    if (out[i].distance > exact + 1e-9) state.SkipWithError("a kernel distance above the exact one");
+    cut += out[i].cutShort() || out[i].loopsCut();
+    pairs += out[i].nodePairs();
+  }
+  state.counters["poses_per_s"] = benchmark::Counter(double(batch.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["below_exact_max_m"] = worst;
+  state.counters["slack_m"] = ks.scene.slack();
+  state.counters["cut_short"] = double(cut);
+  state.counters["node_pairs"] = double(pairs) / double(r.poses.size());
+}
+
 }  // namespace
+
+void registerDistanceBenchmarks(BackendKind k) {
+  const std::string n(backendName(k));
+  for (int exact : {0, 1})
+    for (int leaf : {1, 4})
+      benchmark::RegisterBenchmark(("distance_kernel/" + n + (exact ? "/exact" : "/cutoff_0.5m") + "/leaf" +
+                                    std::to_string(leaf) + "/8192_poses")
+                                       .c_str(),
+                                   BM_DistanceKernel, k)
+          ->Args({exact, leaf})
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+}
+
 }  // namespace hg
