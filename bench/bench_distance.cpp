@@ -213,18 +213,20 @@ void BM_DistanceKernel(benchmark::State& state, BackendKind kind) {
     benchmark::DoNotOptimize(out.data());
   }
   double worst = 0;
-  uint64_t cut = 0, pairs = 0;
+  uint64_t cut = 0, loops = 0, pairs = 0;
   for (size_t i = 0; i < r.poses.size(); ++i) {
     const double exact = query.distance(r.poses[i], cutoff).distance;
     worst = std::max(worst, exact - out[i].distance);
     if (out[i].distance > exact + 1e-9) state.SkipWithError("a kernel distance above the exact one");
-    cut += out[i].cutShort() || out[i].loopsCut();
+    cut += out[i].cutShort();
+    loops += out[i].loopsCut();
     pairs += out[i].nodePairs();
   }
   state.counters["poses_per_s"] = benchmark::Counter(double(batch.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["below_exact_max_m"] = worst;
   state.counters["slack_m"] = ks.scene.slack();
-  state.counters["cut_short"] = double(cut);
+  state.counters["cut_short"] = double(cut);  // of the rig's 200 poses: safe, loose
+  state.counters["loops_cut"] = double(loops);  // of the 200: the driver ended loops, 0 reported
   state.counters["node_pairs"] = double(pairs) / double(r.poses.size());
 }
 

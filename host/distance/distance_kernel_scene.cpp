@@ -19,7 +19,8 @@ double largestCoordinate(const DistanceNode& n) {
 
 DistanceKernelScene makeDistanceKernelScene(const RobotHierarchy& robot, const OctreeObstacles* octree,
                                             const BrepHierarchy* breps, uint32_t leafTriangles) {
-  if (leafTriangles == 0) throw InputError("distance kernel: a leaf needs at least one triangle");
+  if (leafTriangles == 0 || leafTriangles > HG_DIST_MAX_LEAF_TRIANGLES)
+    throw InputError("distance kernel: a robot leaf holds 1 to 4 triangles, not " + std::to_string(leafTriangles));
   DistanceKernelScene out;
   out.leafTriangles = leafTriangles;
   const RobotModel& model = robot.model();

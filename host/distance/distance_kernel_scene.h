@@ -25,7 +25,7 @@ struct DistanceKernelScene {
   ClosestPair closestPair(DistanceQuery& query, const std::vector<double>& q, const DistanceKernelResult& r) const;
 };
 
-// Either obstacle set may be null. leafTriangles >= 1.
+// Either obstacle set may be null. leafTriangles: 1 to HG_DIST_MAX_LEAF_TRIANGLES.
 DistanceKernelScene makeDistanceKernelScene(const RobotHierarchy& robot, const OctreeObstacles* octree,
                                             const BrepHierarchy* breps, uint32_t leafTriangles = 4);
 

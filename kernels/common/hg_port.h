@@ -29,8 +29,12 @@
 #define HG_AS_UINT(f) std::bit_cast<hg_uint>(static_cast<float>(f))
 #define HG_FLOORF(x) std::floor(x)
 #define HG_SQRTF(x) std::sqrt(static_cast<float>(x))
-#define HG_MINF(a, b) std::fmin(static_cast<float>(a), static_cast<float>(b))
-#define HG_MAXF(a, b) std::fmax(static_cast<float>(a), static_cast<float>(b))
+// Comparisons rather than std::fmin/fmax, which are library calls where NaN must be honoured:
+// no core feeds them a NaN.
+inline float hg_minf(float a, float b) { return b < a ? b : a; }
+inline float hg_maxf(float a, float b) { return a < b ? b : a; }
+#define HG_MINF(a, b) hg_minf(static_cast<float>(a), static_cast<float>(b))
+#define HG_MAXF(a, b) hg_maxf(static_cast<float>(a), static_cast<float>(b))
 #define HG_ABSF(x) std::fabs(static_cast<float>(x))
 #define HG_POPCOUNT(x) static_cast<hg_uint>(std::popcount(static_cast<hg_uint>(x)))
 #define HG_PRECISE

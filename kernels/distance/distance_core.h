@@ -14,6 +14,24 @@
   HG_PARAM(hg_uint* scratch)
 #define HG_DIST_BUFS_ARG HG_ARG(robot) HG_ARG(obst) HG_ARG(poses) HG_ARG(scratch)
 
+// Compare-exchange of entries i and j of bound array l (and its companion n): the larger first.
+#define HG_DIST_CX(l, n, i, j)     \
+  if (l[i] < l[j]) {               \
+    float tl_ = l[i];              \
+    l[i] = l[j];                   \
+    l[j] = tl_;                    \
+    hg_uint tn_ = n[i];            \
+    n[i] = n[j];                   \
+    n[j] = tn_;                    \
+  }
+// Batcher's odd-even merge network for 8 entries (19 exchanges, every index a constant).
+#define HG_DIST_SORT8(l, n)                                                                                  \
+  HG_DIST_CX(l, n, 0, 1) HG_DIST_CX(l, n, 2, 3) HG_DIST_CX(l, n, 4, 5) HG_DIST_CX(l, n, 6, 7)           \
+  HG_DIST_CX(l, n, 0, 2) HG_DIST_CX(l, n, 1, 3) HG_DIST_CX(l, n, 4, 6) HG_DIST_CX(l, n, 5, 7)           \
+  HG_DIST_CX(l, n, 1, 2) HG_DIST_CX(l, n, 5, 6) HG_DIST_CX(l, n, 0, 4) HG_DIST_CX(l, n, 1, 5)           \
+  HG_DIST_CX(l, n, 2, 6) HG_DIST_CX(l, n, 3, 7) HG_DIST_CX(l, n, 2, 4) HG_DIST_CX(l, n, 3, 5)           \
+  HG_DIST_CX(l, n, 1, 2) HG_DIST_CX(l, n, 3, 4) HG_DIST_CX(l, n, 5, 6)
+
 HG_CORE_BEGIN
 
 HG_FN float dsRobotF(HG_PARAM(const hg_uint* robot) hg_uint i) { return HG_AS_FLOAT(robot[i]); }
@@ -32,16 +50,19 @@ HG_FN void dsScratchPut(HG_PARAM(hg_uint* scratch) hg_uint at, DsVec v) {
   scratch[at + 2u] = HG_AS_UINT(v.z);
 }
 
-// Vertex v of the robot in the world, by its link's frame in the invocation's scratch at sb.
-HG_FN DsVec dsRobotVertex(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint sb,
+// Where an invocation's scratch regions start, relative to its base sb.
+HG_FN hg_uint dsBoxesAt(DistanceParams p) { return 12u * (p.dof + 1u); }
+HG_FN hg_uint dsVertsAt(DistanceParams p) { return dsBoxesAt(p) + 6u * p.robotNodes; }
+HG_FN hg_uint dsPlanesAt(DistanceParams p) { return dsVertsAt(p) + 3u * p.robotVertices; }
+
+// Robot vertex v in the world at the invocation's pose (after dsPlaceRobot).
+HG_FN DsVec dsWorldVertex(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint sb,
                           hg_uint v) {
-  hg_uint at = p.vertsOff + 4u * v;
-  DsVec l = dsV(HG_AS_FLOAT(robot[at]), HG_AS_FLOAT(robot[at + 1u]), HG_AS_FLOAT(robot[at + 2u]));
-  hg_uint f = sb + 12u * robot[at + 3u];
-  DsVec r0 = dsScratchV(HG_ARG(scratch) f), r1 = dsScratchV(HG_ARG(scratch) f + 4u),
-        r2 = dsScratchV(HG_ARG(scratch) f + 8u);
-  return dsV(dsDot(r0, l) + HG_AS_FLOAT(scratch[f + 3u]), dsDot(r1, l) + HG_AS_FLOAT(scratch[f + 7u]),
-             dsDot(r2, l) + HG_AS_FLOAT(scratch[f + 11u]));
+  return dsScratchV(HG_ARG(scratch) sb + dsVertsAt(p) + 3u * v);
+}
+HG_FN DsVec dsTriangleCorner(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint sb,
+                             hg_uint t, hg_uint k) {
+  return dsWorldVertex(HG_ARG(robot) HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t + k]);
 }
 
 // The link frames at pose `pose` (frame 0 = base), 3x4 row-major, into scratch at sb.
@@ -69,10 +90,30 @@ HG_FN void dsForwardKinematics(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint pose
   }
 }
 
-// Every robot node's box at the pose whose frames are in scratch at sb: leaves from their
-// triangles' vertices, inner nodes from their children (which come after them), last first.
-HG_FN void dsRefitRobot(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb) {
-  hg_uint boxes = sb + 12u * (p.dof + 1u);
+// The robot at the pose whose frames are in scratch: every vertex in the world, every
+// triangle's unit normal and offset (zero for a degenerate one), every node's box (leaves from
+// their triangles, inner nodes from their children, which come after them: last first).
+HG_FN void dsPlaceRobot(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb) {
+  for (hg_uint v = 0u; v < p.robotVertices; ++v) {
+    hg_uint at = p.vertsOff + 4u * v;
+    DsVec l = dsV(HG_AS_FLOAT(robot[at]), HG_AS_FLOAT(robot[at + 1u]), HG_AS_FLOAT(robot[at + 2u]));
+    hg_uint f = sb + 12u * robot[at + 3u];
+    DsVec w = dsV(dsDot(dsScratchV(HG_ARG(scratch) f), l) + HG_AS_FLOAT(scratch[f + 3u]),
+                  dsDot(dsScratchV(HG_ARG(scratch) f + 4u), l) + HG_AS_FLOAT(scratch[f + 7u]),
+                  dsDot(dsScratchV(HG_ARG(scratch) f + 8u), l) + HG_AS_FLOAT(scratch[f + 11u]));
+    dsScratchPut(HG_ARG(scratch) sb + dsVertsAt(p) + 3u * v, w);
+  }
+  for (hg_uint t = 0u; t < p.robotTriangles; ++t) {
+    DsVec a = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 0u);
+    DsVec n = dsCross(dsSub(dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 1u), a),
+                      dsSub(dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u), a));
+    float len = HG_SQRTF(dsDot(n, n));
+    n = len > 0.0f ? dsScale(n, 1.0f / len) : dsV(0.0f, 0.0f, 0.0f);
+    hg_uint at = sb + dsPlanesAt(p) + 4u * t;
+    dsScratchPut(HG_ARG(scratch) at, n);
+    scratch[at + 3u] = HG_AS_UINT(dsDot(n, a));
+  }
+  hg_uint boxes = sb + dsBoxesAt(p);
   for (hg_uint i = p.robotNodes; i > 0u; --i) {
     hg_uint n = i - 1u;
     hg_uint first = robot[p.nodesOff + 2u * n], info = robot[p.nodesOff + 2u * n + 1u];
@@ -80,7 +121,7 @@ HG_FN void dsRefitRobot(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb) {
     if ((info & HG_DIST_LEAF) != 0u) {
       for (hg_uint t = first; t < first + (info & HG_DIST_COUNT_MASK); ++t)
         HG_UNROLL for (hg_uint k = 0u; k < 3u; ++k) {
-          DsVec v = dsRobotVertex(HG_ARG(robot) HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t + k]);
+          DsVec v = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, k);
           lo = dsMin(lo, v);
           hi = dsMax(hi, v);
         }
@@ -95,19 +136,47 @@ HG_FN void dsRefitRobot(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb) {
   }
 }
 
+HG_FN float dsSquare(float x) { return x > 0.0f ? x * x : 0.0f; }
+
 HG_FN float dsNodeOffset(DistanceParams p, hg_uint o) {
   return p.octreeRoots != 0u && o < p.brepRoot ? p.octreeOffset : 0.0f;
 }
 
-// The lower bound of node pair (r, o) as reported: their boxes' distance less o's offset.
-HG_FN float dsPairBound(HG_PARAM(const hg_uint* obst) HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint boxes,
-                        hg_uint r, hg_uint o) {
-  float d2 = dsBoxBox2(dsScratchV(HG_ARG(scratch) boxes + 6u * r), dsScratchV(HG_ARG(scratch) boxes + 6u * r + 3u),
-                       dsObstLo(HG_ARG(obst) o), dsObstHi(HG_ARG(obst) o));
-  return HG_SQRTF(d2) - dsNodeOffset(p, o);
+// A lower bound of robot triangle t's distance from the box lo-hi: the larger of its own box's
+// distance from it and the box's distance from its plane (squared).
+HG_FN float dsTriangleBoxBound2(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p,
+                                hg_uint sb, hg_uint t, DsVec lo, DsVec hi) {
+  DsVec a = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 0u);
+  DsVec b = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 1u);
+  DsVec c = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u);
+  float boxes2 = dsBoxBox2(dsMin(a, dsMin(b, c)), dsMax(a, dsMax(b, c)), lo, hi);
+  hg_uint at = sb + dsPlanesAt(p) + 4u * t;
+  DsVec n = dsScratchV(HG_ARG(scratch) at);
+  DsVec ctr = dsScale(dsAdd(lo, hi), 0.5f), h = dsScale(dsSub(hi, lo), 0.5f);
+  float gap = HG_ABSF(dsDot(n, ctr) - HG_AS_FLOAT(scratch[at + 3u])) - dsDot(dsAbs(n), h);
+  return HG_MAXF(boxes2, dsSquare(gap));
 }
 
-HG_FN float dsSquare(float x) { return x > 0.0f ? x * x : 0.0f; }
+// The lower bound of node pair (r, o) as reported, less o's offset: their boxes' distance, and
+// for a robot leaf the least of its triangles' bounds against o's box.
+HG_FN float dsPairBound(HG_PARAM(const hg_uint* robot) HG_PARAM(const hg_uint* obst) HG_PARAM(hg_uint* scratch)
+                            DistanceParams p, hg_uint sb, hg_uint r, hg_uint o) {
+  hg_uint boxes = sb + dsBoxesAt(p);
+  DsVec lo = dsObstLo(HG_ARG(obst) o), hi = dsObstHi(HG_ARG(obst) o);
+  float d2 = dsBoxBox2(dsScratchV(HG_ARG(scratch) boxes + 6u * r), dsScratchV(HG_ARG(scratch) boxes + 6u * r + 3u),
+                       lo, hi);
+  hg_uint info = robot[p.nodesOff + 2u * r + 1u];
+  if ((info & HG_DIST_LEAF) != 0u) {
+    hg_uint first = robot[p.nodesOff + 2u * r];
+    float tri2 = 3.0e38f;
+    hg_uint count = info & HG_DIST_COUNT_MASK;
+    HG_UNROLL for (hg_uint k = 0u; k < HG_DIST_MAX_LEAF_TRIANGLES; ++k) {
+      if (k < count) tri2 = HG_MINF(tri2, dsTriangleBoxBound2(HG_ARG(robot) HG_ARG(scratch) p, sb, first + k, lo, hi));
+    }
+    d2 = HG_MAXF(d2, tri2);
+  }
+  return HG_SQRTF(d2) - dsNodeOffset(p, o);
+}
 
 // The exact distance of robot leaf r's triangles to obstacle leaf o, where below best (reported
 // space); updates best and the pair. Returns the work it cost (see dsPose).
@@ -123,13 +192,14 @@ HG_FN DsBest dsLeafPair(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb, hg_uint
   float off = dsNodeOffset(p, o);
   hg_uint oFirst = obst[8u * o + 6u], oInfo = obst[8u * o + 7u];
   DsVec lo = dsObstLo(HG_ARG(obst) o), hi = dsObstHi(HG_ARG(obst) o);
-  for (hg_uint t = rFirst; t < rFirst + rCount; ++t) {
-    best.work += HG_DIST_LANES;
-    DsVec a = dsRobotVertex(HG_ARG(robot) HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t]);
-    DsVec b = dsRobotVertex(HG_ARG(robot) HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t + 1u]);
-    DsVec c = dsRobotVertex(HG_ARG(robot) HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t + 2u]);
+  HG_UNROLL for (hg_uint k = 0u; k < HG_DIST_MAX_LEAF_TRIANGLES; ++k) {
+    if (k >= rCount) continue;
+    hg_uint t = rFirst + k;
     float bound2 = dsSquare(best.d + off);
-    if (dsBoxBox2(dsMin(a, dsMin(b, c)), dsMax(a, dsMax(b, c)), lo, hi) >= bound2) continue;
+    if (dsTriangleBoxBound2(HG_ARG(robot) HG_ARG(scratch) p, sb, t, lo, hi) >= bound2) continue;
+    DsVec a = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 0u);
+    DsVec b = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 1u);
+    DsVec c = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u);
     if ((oInfo & HG_DIST_BREP) == 0u) {
       float d2 = dsTriangleBox2(a, b, c, lo, hi, bound2);
       if (d2 < bound2) {
@@ -161,9 +231,9 @@ HG_FN DsBest dsLeafPair(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb, hg_uint
 //
 // Work and the budget. Mesa's llvmpipe (lavapipe) ends every loop of an invocation once 65535
 // loop iterations have run in all its loops together, shared by the SIMD lanes running in
-// lockstep, silently. So the fixed small loops are unrolled, the traversal counts its work (a
-// pop 1; a leaf triangle or a B-Rep triangle HG_DIST_LANES, since lanes run those loops one
-// after another), and with budget > 0 it stops once the work reaches it: the result is then the
+// lockstep, silently. So the small loops are unrolled (a robot leaf's triangles to
+// HG_DIST_MAX_LEAF_TRIANGLES), the traversal counts its work (a pop 1, a B-Rep triangle
+// HG_DIST_LANES, since lanes run that loop one after another), and with budget > 0 it stops once the work reaches it: the result is then the
 // least of the best found and every unexplored pair's lower bound (still never above the true
 // distance; HG_DIST_CUT_SHORT). A probe loop of probeLoops iterations at the end tells whether
 // the driver cut loops short anyway: then nothing computed can be trusted, and the result is 0
@@ -181,8 +251,8 @@ HG_FN void dsPose(HG_DIST_BUFS_PARAM HG_PARAM(hg_uint* res) DistanceParams p, hg
   hg_uint pairs = 0u, status = 0u;
   if (p.robotNodes > 0u && p.octreeRoots + p.brepRoots > 0u) {
     dsForwardKinematics(HG_DIST_BUFS_ARG p, pose, sb);
-    dsRefitRobot(HG_DIST_BUFS_ARG p, sb);
-    hg_uint boxes = sb + 12u * (p.dof + 1u);
+    dsPlaceRobot(HG_DIST_BUFS_ARG p, sb);
+    hg_uint boxes = sb + dsBoxesAt(p);
     // (robot node, obstacle node, bound bits) triples.
     hg_uint st[3 * HG_DIST_STACK];
     hg_uint sp = 0u;
@@ -191,7 +261,7 @@ HG_FN void dsPose(HG_DIST_BUFS_PARAM HG_PARAM(hg_uint* res) DistanceParams p, hg
       hg_uint o = root == 0u ? 0u : p.brepRoot;
       st[3u * sp] = 0u;
       st[3u * sp + 1u] = o;
-      st[3u * sp + 2u] = HG_AS_UINT(dsPairBound(HG_ARG(obst) HG_ARG(scratch) p, boxes, 0u, o));
+      st[3u * sp + 2u] = HG_AS_UINT(dsPairBound(HG_ARG(robot) HG_ARG(obst) HG_ARG(scratch) p, sb, 0u, o));
       ++pairs;
       ++sp;
     }
@@ -220,41 +290,35 @@ HG_FN void dsPose(HG_DIST_BUFS_PARAM HG_PARAM(hg_uint* res) DistanceParams p, hg
       }
       hg_uint first = splitRobot ? rFirst : oFirst;
       hg_uint count = splitRobot ? rInfo : oInfo;
-      // Every child whose bound beats the best goes on the stack; the nearest is swapped to the
-      // top, so that it is expanded next.
-      hg_uint top = sp;
-      float nearest = 3.0e38f;
+      // The children's bounds, sorted by a fixed network (farthest first), so the nearest goes on
+      // the stack last and is expanded next; absent children sort first with +inf.
+      hg_uint cn[HG_DIST_MAX_CHILDREN];
+      float cl[HG_DIST_MAX_CHILDREN];
       HG_UNROLL for (hg_uint i = 0u; i < HG_DIST_MAX_CHILDREN; ++i) {
+        cn[i] = first + i;
+        cl[i] = 3.0e38f;
         if (i < count) {
-          hg_uint c = first + i;
-          float lb = splitRobot ? dsPairBound(HG_ARG(obst) HG_ARG(scratch) p, boxes, c, o)
-                                : dsPairBound(HG_ARG(obst) HG_ARG(scratch) p, boxes, r, c);
+          cl[i] = splitRobot ? dsPairBound(HG_ARG(robot) HG_ARG(obst) HG_ARG(scratch) p, sb, first + i, o)
+                             : dsPairBound(HG_ARG(robot) HG_ARG(obst) HG_ARG(scratch) p, sb, r, first + i);
           ++pairs;
-          if (lb < best.d) {
-            if (sp == HG_DIST_STACK) {
-              lost = HG_MINF(lost, lb);
-            } else {
-              if (lb < nearest) {
-                nearest = lb;
-                top = sp;
-              }
-              st[3u * sp] = splitRobot ? c : r;
-              st[3u * sp + 1u] = splitRobot ? o : c;
-              st[3u * sp + 2u] = HG_AS_UINT(lb);
-              ++sp;
-            }
-          }
         }
       }
-      if (sp > 0u && top < sp - 1u) {
-        hg_uint last = 3u * (sp - 1u);
-        hg_uint t0 = st[3u * top], t1 = st[3u * top + 1u], t2 = st[3u * top + 2u];
-        st[3u * top] = st[last];
-        st[3u * top + 1u] = st[last + 1u];
-        st[3u * top + 2u] = st[last + 2u];
-        st[last] = t0;
-        st[last + 1u] = t1;
-        st[last + 2u] = t2;
+      if (count > 2u) {
+        HG_DIST_SORT8(cl, cn)
+      } else {
+        HG_DIST_CX(cl, cn, 0, 1)
+      }
+      HG_UNROLL for (hg_uint i = 0u; i < HG_DIST_MAX_CHILDREN; ++i) {
+        if (cl[i] < best.d) {
+          if (sp == HG_DIST_STACK) {
+            lost = HG_MINF(lost, cl[i]);
+          } else {
+            st[3u * sp] = splitRobot ? cn[i] : r;
+            st[3u * sp + 1u] = splitRobot ? o : cn[i];
+            st[3u * sp + 2u] = HG_AS_UINT(cl[i]);
+            ++sp;
+          }
+        }
       }
     }
     // Cut short: what is left on the stack bounds everything not explored.

@@ -19,7 +19,10 @@
 //    (octree, its distances reported less octreeOffset) and node brepRoot (B-Reps); a root with
 //    no obstacles is absent (octreeRoots / brepRoots 0).
 //  2 poses: poseCount x dof joint values (floats), pose-major
-//  3 scratch (words): HG_DIST_SCRATCH_WORDS(linkCount, robotNodes) per invocation of a dispatch
+//  3 scratch (words), HG_DIST_SCRATCH_WORDS(dof, nodes, vertices, triangles) per invocation of a
+//    dispatch: the link frames (12 floats each, frame 0 = base), the robot nodes' boxes (6 floats
+//    each), the vertices in the world (3 floats each), the triangles' unit normals and offsets
+//    (4 floats each), all at the invocation's pose
 //  4 results: HG_DIST_RESULT_WORDS per pose, at pose poseBase + invocation:
 //    [0] the distance (float bits): never above the true distance between the robot's mesh and
 //        the obstacles (octree boxes less octreeOffset, B-Rep triangles), rounded down by
@@ -39,6 +42,7 @@
 #define HG_DIST_STACK 96
 #define HG_DIST_MAX_DOF 8
 #define HG_DIST_MAX_CHILDREN 8u  // of an obstacle node
+#define HG_DIST_MAX_LEAF_TRIANGLES 4u  // of a robot leaf
 #define HG_DIST_LEAF 0x80000000u
 #define HG_DIST_BREP 0x40000000u
 #define HG_DIST_COUNT_MASK 0x3fffffffu
@@ -49,8 +53,8 @@
 #define HG_DIST_PAIRS_MASK 0x3fffffffu
 // The SIMD lanes whose inner loops a driver may run one after another (llvmpipe: 8 of 32 bits).
 #define HG_DIST_LANES 8u
-// Per invocation: the link frames (12 floats each, frame 0 = base) and six floats per robot node.
-#define HG_DIST_SCRATCH_WORDS(links, nodes) (12u * (links) + 6u * (nodes))
+#define HG_DIST_SCRATCH_WORDS(dof, nodes, vertices, triangles) \
+  (12u * ((dof) + 1u) + 6u * (nodes) + 3u * (vertices) + 4u * (triangles))
 
 HG_STRUCT(DistanceParams) {
   hg_uint poseBase;   // the dispatch's first pose
@@ -62,6 +66,8 @@ HG_STRUCT(DistanceParams) {
   hg_uint trisOff;
   hg_uint nodesOff;
   hg_uint robotNodes;  // 0: no robot geometry (every result is cutoff)
+  hg_uint robotVertices;
+  hg_uint robotTriangles;
   hg_uint octreeRoots;  // 1 when node 0 is the octree's root, else 0
   hg_uint brepRoots;    // 1 when node brepRoot is the B-Reps' root, else 0
   hg_uint brepRoot;
@@ -73,6 +79,9 @@ HG_STRUCT(DistanceParams) {
   hg_uint budget;      // work after which the traversal stops (0: none; see distance_core.h)
   hg_uint probeLoops;  // iterations of the probe loop (2): fewer run tells the driver cut loops
   hg_uint pad0;
+  hg_uint pad1;
+  hg_uint pad2;
+  hg_uint pad3;
 };
 
 #endif

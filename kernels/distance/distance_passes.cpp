@@ -39,9 +39,12 @@ DistanceScene packDistanceScene(const DistanceRobotData& robot, const DistanceOb
   for (size_t t = 0; t < robot.triangles.size(); ++t)
     for (uint32_t i : robot.triangles[t])
       if (i >= robot.vertices.size()) throw InputError("distance: triangle " + std::to_string(t) + " past the vertices");
-  for (size_t n = 0; n < robot.nodes.size(); ++n)
+  for (size_t n = 0; n < robot.nodes.size(); ++n) {
     checkTree("robot", n, robot.nodes[n][0], robot.nodes[n][1], robot.nodes.size(), robot.triangles.size(),
               HG_DIST_COUNT_MASK);
+    if ((robot.nodes[n][1] & HG_DIST_LEAF) && (robot.nodes[n][1] & HG_DIST_COUNT_MASK) > HG_DIST_MAX_LEAF_TRIANGLES)
+      throw InputError("distance: robot leaf " + std::to_string(n) + " holds more than 4 triangles");
+  }
   const size_t octreeEnd = obstacles.breps ? obstacles.brepRoot : obstacles.nodes.size();
   if (obstacles.breps && obstacles.brepRoot >= obstacles.nodes.size())
     throw InputError("distance: the B-Reps' root is past the nodes");
@@ -98,7 +101,9 @@ DistanceScene packDistanceScene(const DistanceRobotData& robot, const DistanceOb
   p.brepRoot = uint32_t(octreeEnd);
   p.octreeOffset = obstacles.octreeOffset;
   p.slack = float(8e-6 * extent);
-  p.scratchWords = HG_DIST_SCRATCH_WORDS(dof + 1, p.robotNodes);
+  p.robotVertices = uint32_t(robot.vertices.size());
+  p.robotTriangles = uint32_t(robot.triangles.size());
+  p.scratchWords = HG_DIST_SCRATCH_WORDS(dof, p.robotNodes, p.robotVertices, p.robotTriangles);
   p.budget = 0;
   p.probeLoops = 2;
   s.dof = dof;
@@ -156,17 +161,36 @@ std::vector<DistanceKernelResult> distanceReference(const DistanceScene& scene, 
 }
 
 uint32_t llvmpipeLoopBudget(const DistanceScene& scene) {
-  // The loops every pose runs before the traversal: the chain, the refit's nodes, their
-  // triangles or children, the roots; then the cut-short sweep of the stack and the probe.
-  uint64_t fixed = uint64_t(scene.dof) + 2 + HG_DIST_STACK + 8;
+  // The loops every pose runs before the traversal: the chain, the vertices, the planes, the
+  // refit's nodes and their triangles or children, the roots; then the cut-short sweep of the
+  // stack and the probe.
   const DistanceParams& p = scene.params;
+  uint64_t fixed = uint64_t(scene.dof) + p.robotVertices + p.robotTriangles + 2 + HG_DIST_STACK + 8;
   for (uint32_t n = 0; n < p.robotNodes; ++n) fixed += 1 + (scene.robot[p.nodesOff + 2 * n + 1] & HG_DIST_COUNT_MASK);
   constexpr uint64_t kLimit = 65535, kMargin = 512;
   return fixed + kMargin >= kLimit ? 1 : uint32_t((kLimit - kMargin - fixed) / 2);
 }
 
+namespace {
+
+// Every buffer stays within Vulkan's guaranteed storage buffer range (2^27 bytes; lavapipe
+// offers no more): the scratch bounds a dispatch's poses, the poses and results a graph run's.
+constexpr size_t kMaxBufferBytes = size_t(96) << 20;
+
+uint32_t chunkFor(const DistanceScene& scene, uint32_t wanted) {
+  const size_t perPose = size_t(scene.params.scratchWords) * 4 + 4;
+  const size_t fits = std::max<size_t>(HG_DIST_LOCAL_X, kMaxBufferBytes / perPose / HG_DIST_LOCAL_X * HG_DIST_LOCAL_X);
+  return uint32_t(std::min<size_t>(std::max<uint32_t>(HG_DIST_LOCAL_X, wanted), fits));
+}
+
+size_t maxRunPoses(const DistanceScene& scene) {
+  return kMaxBufferBytes / (4 * std::max<size_t>(std::max<size_t>(1, scene.dof), HG_DIST_RESULT_WORDS));
+}
+
+}  // namespace
+
 DistanceBatchKernel::DistanceBatchKernel(Device& device, const DistanceScene& scene, uint32_t chunk)
-    : device_(device), scene_(scene), chunk_(std::max<uint32_t>(HG_DIST_LOCAL_X, chunk)) {
+    : device_(device), scene_(scene), chunk_(chunkFor(scene, chunk)) {
   if (device.kind() == BackendKind::Vulkan && device.info().deviceName.find("llvmpipe") != std::string::npos)
     budget_ = llvmpipeLoopBudget(scene);
   robot_ = device.createBuffer({scene.robot.size() * 4, BufferUsage::DeviceLocal, "distance robot"});
@@ -236,13 +260,16 @@ void DistanceBatchKernel::run(std::span<const float> poses, float cutoff, std::v
   const uint32_t n = poseCountOf(scene_, poses);
   if (!(cutoff > 0)) throw InputError("distance: the cut-off must be positive");
   out.resize(n);
-  if (n == 0) return;
-  if (!graph_ || n > capacity_) rebuild(std::max<size_t>(n, capacity_ * 2));
-  poses_ = poses;
   cutoff_ = cutoff;
-  words_.resize(size_t(n) * HG_DIST_RESULT_WORDS);
-  graph_->execute();
-  for (uint32_t i = 0; i < n; ++i) out[i] = unpack(&words_[size_t(i) * HG_DIST_RESULT_WORDS]);
+  const size_t dof = std::max<size_t>(1, scene_.dof), most = maxRunPoses(scene_);
+  for (size_t begin = 0; begin < n; begin += most) {
+    const size_t count = std::min(most, n - begin);
+    if (!graph_ || count > capacity_) rebuild(std::min(most, std::max(count, capacity_ * 2)));
+    poses_ = poses.subspan(begin * dof, count * dof);
+    words_.resize(count * HG_DIST_RESULT_WORDS);
+    graph_->execute();
+    for (size_t i = 0; i < count; ++i) out[begin + i] = unpack(&words_[i * HG_DIST_RESULT_WORDS]);
+  }
 }
 
 }  // namespace hg
