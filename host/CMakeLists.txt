@@ -123,7 +123,7 @@ add_library(hg_host INTERFACE)
 target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_distance_fcl hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
   hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
-add_executable(hullgraph cli/main.cpp cli/distance_command.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
+add_executable(hullgraph cli/main.cpp cli/distance_command.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
   cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

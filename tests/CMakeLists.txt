@@ -263,6 +263,15 @@ set_tests_properties(cli.distance_segment PROPERTIES FIXTURES_REQUIRED synth_saf
 add_test(NAME cli.distance_gt COMMAND ${HG_EXPECT} 0 "FCL \\(20 poses, [0-9]+ voxels built" --
   $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 2 --depth 6 --silhouettes gt --poses 500 --brute 100 --fcl 20
   --report ${CMAKE_CURRENT_BINARY_DIR}/distance-gt.json)
+# The batched kernel family on both GPU backends through the command: never above the host's query.
+foreach(backend vulkan opencl)
+  add_test(NAME cli.distance_kernel_${backend} COMMAND ${HG_EXPECT} 0
+    "batched kernel on ${backend} .*: 103 poses, .* above it on 0; 0 cut short, 0 with loops ended" --
+    $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 2 --depth 6 --silhouettes gt --poses 100 --brute 0
+    --fcl 0 --backend ${backend})
+  set_tests_properties(cli.distance_kernel_${backend} PROPERTIES FIXTURES_REQUIRED synth_small LABELS "cli"
+    ENVIRONMENT "${HG_TEST_ENV}")
+endforeach()
 add_test(NAME cli.distance_bad_frame COMMAND ${HG_EXPECT} 2 "is past the dataset's last" --
   $<TARGET_FILE:hullgraph> distance --dataset ${HG_SYNTH_DIR} --frame 3 --silhouettes gt)
 set_tests_properties(cli.distance_gt cli.distance_bad_frame PROPERTIES FIXTURES_REQUIRED synth_small LABELS "cli"

@@ -1,4 +1,5 @@
 #include "host/cli/distance_command.h"
+#include "host/cli/distance_kernel_check.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -48,7 +49,7 @@ CLI::App* addDistanceCommand(CLI::App& app, DistanceArgs& a) {
                 "segment (the camera nodes, every frame up to --frame) or gt (the ground truth: one full update)")
       ->check(CLI::IsMember({"segment", "gt"}));
   c->add_option("--seed", a.seed, "Seed of the random poses");
-  c->add_option("--backend", a.backend, "Backend of the reconstruction: cpu, vulkan or opencl");
+  c->add_option("--backend", a.backend, "Backend of the reconstruction and of the batched distance kernel: cpu, vulkan or opencl");
   c->add_option("--preview", a.preview, "Write a PNG: camera 0's view at the frame, the closest pair of the frame's pose");
   c->add_option("--report", a.report, "Write a JSON report to FILE");
   return c;
@@ -205,7 +206,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
   DistanceQuery dynamic(robot, octree, nullptr);
   const std::vector<Capsule> people = d.scene.capsulesAt(frame);
   std::vector<double> rebuildUs, exactUs, exactPositiveUs, cutUs, cutPositiveUs, collideUs, sahUs, bruteUs;
-  std::vector<double> leafPairs, cutLeafPairs;
+  std::vector<double> leafPairs, cutLeafPairs, hostCut;
   double maxDisagreement = 0, worstOverTruth = -std::numeric_limits<double>::infinity();
   std::vector<double> fclUs;
   double fclBelow = 0, fclAbove = 0;
@@ -232,6 +233,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
     sahUs.push_back(usSince(t));
     exactUs.push_back(eUs);
     cutUs.push_back(cUs);
+    hostCut.push_back(cut.distance);
     leafPairs.push_back(double(exact.counts.leafPairs));
     cutLeafPairs.push_back(double(cut.counts.leafPairs));
     if (exact.distance > 0) {
@@ -316,6 +318,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
   }
   const double certMs = msSince(t);
 
+  const DistanceKernelCheck kernelCheck = checkDistanceKernel(*dev, dq, poses, hostCut, a.lambda);
   const DistanceResult atFrame = dq.distance(qSnap);
   std::printf("  %zu poses (%u random, %zu of the trajectory), %u with d > 0; nearest obstacle in the octree for %u\n",
               poses.size(), a.poses, poses.size() - firstTrajectory, positive, dynamicNearest);
@@ -340,6 +343,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
                 fclDone, fcl->voxels(), fclBuildMs, fclBelow, fclAbove);
   std::printf("  against brute force (%u poses): largest difference %.3g m, hierarchical above brute force: %u\n", bruteDone,
               maxDisagreement, notConservative);
+  printDistanceKernelCheck(kernelCheck, a.lambda);
   if (!people.empty())
     std::printf("  octree distance against the people's true geometry: above it on %u of %zu poses (largest excess %.4f m)\n", overTruth,
                 poses.size(), std::max(0.0, worstOverTruth));
@@ -399,6 +403,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
         {"brute_force", timesJson(bruteUs)},
         {"fcl", timesJson(fclUs)}}},
       {"fcl", {{"poses", fclDone}, {"voxels", fcl ? fcl->voxels() : 0}, {"build_ms", fclBuildMs}, {"most_below", fclBelow}, {"most_above", fclAbove}}},
+      {"kernel", distanceKernelCheckJson(kernelCheck)},
       {"brute_force", {{"poses", bruteDone}, {"max_difference", maxDisagreement}, {"above_brute_force", notConservative}}},
       {"people", {{"poses_above_truth", overTruth}, {"largest_excess", std::max(0.0, worstOverTruth)}}},
       {"trajectory",
@@ -412,7 +417,7 @@ int runDistance(const DistanceArgs& a, const BackendOptions& backendOptions, int
       {"frame_pose", {{"distance", atFrame.distance}, {"source", sourceName(atFrame.source)}}},
       {"poses", perPose}};
   writeReport(a.report, report);
-  return notConservative || overTruth ? 1 : 0;
+  return notConservative || overTruth || kernelCheck.above ? 1 : 0;
 }
 
 }  // namespace hg
