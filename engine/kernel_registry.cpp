@@ -36,4 +36,16 @@ std::vector<std::string> KernelRegistry::families() const {
   return {fams.begin(), fams.end()};
 }
 
+void runReference(const KernelDesc& k, std::array<uint32_t, 3> groups, std::span<const CpuBufferView> buffers,
+                  const void* params) {
+  CpuKernelArgs a;
+  a.groups = groups;
+  a.localSize = k.localSize;
+  a.groupBegin = 0;
+  a.groupEnd = groups[0] * groups[1] * groups[2];
+  a.buffers = buffers;
+  a.params = params;
+  k.cpuReference(a);
+}
+
 }  // namespace hg

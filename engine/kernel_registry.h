@@ -80,6 +80,12 @@ class KernelRegistry {
   std::map<std::string, KernelDesc, std::less<>> kernels_;
 };
 
+// Runs a kernel's CPU reference over a whole grid of `groups` workgroups on one thread: the
+// specification on host memory, for the families' host-side reference runs and the conformance
+// suite.
+void runReference(const KernelDesc& k, std::array<uint32_t, 3> groups, std::span<const CpuBufferView> buffers,
+                  const void* params);
+
 // Workgroups needed to cover `n` items with groups of `local`.
 constexpr uint32_t groupsFor(uint32_t n, uint32_t local) { return (n + local - 1) / local; }
 

@@ -22,14 +22,7 @@ void referenceDispatch(const KernelDesc& k, Groups groups, std::vector<std::vect
                        const void* params) {
   std::vector<CpuBufferView> views;
   for (auto* b : bufs) views.push_back({b->data(), b->size() * 4});
-  CpuKernelArgs a;
-  a.groups = groups;
-  a.localSize = k.localSize;
-  a.groupBegin = 0;
-  a.groupEnd = groups[0] * groups[1] * groups[2];
-  a.buffers = views;
-  a.params = params;
-  k.cpuReference(a);
+  runReference(k, groups, views, params);
 }
 
 std::string wordName(size_t i) { return "word " + std::to_string(i); }

@@ -192,35 +192,36 @@ HG_FN DsBest dsLeafPair(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb, hg_uint
   float off = dsNodeOffset(p, o);
   hg_uint oFirst = obst[8u * o + 6u], oInfo = obst[8u * o + 7u];
   DsVec lo = dsObstLo(HG_ARG(obst) o), hi = dsObstHi(HG_ARG(obst) o);
+  // No `continue` in the unrolled loops: some compilers do not unroll a loop that has one.
   HG_UNROLL for (hg_uint k = 0u; k < HG_DIST_MAX_LEAF_TRIANGLES; ++k) {
-    if (k >= rCount) continue;
     hg_uint t = rFirst + k;
     float bound2 = dsSquare(best.d + off);
-    if (dsTriangleBoxBound2(HG_ARG(robot) HG_ARG(scratch) p, sb, t, lo, hi) >= bound2) continue;
-    DsVec a = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 0u);
-    DsVec b = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 1u);
-    DsVec c = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u);
-    if ((oInfo & HG_DIST_BREP) == 0u) {
-      float d2 = dsTriangleBox2(a, b, c, lo, hi, bound2);
-      if (d2 < bound2) {
-        best.d = HG_SQRTF(d2) - off;
-        best.tri = t;
-        best.obst = o;
-      }
-      continue;
-    }
-    for (hg_uint u = oFirst; u < oFirst + (oInfo & HG_DIST_COUNT_MASK); ++u) {
-      best.work += HG_DIST_LANES;
-      hg_uint at = p.brepTrisOff + 9u * u;
-      DsVec d = dsV(HG_AS_FLOAT(obst[at]), HG_AS_FLOAT(obst[at + 1u]), HG_AS_FLOAT(obst[at + 2u]));
-      DsVec e = dsV(HG_AS_FLOAT(obst[at + 3u]), HG_AS_FLOAT(obst[at + 4u]), HG_AS_FLOAT(obst[at + 5u]));
-      DsVec f = dsV(HG_AS_FLOAT(obst[at + 6u]), HG_AS_FLOAT(obst[at + 7u]), HG_AS_FLOAT(obst[at + 8u]));
-      float d2 = dsTriangleTriangle2(a, b, c, d, e, f, bound2);
-      if (d2 < bound2) {
-        best.d = HG_SQRTF(d2);
-        bound2 = d2;
-        best.tri = t;
-        best.obst = HG_DIST_BREP | u;
+    if (k < rCount && dsTriangleBoxBound2(HG_ARG(robot) HG_ARG(scratch) p, sb, t, lo, hi) < bound2) {
+      DsVec a = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 0u);
+      DsVec b = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 1u);
+      DsVec c = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u);
+      if ((oInfo & HG_DIST_BREP) == 0u) {
+        float d2 = dsTriangleBox2(a, b, c, lo, hi, bound2);
+        if (d2 < bound2) {
+          best.d = HG_SQRTF(d2) - off;
+          best.tri = t;
+          best.obst = o;
+        }
+      } else {
+        for (hg_uint u = oFirst; u < oFirst + (oInfo & HG_DIST_COUNT_MASK); ++u) {
+          best.work += HG_DIST_LANES;
+          hg_uint at = p.brepTrisOff + 9u * u;
+          DsVec d = dsV(HG_AS_FLOAT(obst[at]), HG_AS_FLOAT(obst[at + 1u]), HG_AS_FLOAT(obst[at + 2u]));
+          DsVec e = dsV(HG_AS_FLOAT(obst[at + 3u]), HG_AS_FLOAT(obst[at + 4u]), HG_AS_FLOAT(obst[at + 5u]));
+          DsVec f = dsV(HG_AS_FLOAT(obst[at + 6u]), HG_AS_FLOAT(obst[at + 7u]), HG_AS_FLOAT(obst[at + 8u]));
+          float d2 = dsTriangleTriangle2(a, b, c, d, e, f, bound2);
+          if (d2 < bound2) {
+            best.d = HG_SQRTF(d2);
+            bound2 = d2;
+            best.tri = t;
+            best.obst = HG_DIST_BREP | u;
+          }
+        }
       }
     }
   }
@@ -257,13 +258,14 @@ HG_FN void dsPose(HG_DIST_BUFS_PARAM HG_PARAM(hg_uint* res) DistanceParams p, hg
     hg_uint st[3 * HG_DIST_STACK];
     hg_uint sp = 0u;
     HG_UNROLL for (hg_uint root = 0u; root < 2u; ++root) {
-      if ((root == 0u ? p.octreeRoots : p.brepRoots) == 0u) continue;
-      hg_uint o = root == 0u ? 0u : p.brepRoot;
-      st[3u * sp] = 0u;
-      st[3u * sp + 1u] = o;
-      st[3u * sp + 2u] = HG_AS_UINT(dsPairBound(HG_ARG(robot) HG_ARG(obst) HG_ARG(scratch) p, sb, 0u, o));
-      ++pairs;
-      ++sp;
+      if ((root == 0u ? p.octreeRoots : p.brepRoots) != 0u) {
+        hg_uint o = root == 0u ? 0u : p.brepRoot;
+        st[3u * sp] = 0u;
+        st[3u * sp + 1u] = o;
+        st[3u * sp + 2u] = HG_AS_UINT(dsPairBound(HG_ARG(robot) HG_ARG(obst) HG_ARG(scratch) p, sb, 0u, o));
+        ++pairs;
+        ++sp;
+      }
     }
     while (sp > 0u) {
       if (p.budget > 0u && best.work >= p.budget) {

@@ -169,8 +169,7 @@ HG_FN float dsTriangleTriangle2(DsVec a, DsVec b, DsVec c, DsVec d, DsVec e, DsV
     HG_UNROLL for (hg_uint j = 0u; j < 3u; ++j) {
       DsVec q0 = j == 0u ? d : (j == 1u ? e : f);
       DsVec q1 = j == 0u ? e : (j == 1u ? f : d);
-      if (dsSegmentBoxes2(p0, p1, q0, q1) >= best) continue;
-      best = HG_MINF(best, dsSegmentSegment2(p0, p1, q0, q1));
+      if (dsSegmentBoxes2(p0, p1, q0, q1) < best) best = HG_MINF(best, dsSegmentSegment2(p0, p1, q0, q1));
     }
   }
   return best;
@@ -222,8 +221,7 @@ HG_FN float dsTriangleBox2(DsVec a, DsVec b, DsVec c, DsVec lo, DsVec hi, float 
     DsVec q = dsCorner(lo, hi, k);
     // A corner no nearer the triangle's plane than the best so far cannot improve it.
     float hq = dsDot(n, dsSub(q, a));
-    if (nn > 0.0f && hq * hq >= best * nn) continue;
-    best = HG_MINF(best, dsPointTriangle2(q, a, b, c));
+    if (!(nn > 0.0f && hq * hq >= best * nn)) best = HG_MINF(best, dsPointTriangle2(q, a, b, c));
   }
   HG_UNROLL for (hg_uint i = 0u; i < 3u; ++i) {
     DsVec p0 = i == 0u ? a : (i == 1u ? b : c);
@@ -233,8 +231,7 @@ HG_FN float dsTriangleBox2(DsVec a, DsVec b, DsVec c, DsVec lo, DsVec hi, float 
       hg_uint ax = e / 4u, m = e % 4u;
       hg_uint bits = ((m & 1u) << ((ax + 1u) % 3u)) | (((m >> 1u) & 1u) << ((ax + 2u) % 3u));
       DsVec q0 = dsCorner(lo, hi, bits), q1 = dsCorner(lo, hi, bits | (1u << ax));
-      if (dsSegmentBoxes2(p0, p1, q0, q1) >= best) continue;
-      best = HG_MINF(best, dsSegmentSegment2(p0, p1, q0, q1));
+      if (dsSegmentBoxes2(p0, p1, q0, q1) < best) best = HG_MINF(best, dsSegmentSegment2(p0, p1, q0, q1));
     }
   }
   return best;

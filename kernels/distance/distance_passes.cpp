@@ -146,14 +146,7 @@ std::vector<DistanceKernelResult> distanceReference(const DistanceScene& scene, 
                                     {poseWords.data(), poseWords.size() * 4},
                                     {scratch.data(), scratch.size() * 4},
                                     {res.data(), res.size() * 4}};
-    CpuKernelArgs a;
-    a.groups = {groupsFor(p.poseCount, HG_DIST_LOCAL_X), 1, 1};
-    a.localSize = k.localSize;
-    a.groupBegin = 0;
-    a.groupEnd = a.groups[0];
-    a.buffers = views;
-    a.params = &p;
-    k.cpuReference(a);
+    runReference(k, {groupsFor(p.poseCount, HG_DIST_LOCAL_X), 1, 1}, views, &p);
   }
   std::vector<DistanceKernelResult> out(n);
   for (uint32_t i = 0; i < n; ++i) out[i] = unpack(&res[size_t(i) * HG_DIST_RESULT_WORDS]);
@@ -167,8 +160,11 @@ uint32_t llvmpipeLoopBudget(const DistanceScene& scene) {
   const DistanceParams& p = scene.params;
   uint64_t fixed = uint64_t(scene.dof) + p.robotVertices + p.robotTriangles + 2 + HG_DIST_STACK + 8;
   for (uint32_t n = 0; n < p.robotNodes; ++n) fixed += 1 + (scene.robot[p.nodesOff + 2 * n + 1] & HG_DIST_COUNT_MASK);
-  constexpr uint64_t kLimit = 65535, kMargin = 512;
-  return fixed + kMargin >= kLimit ? 1 : uint32_t((kLimit - kMargin - fixed) / 2);
+  // llvmpipe runs a workgroup as HG_DIST_LOCAL_X / HG_DIST_LANES SIMD groups one after another
+  // under one count: each group's fixed loops and traversal come off the same 65535.
+  constexpr uint64_t kLimit = 65535, kMargin = 512, kGroups = HG_DIST_LOCAL_X / HG_DIST_LANES;
+  if (kGroups * fixed + kMargin >= kLimit) return 1;
+  return uint32_t((kLimit - kMargin - kGroups * fixed) / (2 * kGroups));
 }
 
 namespace {

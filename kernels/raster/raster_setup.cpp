@@ -189,14 +189,7 @@ void rasterReference(const RasterSetup& s, std::vector<uint8_t>& mask, std::vect
       {const_cast<uint32_t*>(s.tileTriangles.data()), s.tileTriangles.size() * 4},
       {words.data(), words.size() * 4},
       {depth.data(), depth.size() * 4}};
-  CpuKernelArgs a;
-  a.groups = {groupsFor(p.maskWords, HG_RASTER_LOCAL_X), 1, 1};
-  a.localSize = k.localSize;
-  a.groupBegin = 0;
-  a.groupEnd = a.groups[0];
-  a.buffers = views;
-  a.params = &p;
-  k.cpuReference(a);
+  runReference(k, {groupsFor(p.maskWords, HG_RASTER_LOCAL_X), 1, 1}, views, &p);
   mask.resize(size_t(s.width) * s.height);
   std::memcpy(mask.data(), words.data(), mask.size());
 }
