@@ -4,6 +4,8 @@
 // and packing that refuses malformed scenes. The backends are compared in the conformance suite.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <limits>
 #include <random>
 
 #include "engine/error.h"
@@ -91,6 +93,72 @@ TEST(DistanceKernel, AWorkBudgetCutsTheTraversalShortButNeverReportsTooFar) {
     }
     EXPECT_GT(shortened, 0) << "budget " << budget;
   }
+}
+
+// A chain of inner nodes whose boxes span the cell, each with seven leaf boxes beside it: the
+// depth-first traversal descends the chain first and leaves seven pairs a level on its stack,
+// 140 in all, past its 96. What does not fit is never explored; its bound must still count.
+TEST(DistanceKernel, AFullStackStillReportsASafeDistance) {
+  const RobotModel arm = defaultArm();
+  RobotHierarchy robot(arm);
+  DistanceKernelScene ks = makeDistanceKernelScene(robot, nullptr, nullptr, 4);
+  DistanceObstacleData o;
+  o.octree = true;
+  constexpr uint32_t kLevels = 20;
+  o.nodes.resize(1 + 8 * kLevels);
+  std::vector<Box3> leaves;
+  for (uint32_t l = 0; l < kLevels; ++l) {
+    const uint32_t inner = l == 0 ? 0 : 1 + 8 * (l - 1), block = 1 + 8 * l;
+    o.nodes[inner] = {{-2, -2, 0}, {2, 2, 2.5}, block, 8};
+    for (uint32_t k = 0; k < 8; ++k) {
+      if (k == 0 && l + 1 < kLevels) continue;  // the next inner node
+      const Box3 b{{1.1 + 0.02 * l, -0.4 + 0.1 * k, 0.3 + 0.05 * l}, {1.12 + 0.02 * l, -0.38 + 0.1 * k, 0.32 + 0.05 * l}};
+      leaves.push_back(b);
+      DistanceObstacleNode n;
+      for (int i = 0; i < 3; ++i) {
+        n.lo[i] = DistanceNode::roundDown(b.lo[i]);
+        n.hi[i] = DistanceNode::roundUp(b.hi[i]);
+      }
+      n.info = HG_DIST_LEAF;
+      o.nodes[block + k] = n;
+    }
+  }
+  o.extent = 2.5;
+  DistanceRobotData r;  // the robot as makeDistanceKernelScene packed it, unpacked
+  ks.scene = packDistanceScene(
+      [&] {
+        const DistanceScene& s = ks.scene;
+        auto f = [&](uint32_t i) { return std::bit_cast<float>(s.robot[i]); };
+        for (uint32_t j = 0; j < s.dof; ++j)
+          r.joints.push_back({f(s.params.jointsOff + 5 * j), f(s.params.jointsOff + 5 * j + 1),
+                              f(s.params.jointsOff + 5 * j + 2), f(s.params.jointsOff + 5 * j + 3),
+                              f(s.params.jointsOff + 5 * j + 4)});
+        for (int k = 0; k < 12; ++k) r.base[k] = f(s.params.baseOff + k);
+        for (uint32_t v = 0; v < s.params.robotVertices; ++v)
+          r.vertices.push_back({f(s.params.vertsOff + 4 * v), f(s.params.vertsOff + 4 * v + 1),
+                                f(s.params.vertsOff + 4 * v + 2), s.robot[s.params.vertsOff + 4 * v + 3]});
+        for (uint32_t t = 0; t < s.params.robotTriangles; ++t)
+          r.triangles.push_back({s.robot[s.params.trisOff + 3 * t], s.robot[s.params.trisOff + 3 * t + 1],
+                                 s.robot[s.params.trisOff + 3 * t + 2]});
+        for (uint32_t n = 0; n < s.params.robotNodes; ++n)
+          r.nodes.push_back({s.robot[s.params.nodesOff + 2 * n], s.robot[s.params.nodesOff + 2 * n + 1]});
+        return r;
+      }(),
+      o);
+  std::mt19937 rng(5);
+  std::vector<std::vector<double>> qs;
+  for (int i = 0; i < 40; ++i) qs.push_back(randomPose(rng, arm));
+  const auto got = distanceReference(ks.scene, packPoses(qs), 1e6f);
+  int overflowed = 0;
+  for (size_t i = 0; i < qs.size(); ++i) {
+    robot.setPose(qs[i]);
+    double truth = std::numeric_limits<double>::infinity();
+    for (uint32_t t = 0; t < robot.triangleCount(); ++t)
+      for (const Box3& b : leaves) truth = std::min(truth, triangleBox(robot.triangle(t), b).distance);
+    EXPECT_LE(got[i].distance, truth + 1e-9) << "pose " << i;
+    overflowed += got[i].none() && got[i].distance < 1e6f;
+  }
+  EXPECT_GT(overflowed, 0);  // the stack did overflow, and the bound of what it dropped stood in
 }
 
 TEST(DistanceKernel, PackingRefusesMalformedScenes) {
