@@ -109,9 +109,21 @@ HG_FN void dsPlaceRobot(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb) {
                       dsSub(dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u), a));
     float len = HG_SQRTF(dsDot(n, n));
     n = len > 0.0f ? dsScale(n, 1.0f / len) : dsV(0.0f, 0.0f, 0.0f);
-    hg_uint at = sb + dsPlanesAt(p) + 4u * t;
+    hg_uint at = sb + dsPlanesAt(p) + HG_DIST_PLANE_WORDS * t;
     dsScratchPut(HG_ARG(scratch) at, n);
     scratch[at + 3u] = HG_AS_UINT(dsDot(n, a));
+    // Each edge's outward normal in the plane, and how far the triangle reaches along it (the
+    // edge's ends; the third vertex too, against rounding); zero axes bound nothing.
+    HG_UNROLL for (hg_uint i = 0u; i < 3u; ++i) {
+      DsVec v0 = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, i);
+      DsVec v1 = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, (i + 1u) % 3u);
+      DsVec v2 = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, (i + 2u) % 3u);
+      DsVec u = dsCross(dsSub(v1, v0), n);
+      float ul = HG_SQRTF(dsDot(u, u));
+      u = ul > 0.0f ? dsScale(u, 1.0f / ul) : dsV(0.0f, 0.0f, 0.0f);
+      dsScratchPut(HG_ARG(scratch) at + 4u + 4u * i, u);
+      scratch[at + 7u + 4u * i] = HG_AS_UINT(HG_MAXF(dsDot(u, v2), HG_MAXF(dsDot(u, v0), dsDot(u, v1))));
+    }
   }
   hg_uint boxes = sb + dsBoxesAt(p);
   for (hg_uint i = p.robotNodes; i > 0u; --i) {
@@ -142,18 +154,24 @@ HG_FN float dsNodeOffset(DistanceParams p, hg_uint o) {
   return p.octreeRoots != 0u && o < p.brepRoot ? p.octreeOffset : 0.0f;
 }
 
-// A lower bound of robot triangle t's distance from the box lo-hi: the larger of its own box's
-// distance from it and the box's distance from its plane (squared).
+// A lower bound of robot triangle t's distance from the box lo-hi (squared): the largest
+// separation of the two along the world axes (the triangle's own box), its plane's normal and its
+// three edges' outward normals in the plane (two sets' projections onto a unit axis are no
+// further apart than the sets).
 HG_FN float dsTriangleBoxBound2(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p,
                                 hg_uint sb, hg_uint t, DsVec lo, DsVec hi) {
   DsVec a = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 0u);
   DsVec b = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 1u);
   DsVec c = dsTriangleCorner(HG_ARG(robot) HG_ARG(scratch) p, sb, t, 2u);
   float boxes2 = dsBoxBox2(dsMin(a, dsMin(b, c)), dsMax(a, dsMax(b, c)), lo, hi);
-  hg_uint at = sb + dsPlanesAt(p) + 4u * t;
+  hg_uint at = sb + dsPlanesAt(p) + HG_DIST_PLANE_WORDS * t;
   DsVec n = dsScratchV(HG_ARG(scratch) at);
   DsVec ctr = dsScale(dsAdd(lo, hi), 0.5f), h = dsScale(dsSub(hi, lo), 0.5f);
   float gap = HG_ABSF(dsDot(n, ctr) - HG_AS_FLOAT(scratch[at + 3u])) - dsDot(dsAbs(n), h);
+  HG_UNROLL for (hg_uint i = 0u; i < 3u; ++i) {
+    DsVec u = dsScratchV(HG_ARG(scratch) at + 4u + 4u * i);
+    gap = HG_MAXF(gap, dsDot(u, ctr) - dsDot(dsAbs(u), h) - HG_AS_FLOAT(scratch[at + 7u + 4u * i]));
+  }
   return HG_MAXF(boxes2, dsSquare(gap));
 }
 

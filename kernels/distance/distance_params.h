@@ -21,8 +21,9 @@
 //  2 poses: poseCount x dof joint values (floats), pose-major
 //  3 scratch (words), HG_DIST_SCRATCH_WORDS(dof, nodes, vertices, triangles) per invocation of a
 //    dispatch: the link frames (12 floats each, frame 0 = base), the robot nodes' boxes (6 floats
-//    each), the vertices in the world (3 floats each), the triangles' unit normals and offsets
-//    (4 floats each), all at the invocation's pose
+//    each), the vertices in the world (3 floats each), per triangle its unit normal and offset
+//    and its edges' unit outward normals with the triangle's reach along each
+//    (HG_DIST_PLANE_WORDS floats), all at the invocation's pose
 //  4 results: HG_DIST_RESULT_WORDS per pose, at pose poseBase + invocation:
 //    [0] the distance (float bits): never above the true distance between the robot's mesh and
 //        the obstacles (octree boxes less octreeOffset, B-Rep triangles), rounded down by
@@ -53,8 +54,9 @@
 #define HG_DIST_PAIRS_MASK 0x3fffffffu
 // The SIMD lanes whose inner loops a driver may run one after another (llvmpipe: 8 of 32 bits).
 #define HG_DIST_LANES 8u
+#define HG_DIST_PLANE_WORDS 16u
 #define HG_DIST_SCRATCH_WORDS(dof, nodes, vertices, triangles) \
-  (12u * ((dof) + 1u) + 6u * (nodes) + 3u * (vertices) + 4u * (triangles))
+  (12u * ((dof) + 1u) + 6u * (nodes) + 3u * (vertices) + HG_DIST_PLANE_WORDS * (triangles))
 
 HG_STRUCT(DistanceParams) {
   hg_uint poseBase;   // the dispatch's first pose
