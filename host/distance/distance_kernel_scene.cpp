@@ -112,18 +112,6 @@ DistanceKernelScene makeDistanceKernelScene(const RobotHierarchy& robot, const O
   return out;
 }
 
-DistanceResult DistanceKernelScene::toHost(const DistanceKernelResult& r, float cutoff) const {
-  DistanceResult h;
-  h.distance = r.distance;
-  h.beyondCutoff = r.none() && r.distance >= cutoff;
-  h.counts.nodePairs = r.nodePairs();
-  if (r.none()) return h;
-  h.robotTriangle = r.robotTriangle;
-  h.source = r.brep() ? DistanceSource::Static : DistanceSource::Dynamic;
-  h.obstacle = r.obstacleIndex();
-  return h;
-}
-
 ClosestPair DistanceKernelScene::closestPair(DistanceQuery& query, const std::vector<double>& q,
                                              const DistanceKernelResult& r) const {
   query.setPose(q);

@@ -17,9 +17,6 @@ struct DistanceKernelScene {
   std::vector<uint32_t> brepFace;  // per B-Rep triangle of the kernel: its face
   uint32_t leafTriangles = 0;
 
-  // A kernel result in the host's terms (distance, source, primitive indices; no closest points:
-  // closestPair() recomputes them). `query` is the one the scene was made from.
-  DistanceResult toHost(const DistanceKernelResult& r, float cutoff) const;
   // The exact pair of a result at pose q (double, the host's primitives): what the reported
   // distance must not exceed by more than the float rounding. Requires !r.none().
   ClosestPair closestPair(DistanceQuery& query, const std::vector<double>& q, const DistanceKernelResult& r) const;

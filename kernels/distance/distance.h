@@ -103,7 +103,8 @@ uint32_t llvmpipeLoopBudget(const DistanceScene& scene);
 // buffers are uploaded once.
 class DistanceBatchKernel {
  public:
-  // On llvmpipe the traversal runs under llvmpipeLoopBudget(scene), elsewhere without a budget.
+  // `scene` must outlive the kernel (it is read on every run). On llvmpipe the traversal runs
+  // under llvmpipeLoopBudget(scene), elsewhere without a budget.
   DistanceBatchKernel(Device& device, const DistanceScene& scene, uint32_t chunk = 8192);
   ~DistanceBatchKernel();
   // cutoff in metres (> 0). Throws InputError for a pose count that is not a multiple of dof.

@@ -56,13 +56,12 @@ HG_FN hg_uint dsVertsAt(DistanceParams p) { return dsBoxesAt(p) + 6u * p.robotNo
 HG_FN hg_uint dsPlanesAt(DistanceParams p) { return dsVertsAt(p) + 3u * p.robotVertices; }
 
 // Robot vertex v in the world at the invocation's pose (after dsPlaceRobot).
-HG_FN DsVec dsWorldVertex(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint sb,
-                          hg_uint v) {
+HG_FN DsVec dsWorldVertex(HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint sb, hg_uint v) {
   return dsScratchV(HG_ARG(scratch) sb + dsVertsAt(p) + 3u * v);
 }
 HG_FN DsVec dsTriangleCorner(HG_PARAM(const hg_uint* robot) HG_PARAM(hg_uint* scratch) DistanceParams p, hg_uint sb,
                              hg_uint t, hg_uint k) {
-  return dsWorldVertex(HG_ARG(robot) HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t + k]);
+  return dsWorldVertex(HG_ARG(scratch) p, sb, robot[p.trisOff + 3u * t + k]);
 }
 
 // The link frames at pose `pose` (frame 0 = base), 3x4 row-major, into scratch at sb.
@@ -196,8 +195,8 @@ HG_FN float dsPairBound(HG_PARAM(const hg_uint* robot) HG_PARAM(const hg_uint* o
   return HG_SQRTF(d2) - dsNodeOffset(p, o);
 }
 
-// The exact distance of robot leaf r's triangles to obstacle leaf o, where below best (reported
-// space); updates best and the pair. Returns the work it cost (see dsPose).
+// The exact distance of a robot leaf's triangles to obstacle leaf o, where below best (reported
+// space): best with its distance, pair and work (see dsPose) updated.
 HG_STRUCT(DsBest) {
   float d;
   hg_uint tri;
@@ -252,8 +251,8 @@ HG_FN DsBest dsLeafPair(HG_DIST_BUFS_PARAM DistanceParams p, hg_uint sb, hg_uint
 // loop iterations have run in all its loops together, shared by the SIMD lanes running in
 // lockstep, silently. So the small loops are unrolled (a robot leaf's triangles to
 // HG_DIST_MAX_LEAF_TRIANGLES), the traversal counts its work (a pop 1, a B-Rep triangle
-// HG_DIST_LANES, since lanes run that loop one after another), and with budget > 0 it stops once the work reaches it: the result is then the
-// least of the best found and every unexplored pair's lower bound (still never above the true
+// HG_DIST_LANES, since lanes run that loop one after another), and with budget > 0 it stops
+// once the work reaches it: the result is then the least of the best found and every unexplored pair's lower bound (still never above the true
 // distance; HG_DIST_CUT_SHORT). A probe loop of probeLoops iterations at the end tells whether
 // the driver cut loops short anyway: then nothing computed can be trusted, and the result is 0
 // (HG_DIST_LOOPS_CUT): safe, and flagged.

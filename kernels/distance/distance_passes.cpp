@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstring>
 #include <string>
 
 #include "distance/distance.h"
@@ -132,20 +131,18 @@ std::vector<DistanceKernelResult> distanceReference(const DistanceScene& scene, 
   const uint32_t n = poseCountOf(scene, poses);
   const KernelDesc& k = KernelRegistry::global().get("distance.poses");
   constexpr uint32_t kChunk = 1024;
-  std::vector<uint32_t> poseWords(poses.size() + 1), scratch(size_t(kChunk) * scene.params.scratchWords + 1),
+  std::vector<uint32_t> scratch(size_t(kChunk) * scene.params.scratchWords + 1),
       res(size_t(n) * HG_DIST_RESULT_WORDS + 1);
-  std::memcpy(poseWords.data(), poses.data(), poses.size() * 4);
-  std::vector<uint32_t> robot = scene.robot, obst = scene.obstacles;
+  // The reference only reads these three (views are mutable for the kernels that write).
+  auto view = [](const auto& v) {
+    return CpuBufferView{const_cast<void*>(static_cast<const void*>(v.data())), v.size() * 4};
+  };
   for (uint32_t base = 0; base < n; base += kChunk) {
     DistanceParams p = scene.params;
     p.poseBase = base;
     p.poseCount = std::min(kChunk, n - base);
     p.cutoff = cutoff;
-    const CpuBufferView views[5] = {{robot.data(), robot.size() * 4},
-                                    {obst.data(), obst.size() * 4},
-                                    {poseWords.data(), poseWords.size() * 4},
-                                    {scratch.data(), scratch.size() * 4},
-                                    {res.data(), res.size() * 4}};
+    const CpuBufferView views[5] = {view(scene.robot), view(scene.obstacles), view(poses), view(scratch), view(res)};
     runReference(k, {groupsFor(p.poseCount, HG_DIST_LOCAL_X), 1, 1}, views, &p);
   }
   std::vector<DistanceKernelResult> out(n);
