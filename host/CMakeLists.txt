@@ -67,7 +67,8 @@ add_library(hg_io STATIC
   io/camera_yaml.cpp
   io/contact_sheet.cpp
   io/json_file.cpp
-  io/png.cpp)
+  io/png.cpp
+  io/time_plot.cpp)
 target_link_libraries(hg_io PUBLIC hg_workcell nlohmann_json::nlohmann_json PNG::PNG
   OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 
@@ -95,6 +96,32 @@ target_link_libraries(hg_synth PUBLIC hg_evaluation hg_io hg_occlusion_tools emb
 add_library(hg_segment_eval STATIC segment/segment_eval.cpp)
 target_link_libraries(hg_segment_eval PUBLIC hg_camera_node OpenCV::core OpenCV::imgproc OpenCV::video OpenCV::bgsegm)
 
+# Path planning (paper 000 section 2.3): the blackboard, its agents (OMPL's PRM and RRT-Connect,
+# our spline agent), path annotation and choice, the execution agent and the simulated controller.
+# Only libompl itself: the package's OMPL_LIBRARIES also names Boost's development libraries,
+# which libompl already links at run time.
+find_package(ompl REQUIRED)
+find_library(HG_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} REQUIRED)
+add_library(hg_planning STATIC
+  planning/blackboard.cpp
+  planning/execution_agent.cpp
+  planning/ompl_agents.cpp
+  planning/path_annotation.cpp
+  planning/path_timing.cpp
+  planning/planning_world.cpp
+  planning/robot_controller.cpp
+  planning/separation.cpp
+  planning/spline_agent.cpp)
+target_include_directories(hg_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(hg_planning PUBLIC hg_distance PRIVATE ${HG_OMPL_LIBRARY})
+
+# The whole system in a closed loop: renderer -> perception -> planning -> controller -> renderer,
+# judged against the scene's ground truth.
+add_library(hg_loop STATIC
+  loop/closed_loop.cpp
+  loop/ground_truth_separation.cpp)
+target_link_libraries(hg_loop PUBLIC hg_planning hg_synth hg_camera_node hg_server hg_occlusion_tools)
+
 # The backend conformance harness.
 # Shared, so that every family's self-registering cases are linked (a static archive would drop
 # the object files nothing refers to).
@@ -121,9 +148,9 @@ target_link_libraries(hg_cli_support PUBLIC hg_backends hg_io nlohmann_json::nlo
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(hg_host INTERFACE)
 target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_distance_fcl hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
-  hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
+  hg_planning hg_loop hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
 add_executable(hullgraph cli/main.cpp cli/distance_command.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
-  cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
+  cli/run_command.cpp cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

@@ -21,6 +21,8 @@ PACKAGES=(
   liboctomap-dev octomap-tools
   # FCL, the distance queries' peer in `hullgraph distance` and the benchmarks
   libfcl-dev
+  # OMPL: the blackboard's PRM and RRT-Connect agents
+  libompl-dev
   # libFuzzer (clang's runtime) for the fuzz targets' smoke run; util-linux's flock for tests
   clang libclang-rt-14-dev util-linux
 )

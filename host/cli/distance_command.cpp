@@ -16,6 +16,7 @@
 #include "host/distance/fcl_peer.h"
 #include "host/distance/path_certification.h"
 #include "host/io/png.h"
+#include "host/loop/ground_truth_separation.h"
 #include "host/occlusion/occlusion_pipeline.h"
 #include "host/synth/capsule.h"
 
@@ -70,18 +71,6 @@ double percentile(std::vector<double> v, double p) {
 json timesJson(const std::vector<double>& us) {
   return {{"count", us.size()}, {"median_us", percentile(us, 0.5)}, {"p99_us", percentile(us, 0.99)},
           {"max_us", us.empty() ? 0.0 : *std::max_element(us.begin(), us.end())}};
-}
-
-// The exact distance from the robot's movable links at its hierarchy's pose to the people's
-// capsules (segment-triangle distance less the radius).
-double trueCapsuleDistance(const RobotHierarchy& robot, const std::vector<Capsule>& capsules) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Capsule& c : capsules) {
-    const Triangle3 seg{{c.a, c.b, c.b}};
-    for (uint32_t t = 0; t < robot.triangleCount(); ++t)
-      best = std::min(best, std::max(0.0, triangleTriangle(robot.triangle(t), seg).distance - c.radius));
-  }
-  return best;
 }
 
 const char* sourceName(DistanceSource s) {

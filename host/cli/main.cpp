@@ -18,6 +18,7 @@
 #include "host/cli/cli_common.h"
 #include "host/cli/occlusion_command.h"
 #include "host/cli/distance_command.h"
+#include "host/cli/run_command.h"
 #include "host/cli/reconstruct_command.h"
 #include "host/cli/segment_command.h"
 #include "host/cli/synth_command.h"
@@ -277,6 +278,8 @@ int run(int argc, char** argv) {
   auto* reconstructCmd = addReconstructCommand(app, reconstructArgs);
   DistanceArgs distanceArgs;
   auto* distanceCmd = addDistanceCommand(app, distanceArgs);
+  RunArgs runArgs;
+  auto* runCmd = addRunCommand(app, runArgs);
 
   // CLI11 reports a mistyped subcommand as "A subcommand is required"; name it instead.
   for (int i = 1; i < argc; ++i) {
@@ -316,6 +319,7 @@ int run(int argc, char** argv) {
   if (*segmentCmd) return runSegment(segmentArgs, g.backend);
   if (*reconstructCmd) return runReconstruct(reconstructArgs, g.backend, g.threads);
   if (*distanceCmd) return runDistance(distanceArgs, g.backend, g.threads);
+  if (*runCmd) return runClosedLoop(runArgs, g.backend, g.threads);
   return 2;
 }
 

@@ -100,7 +100,12 @@ class RobotSolid {
 // costs four reads.
 class ArmShadow {
  public:
-  ArmShadow(const std::vector<Camera>& cameras, const std::vector<std::vector<uint8_t>>& masks) : cameras_(cameras) {
+  ArmShadow(const std::vector<Camera>& cameras, const std::vector<std::vector<uint8_t>>& masks,
+            const StaticOcclusion* statics)
+      : cameras_(cameras), statics_(statics) {
+    if (statics && statics->cameraCount() != cameras.size())
+      throw InputError("self-filter: a static occlusion octree for " + std::to_string(statics->cameraCount()) +
+                       " cameras, not " + std::to_string(cameras.size()));
     if (cameras.size() != masks.size())
       throw InputError("self-filter: " + std::to_string(masks.size()) + " robot masks for " +
                        std::to_string(cameras.size()) + " cameras");
@@ -121,12 +126,14 @@ class ArmShadow {
     }
   }
 
-  // Whether every camera with b in view has a robot pixel where the server's check of b looks
-  // (the quadtree cells over b's footprint, the bounding rectangle of its corners' projections),
-  // and some camera has b in view: then no camera could judge all of b past the arm. A corner
-  // behind a camera makes b count as seen (kept).
+  // Whether every camera with all of b in view has a robot pixel where the server's check of b
+  // looks (the quadtree cells over b's footprint, the bounding rectangle of its corners'
+  // projections), and some camera has: then no camera could judge all of b past the arm (one
+  // with b partly out of view cannot judge it at all). A corner behind a camera makes b count as
+  // seen (kept).
   bool hides(const Box3& b) const {
     bool seen = false;
+    const uint32_t behindStatics = statics_ ? statics_->partialIn(b) : 0;
     for (size_t c = 0; c < cameras_.size(); ++c) {
       const Camera& cam = cameras_[c];
       double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
@@ -136,11 +143,20 @@ class ArmShadow {
         if (!cam.project(p, px)) return false;
         x0 = std::min(x0, px.x()), x1 = std::max(x1, px.x()), y0 = std::min(y0, px.y()), y1 = std::max(y1, px.y());
       }
-      // Pixel i covers [i - 0.5, i + 0.5).
+      // Pixel i covers [i - 0.5, i + 0.5), grown by 1/64 as the server's projection grows it
+      // (HG_OCT_C_LO / HG_OCT_C_HI in kernels/octree/octree_core.h): a corner a hair short of a
+      // pixel's edge touches that pixel there too, and a robot pixel it alone reads makes its
+      // vote undecided.
       const int64_t w = cam.width, h = cam.height;
-      const int64_t ix0 = std::max<int64_t>(0, int64_t(std::floor(x0 + 0.5))), ix1 = std::min(w - 1, int64_t(std::floor(x1 + 0.5)));
-      const int64_t iy0 = std::max<int64_t>(0, int64_t(std::floor(y0 + 0.5))), iy1 = std::min(h - 1, int64_t(std::floor(y1 + 0.5)));
+      const double lo = 0.5 - 1.0 / 64, hi = 0.5 + 1.0 / 64;
+      const int64_t ix0 = std::max<int64_t>(0, int64_t(std::floor(x0 + lo))), ix1 = std::min(w - 1, int64_t(std::floor(x1 + hi)));
+      const int64_t iy0 = std::max<int64_t>(0, int64_t(std::floor(y0 + lo))), iy1 = std::min(h - 1, int64_t(std::floor(y1 + hi)));
       if (ix0 > ix1 || iy0 > iy1) continue;  // out of this camera's view
+      // Partly out of view: the server does not let this camera free b either (it cannot see
+      // all of it), so it does not speak against the arm's shadow.
+      if (std::floor(x0 + lo) < 0 || std::floor(x1 + hi) > double(w - 1) || std::floor(y0 + lo) < 0 ||
+          std::floor(y1 + hi) > double(h - 1))
+        continue;
       // The server reads the robot's quadtree at cells as large as the footprint (up to 2 x 2
       // of them): a robot pixel anywhere in those cells makes its vote undecided. The same cells
       // here, aligned to the smallest power of two covering the footprint.
@@ -152,7 +168,10 @@ class ArmShadow {
       const auto& s = sat_[c];
       auto at = [&](int64_t x, int64_t y) { return int64_t(s[size_t(y) * (w + 1) + x]); };
       const int64_t robot = at(cx1 + 1, cy1 + 1) - at(cx0, cy1 + 1) - at(cx1 + 1, cy0) + at(cx0, cy0);
-      if (robot == 0) return false;
+      if (robot == 0) {
+        if ((behindStatics >> c) & 1u) continue;  // cannot free it past the static obstacle either
+        return false;
+      }
       seen = true;
     }
     return seen;
@@ -160,6 +179,7 @@ class ArmShadow {
 
  private:
   const std::vector<Camera>& cameras_;
+  const StaticOcclusion* statics_;
   std::vector<std::vector<uint32_t>> sat_;
 };
 
@@ -269,7 +289,7 @@ OctreeObstacles::OctreeObstacles(const OctreeView& octree, const SelfFilter& fil
   if (filter.robot) {
     margin_ = filter.margin >= 0 ? filter.margin : (cell / double(1u << octree.maxDepth())).norm();
     solid = std::make_unique<RobotSolid>(*filter.robot, filter.q);
-    if (!filter.masks.empty()) shadow = std::make_unique<ArmShadow>(filter.cameras, filter.masks);
+    if (!filter.masks.empty()) shadow = std::make_unique<ArmShadow>(filter.cameras, filter.masks, filter.statics);
   }
   BuildTree build;
   Builder b{octree, solid.get(), shadow.get(), margin_, filter.reach, leaves_, build, counts_, cell.prod()};

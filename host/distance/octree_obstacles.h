@@ -31,6 +31,7 @@
 #include "engine/camera.h"
 #include "host/distance/hierarchy.h"
 #include "host/reconstruct/octree_view.h"
+#include "host/occlusion/static_occlusion.h"
 #include "host/robot/robot.h"
 
 namespace hg {
@@ -47,6 +48,10 @@ struct SelfFilter {
   std::vector<Camera> cameras;
   std::vector<std::vector<uint8_t>> masks;
   double reach = 0.2;  // metres
+  // The static occlusion octree the server ran with (null: none): a camera that may see part of a
+  // leaf only through a static obstacle cannot free it either, so it does not speak against the
+  // arm's shadow (a leaf the table hides from one camera and the arm from the others).
+  const StaticOcclusion* statics = nullptr;
 };
 
 struct ObstacleCounts {

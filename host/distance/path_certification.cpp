@@ -62,7 +62,10 @@ SegmentCertificate certifySegment(const std::vector<double>& qa, const std::vect
     Piece p = std::move(stack.back());
     stack.pop_back();
     const double delta = displacementBound(radii, p.a, p.b);
-    if (delta < p.da + p.db) {
+    // Beyond the margin everywhere: a point reaching within it would cover more than d_a - m
+    // from one end and d_b - m from the other.
+    const double room = p.da + p.db - 2 * opt.margin;
+    if (delta < room && delta <= opt.accept * room) {
       ++c.pieces;
       clearance = std::min({clearance, p.da, p.db, 0.5 * (p.da + p.db - delta)});
       continue;

@@ -46,7 +46,13 @@ struct SegmentCertificate {
 
 struct CertifyOptions {
   double lambda = 0.5;          // metres, the speed heuristic's
-  double margin = 0;            // a pose at or below this distance is a contact
+  // A pose at or below this distance is a contact; a Free segment keeps more than this
+  // everywhere (pieces are split until each guarantees it).
+  double margin = 0;
+  // A piece is accepted once delta <= accept * (d_a + d_b - 2 margin): 1 certifies as early as
+  // possible; smaller values split further for a larger guaranteed clearance (at least
+  // (1 - accept) / 2 of the ends' mean clearance), which the speed caps want.
+  double accept = 1.0;
   double minStep = 1e-4;        // joint-space length (max |dq_j|, radians) below which a piece is not split
   uint32_t maxQueries = 4096;   // then Unresolved
 };

@@ -58,6 +58,29 @@ const StaticOcclusionNode& StaticOcclusion::leafAt(const Eigen::Vector3d& p, uin
   return nodes_[i];
 }
 
+uint32_t StaticOcclusion::partialIn(const Box3& b) const {
+  uint32_t bits = 0;
+  struct Item {
+    uint32_t node;
+    Box3 box;
+  };
+  std::vector<Item> stack{{0, cell_}};
+  while (!stack.empty()) {
+    const Item it = stack.back();
+    stack.pop_back();
+    if (it.box.hi.x() < b.lo.x() || it.box.lo.x() > b.hi.x() || it.box.hi.y() < b.lo.y() || it.box.lo.y() > b.hi.y() ||
+        it.box.hi.z() < b.lo.z() || it.box.lo.z() > b.hi.z())
+      continue;
+    const StaticOcclusionNode& n = nodes_[it.node];
+    if (!n.firstChild) {
+      bits |= n.partial;
+      continue;
+    }
+    for (uint32_t k = 0; k < 8; ++k) stack.push_back({n.firstChild + k, octant(it.box, k)});
+  }
+  return bits;
+}
+
 void StaticOcclusion::save(const std::string& path) const {
   OutputFile out(path);
   FileHeader h{};

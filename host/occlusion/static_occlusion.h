@@ -44,6 +44,9 @@ class StaticOcclusion {
   // The leaf holding p (p inside the cell), and its depth.
   const StaticOcclusionNode& leafAt(const Eigen::Vector3d& p, uint32_t* depth = nullptr) const;
 
+  // The partial bits of every leaf touching b (closed boxes): the cameras that may see some
+  // point of b only through a static obstacle.
+  uint32_t partialIn(const Box3& b) const;
   const std::vector<StaticOcclusionNode>& nodes() const { return nodes_; }
   uint32_t maxDepth() const { return maxDepth_; }
   uint32_t cameraCount() const { return cameraCount_; }

@@ -73,6 +73,11 @@ RobotModel defaultArm() {
       {0.0, h, 0.0, 0.0, -2.1, 2.3},
       {0.0, 0.0, 0.11, 0.0, -4.7, 4.7},
   };
+  const double speedsDeg[6] = {200, 200, 255, 315, 360, 870};
+  for (size_t i = 0; i < r.joints.size(); ++i) {
+    r.joints[i].vMax = speedsDeg[i] * M_PI / 180;
+    r.joints[i].aMax = r.joints[i].vMax / 0.4;
+  }
   generateLinkMeshes(r, 0.22, 0.11);
   return r;
 }

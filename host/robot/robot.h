@@ -16,6 +16,9 @@ namespace hg {
 struct DhJoint {
   double a = 0, alpha = 0, d = 0, thetaOffset = 0;
   double qMin = -M_PI, qMax = M_PI;
+  // What the controller may command (rad/s, rad/s^2; metres for a prismatic joint): the planners'
+  // timing and the simulated controller hold every joint within them.
+  double vMax = M_PI, aMax = 4 * M_PI;
 };
 
 struct RobotModel {
@@ -35,7 +38,9 @@ struct RobotModel {
 };
 
 // The default arm: a Staubli RX130-like 6-axis geometry (shoulder height 0.55 m, upper arm and
-// forearm 0.625 m, flange 0.11 m: about 1.36 m reach) with generated cylinder links.
+// forearm 0.625 m, flange 0.11 m: about 1.36 m reach) with generated cylinder links. Joint speeds
+// are the RX130's catalogue maxima (200, 200, 255, 315, 360, 870 deg/s); accelerations, which the
+// catalogue does not give, are set so each joint reaches full speed in 0.4 s.
 RobotModel defaultArm();
 
 // Cylinder links generated from the DH chain: for each link the segment from the previous
@@ -53,6 +58,14 @@ struct JointKeyframe {
 struct JointTrajectory {
   std::vector<JointKeyframe> keys;
   std::vector<double> at(double time) const;
+};
+
+// The robot's job when the planners drive it (`hullgraph run`): goal configurations visited in
+// turn, cycling, with a dwell at each (a pick or a place). Without "task" in the scene: the
+// scripted trajectory's distinct keyframes, in order.
+struct RobotTask {
+  std::vector<std::vector<double>> goals;  // radians
+  double dwell = 0.3;                      // seconds at each goal
 };
 
 }  // namespace hg

@@ -150,12 +150,17 @@ struct WorkcellRenderer::Impl {
 
   void setFrame(uint32_t f) {
     if (f == frame) return;
+    pose(scene.time(f), scene.jointsAt(f));
     frame = f;
-    const TriangleMesh robot = scene.robot.worldMesh(scene.jointsAt(f));
+  }
+
+  void pose(double t, const std::vector<double>& q) {
+    frame = UINT32_MAX;
+    const TriangleMesh robot = scene.robot.worldMesh(q);
     if (robot.vertices.size() != robotVertexCount) throw DeviceError("robot mesh changed topology");
     for (RTCGeometry g : robotGeoms) updateTriangleVertices(g, robot);
     if (peopleGeom) {
-      people = scene.peopleAt(f);
+      people = scene.peopleAtTime(t);
       rtcCommitGeometry(peopleGeom);
     }
     rtcCommitScene(all);
@@ -221,6 +226,7 @@ WorkcellRenderer::WorkcellRenderer(const Scene& scene, int threads)
     : impl_(std::make_unique<Impl>(scene, threads)) {}
 WorkcellRenderer::~WorkcellRenderer() = default;
 void WorkcellRenderer::setFrame(uint32_t frame) { impl_->setFrame(frame); }
+void WorkcellRenderer::setState(double time, const std::vector<double>& q) { impl_->pose(time, q); }
 uint32_t WorkcellRenderer::frame() const { return impl_->frame; }
 uint64_t WorkcellRenderer::raysCast() const { return impl_->rays.load(); }
 

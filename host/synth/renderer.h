@@ -41,6 +41,9 @@ class WorkcellRenderer {
   // Poses the robot and the people for a frame of the sequence.
   void setFrame(uint32_t frame);
   uint32_t frame() const;
+  // Poses the robot at q and the people at time t instead (the closed loop, where the robot goes
+  // where the planners sent it); frame() is then UINT32_MAX.
+  void setState(double time, const std::vector<double>& q);
 
   // Renders camera `index` of the scene's rig at the current frame.
   CameraImage render(uint32_t index) const;

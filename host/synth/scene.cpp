@@ -234,6 +234,8 @@ void parseRobot(const Reader& r, const json& j, const std::string& path, Scene& 
       dj.qMin = r.number(e, jp, "q_min_deg", -180) * kDeg;
       dj.qMax = r.number(e, jp, "q_max_deg", 180) * kDeg;
       if (dj.qMax <= dj.qMin) r.fail(jp, "q_max_deg must exceed q_min_deg");
+      dj.vMax = r.positive(e, jp, "v_max_deg_s", 180) * kDeg;
+      dj.aMax = r.positive(e, jp, "a_max_deg_s2", 720) * kDeg;
       s.robot.joints.push_back(dj);
     }
     generateLinkMeshes(s.robot, r.positive(j, path, "base_radius", 0.22),
@@ -268,6 +270,28 @@ void parseRobot(const Reader& r, const json& j, const std::string& path, Scene& 
     }
     s.trajectory.keys.push_back(k);
   });
+  if (const json* task = r.find(j, path, "task")) {
+    const std::string tp = path + ".task";
+    const json& goals = r.required(*task, tp, "goals_deg");
+    if (!goals.is_array() || goals.empty()) r.fail(tp + ".goals_deg", "expected a non-empty array of joint vectors");
+    for (size_t g = 0; g < goals.size(); ++g) {
+      const std::string gp = tp + ".goals_deg[" + std::to_string(g) + "]";
+      const auto qs = r.numbers(goals[g], gp, s.robot.dof());
+      std::vector<double> q;
+      for (size_t a = 0; a < qs.size(); ++a) {
+        const double v = qs[a] * kDeg;
+        if (v < s.robot.joints[a].qMin - 1e-9 || v > s.robot.joints[a].qMax + 1e-9)
+          r.fail(gp + "[" + std::to_string(a) + "]", "outside the joint's limits");
+        q.push_back(v);
+      }
+      s.task.goals.push_back(std::move(q));
+    }
+    s.task.dwell = r.number(*task, tp, "dwell_s", s.task.dwell);
+    if (s.task.dwell < 0 || s.task.dwell > 60) r.fail(tp + ".dwell_s", "must lie in [0, 60] s");
+  } else {
+    for (const JointKeyframe& k : s.trajectory.keys)
+      if (std::find(s.task.goals.begin(), s.task.goals.end(), k.q) == s.task.goals.end()) s.task.goals.push_back(k.q);
+  }
 }
 
 PersonSpec parsePerson(const Reader& r, const json& j, const std::string& path) {
@@ -335,20 +359,23 @@ std::vector<Camera> ringCameras(const Reader& r, const json& j, const std::strin
 
 }  // namespace
 
-std::vector<BodyCapsule> Scene::peopleAt(uint32_t frame) const {
+std::vector<BodyCapsule> Scene::peopleAtTime(double t) const {
   std::vector<BodyCapsule> out;
   for (const auto& p : people) {
-    auto parts = personAt(p, time(frame));
+    auto parts = personAt(p, t);
     out.insert(out.end(), parts.begin(), parts.end());
   }
   return out;
 }
 
-std::vector<Capsule> Scene::capsulesAt(uint32_t frame) const {
+std::vector<Capsule> Scene::capsulesAtTime(double t) const {
   std::vector<Capsule> out;
-  for (const auto& b : peopleAt(frame)) out.push_back(b.capsule);
+  for (const auto& b : peopleAtTime(t)) out.push_back(b.capsule);
   return out;
 }
+
+std::vector<BodyCapsule> Scene::peopleAt(uint32_t frame) const { return peopleAtTime(time(frame)); }
+std::vector<Capsule> Scene::capsulesAt(uint32_t frame) const { return capsulesAtTime(time(frame)); }
 
 size_t Scene::staticFaceCount() const {
   size_t n = 0;

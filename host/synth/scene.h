@@ -81,6 +81,7 @@ struct Scene {
   std::vector<StaticObstacle> statics;
   RobotModel robot;
   JointTrajectory trajectory;
+  RobotTask task;
   std::vector<PersonSpec> people;
   std::vector<Camera> cameras;
   Lighting light;
@@ -90,6 +91,9 @@ struct Scene {
   std::vector<double> jointsAt(uint32_t frame) const { return trajectory.at(time(frame)); }
   std::vector<BodyCapsule> peopleAt(uint32_t frame) const;
   std::vector<Capsule> capsulesAt(uint32_t frame) const;
+  // The people at any time (the closed loop's ground truth between frames).
+  std::vector<BodyCapsule> peopleAtTime(double t) const;
+  std::vector<Capsule> capsulesAtTime(double t) const;
   size_t staticFaceCount() const;
   // Every camera re-sampled to the given image size (intrinsics scaled).
   void setImageSize(uint32_t width, uint32_t height);
