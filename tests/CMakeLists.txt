@@ -322,3 +322,7 @@ endforeach()
 # These probe the GPU backends (PoCL, lavapipe), which the sanitizer run leaves out.
 set_tests_properties(cli.hostile.corrupt_kernel_cache cli.hostile.one_line_stderr cli.hostile.write_errors
   PROPERTIES LABELS "cli;hostile")
+
+# The blackboard, its agents, annotation, timing and the controller (issue 18).
+hg_test(test_planning unit test_planning.cpp)
+target_link_libraries(test_planning PRIVATE hg_planning hg_conformance)

@@ -24,7 +24,8 @@ struct PathSuggestion {
   uint64_t replaced = 0;      // the suggestion this one replaced (0: none)
   // The annotation: against snapshot `checkedFrame`, whether every segment is certified free,
   // each segment's guaranteed clearance (m) and speed cap (fraction of full speed), and the
-  // time from rest at the first waypoint to rest at the goal.
+  // time from rest at the first waypoint to rest at the goal (infinite while a segment's cap is
+  // 0: valid, but the robot would wait on it).
   uint64_t checkedFrame = kNeverChecked;
   bool valid = false;
   std::vector<double> clearance, caps;

@@ -64,9 +64,10 @@ void annotate(PathSuggestion& s, WorldDistance& d, const AnnotationContext& ctx)
   s.checkedFrame = d.world() ? d.world()->frame : kNeverChecked;
   s.queries = 0;
   s.valid = certifyPath(s.waypoints, d, ctx, s.clearance, s.caps, &s.queries);
+  // Certified but with a segment of no speed (too close to the octree for the snapshot's age):
+  // valid, and it takes forever until a newer snapshot allows speed there.
   s.duration = s.valid ? profilePath(s.waypoints, s.caps, ctx.limits, 0, ctx.period).duration
                        : std::numeric_limits<double>::infinity();
-  if (!std::isfinite(s.duration)) s.valid = false;
 }
 
 PathAnnotator::PathAnnotator(const AnnotationContext& ctx, unsigned threads) : ctx_(ctx) {

@@ -84,10 +84,15 @@ void RobotController::step() {
     // The fastest speed here from which the profile's next node speed is still reachable.
     const double ahead = L - offset_;
     const double vNext = profile_.nodeSpeed[segment_ + 1];
-    const double allowed = std::min(profile_.topSpeed[segment_], std::sqrt(vNext * vNext + 2 * a * ahead));
+    // The speed at the step's end must still brake to vNext over what is left after the step:
+    // v1^2 <= vNext^2 + 2 a (ahead - (speed + v1) dt / 2), solved for v1.
+    const double c = vNext * vNext + 2 * a * ahead - a * dt * speed_;
+    const double brake = c > 0 ? 0.5 * (-a * dt + std::sqrt(a * a * dt * dt + 4 * c)) : 0.0;
+    const double allowed = std::min(profile_.topSpeed[segment_], brake);
     double v1;
-    if (speed_ <= allowed) {
-      v1 = std::min(speed_ + a * dt, allowed);
+    if (speed_ - a * dt <= allowed) {
+      v1 = std::clamp(allowed, std::max(0.0, speed_ - a * dt), speed_ + a * dt);
+      if (v1 < speed_ && speed_ > profile_.topSpeed[segment_] + 1e-12) braking_ = true;
     } else {
       v1 = std::max(0.0, speed_ - a * dt);
       braking_ = true;
