@@ -281,7 +281,8 @@ TEST(PlannerAgents, TheSplineAgentReplacesWithAFasterCertifiedPath) {
   spline->work({0, a, b, w.world}, board, budget);
   const auto all = board.all();
   ASSERT_EQ(all.size(), 1u);
-  ASSERT_EQ(all[0].agent, "spline") << "the detour is there to be cut";
+  ASSERT_EQ(all[0].agent, "spline") << "the detour is there to be cut: " << s.waypoints.size() << " waypoints, "
+                                     << s.duration << " s; failed " << spline->counts().failed;
   EXPECT_LT(all[0].duration, s.duration);
   EXPECT_EQ(all[0].replaced, 1u);
   EXPECT_EQ(spline->counts().replaced, 1u);

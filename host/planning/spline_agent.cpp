@@ -1,5 +1,6 @@
 // The spline agent: takes the fastest valid suggestion on the board for the goal, shortcuts it
-// (a random pair of its waypoints joined straight where that segment certifies), rounds every
+// (a random pair of its waypoints joined straight where that segment certifies and the path gets
+// faster, its speed caps counted), rounds every
 // remaining corner with a quadratic Bezier blend sampled as short chords (what the controller
 // follows: through a blend the direction turns a little per chord, so the corner speed limit of
 // path_timing.h stays high instead of forcing a near-stop), and replaces the original when the
@@ -43,27 +44,34 @@ class SplineAgent : public PlannerAgent {
     std::vector<Config> w = src->waypoints;
     // From where the robot is now: the source began where it was when planned.
     w.front() = r.start;
+    // Shortcuts that make the path faster, not only shorter: a straight segment passing closer
+    // to an obstacle than the detour did gets a lower speed cap.
+    PathSuggestion cur;
+    cur.agent = name_;
+    cur.goal = r.goal;
+    cur.waypoints = std::move(w);
+    annotate(cur, distance_, ctx_);
     uint32_t it = 0;
-    CertifyOptions opt;
-    opt.margin = ctx_.margin;
-    opt.lambda = ctx_.separation.lambda;
-    opt.maxQueries = ctx_.maxQueries;
-    auto fn = distance_.function();
-    while (w.size() > 2 && !budget.exhausted(it++)) {
-      size_t i = std::uniform_int_distribution<size_t>(0, w.size() - 3)(rng_);
-      size_t j = std::uniform_int_distribution<size_t>(i + 2, w.size() - 1)(rng_);
-      if (certifySegment(w[i], w[j], ctx_.radii, fn, opt).verdict == SegmentCertificate::Verdict::Free)
-        w.erase(w.begin() + long(i) + 1, w.begin() + long(j));
+    std::vector<double> clearance, caps;
+    while (cur.valid && cur.waypoints.size() > 2 && !budget.exhausted(it++)) {
+      const std::vector<Config>& p = cur.waypoints;
+      const size_t i = std::uniform_int_distribution<size_t>(0, p.size() - 3)(rng_);
+      const size_t j = std::uniform_int_distribution<size_t>(i + 2, p.size() - 1)(rng_);
+      if (!certifyPath({p[i], p[j]}, distance_, ctx_, clearance, caps)) continue;
+      PathSuggestion next = cur;
+      next.waypoints.erase(next.waypoints.begin() + long(i) + 1, next.waypoints.begin() + long(j));
+      next.caps.erase(next.caps.begin() + long(i), next.caps.begin() + long(j));
+      next.caps.insert(next.caps.begin() + long(i), caps[0]);
+      next.clearance.erase(next.clearance.begin() + long(i), next.clearance.begin() + long(j));
+      next.clearance.insert(next.clearance.begin() + long(i), clearance[0]);
+      next.duration = profilePath(next.waypoints, next.caps, ctx_.limits, 0, ctx_.period).duration;
+      if (next.duration < cur.duration) cur = std::move(next);
     }
-    PathSuggestion s;
-    s.agent = name_;
-    s.goal = r.goal;
-    s.waypoints = blend(w);
+    // Then the corners rounded, where that is faster still.
+    PathSuggestion s = cur;
+    s.waypoints = blend(cur.waypoints);
     annotate(s, distance_, ctx_);
-    if (!s.valid) {  // a blend touched something: the shortcuts alone
-      s.waypoints = w;
-      annotate(s, distance_, ctx_);
-    }
+    if (!s.valid || !(s.duration < cur.duration)) s = std::move(cur);
     if (s.valid && s.duration < src->duration) {
       if (board.replace(src->id, s)) ++counts_.replaced;
       else ++counts_.failed;
