@@ -13,6 +13,8 @@ mkdir -p build/reports
 # The default workcell (generated once at 960x540, 120 frames, and cached), octree depth 9.
 ./build/host/hullgraph reconstruct --out build/reports/reconstruct-default \
   --report build/reports/reconstruct-default.json
+# The whole system in the closed loop: 15 s of the default cell, planners driving the robot.
+./build/host/hullgraph run --width 480 --height 270 --quiet --out build/reports/run --report build/reports/run.json
 for backend in cpu vulkan opencl; do
   if ./build/host/hullgraph devices | grep -q "^$backend *available"; then
     ./build/host/hullgraph quadtree --backend "$backend" --width 1920 --height 1080 --frames 30 \

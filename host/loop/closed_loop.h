@@ -43,7 +43,7 @@ struct ClosedLoopOptions {
   bool deterministic = true;
   uint32_t iterations = 200;       // deterministic: per agent and frame
   double agentMs = 15;             // wall clock: per agent and frame
-  double latency = 0.1;            // deterministic: seconds charged from capture to the robot acting
+  double latency = 0.05;           // deterministic: seconds charged from capture to the robot acting
   uint64_t seed = 1;
   double controlPeriod = 0.01;     // s
   uint32_t keepPerGoal = 6;        // suggestions the board keeps per goal

@@ -20,8 +20,8 @@ struct PlanningRequest {
 };
 
 struct AgentBudget {
-  // Deterministic mode: planner iterations (OMPL: termination-condition checks; the spline
-  // agent: shortcut attempts). 0: by the deadline instead.
+  // Deterministic mode: planner iterations (OMPL: termination-condition checks, one per sample;
+  // the spline agent: a tenth as many shortcut attempts). 0: by the deadline instead.
   uint32_t iterations = 0;
   std::chrono::steady_clock::time_point deadline{};
   bool exhausted(uint32_t done) const {

@@ -53,7 +53,11 @@ class SplineAgent : public PlannerAgent {
     annotate(cur, distance_, ctx_);
     uint32_t it = 0;
     std::vector<double> clearance, caps;
-    while (cur.valid && cur.waypoints.size() > 2 && !budget.exhausted(it++)) {
+    // An attempt certifies a long segment twice (validity, then speed), about as many distance
+    // queries as ten OMPL iterations: a tenth of the iteration budget.
+    AgentBudget attempts = budget;
+    if (attempts.iterations) attempts.iterations = std::max(1u, attempts.iterations / 10);
+    while (cur.valid && cur.waypoints.size() > 2 && !attempts.exhausted(it++)) {
       const std::vector<Config>& p = cur.waypoints;
       const size_t i = std::uniform_int_distribution<size_t>(0, p.size() - 3)(rng_);
       const size_t j = std::uniform_int_distribution<size_t>(i + 2, p.size() - 1)(rng_);
