@@ -38,7 +38,8 @@ add_library(hg_distance STATIC
 find_package(Threads REQUIRED)
 target_link_libraries(hg_distance PUBLIC hg_server hg_workcell Threads::Threads)
 
-# FCL as the distance queries' peer (the CLI's and the benchmarks' comparison only).
+# FCL as the distance queries' peer (the CLI's and the benchmarks' comparison) and the collision
+# checker of the planning baseline a MoveIt user would run.
 find_package(fcl REQUIRED)
 add_library(hg_distance_fcl STATIC distance/fcl_peer.cpp)
 target_link_libraries(hg_distance_fcl PUBLIC hg_distance fcl octomap)
@@ -104,6 +105,7 @@ find_package(ompl REQUIRED)
 find_library(HG_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} REQUIRED)
 add_library(hg_planning STATIC
   planning/blackboard.cpp
+  planning/direct_agent.cpp
   planning/execution_agent.cpp
   planning/ompl_agents.cpp
   planning/path_annotation.cpp
@@ -113,7 +115,7 @@ add_library(hg_planning STATIC
   planning/separation.cpp
   planning/spline_agent.cpp)
 target_include_directories(hg_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(hg_planning PUBLIC hg_distance PRIVATE ${HG_OMPL_LIBRARY})
+target_link_libraries(hg_planning PUBLIC hg_distance PRIVATE hg_distance_fcl ${HG_OMPL_LIBRARY})
 
 # The whole system in a closed loop: renderer -> perception -> planning -> controller -> renderer,
 # judged against the scene's ground truth.
@@ -151,6 +153,6 @@ target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_distance_fcl hg
   hg_planning hg_loop hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
 add_executable(hullgraph cli/main.cpp cli/distance_command.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
-  cli/run_command.cpp cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
+  cli/run_command.cpp cli/run_media.cpp cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

@@ -9,7 +9,9 @@
 #include "host/cli/progress.h"
 #include "host/io/png.h"
 #include "host/io/time_plot.h"
+#include "host/cli/run_media.h"
 #include "host/loop/closed_loop.h"
+#include "host/reconstruct/octree_export.h"
 
 namespace hg {
 
@@ -27,6 +29,10 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
   c->add_option("--silhouettes", a.silhouettes, "gt (the renderer's person masks) or segment (the camera nodes)")
       ->check(CLI::IsMember({"gt", "segment"}));
   c->add_option("--planners", a.planners, "Agents on the blackboard, comma-separated: prm, rrt, spline");
+  c->add_option("--baseline", a.baseline,
+                 "Instead of the blackboard: ssm (the straight move to each goal, slowed by v(q), waiting while "
+                 "blocked) or moveit (RRT-Connect with FCL, replanning only when its path is invalid)")
+      ->check(CLI::IsMember({"ssm", "moveit"}));
   c->add_option("--lambda", a.lambda, "The speed heuristic's distance (metres)")->check(CLI::Range(0.01, 10.0));
   c->add_option("--margin", a.margin, "Certified segments keep more than this from every obstacle (metres)")
       ->check(CLI::Range(0.0, 1.0));
@@ -81,7 +87,9 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
   ClosedLoopOptions o;
   o.frames = a.frames;
   o.silhouettes = a.silhouettes;
-  o.planners = splitList(a.planners);
+  o.planners = a.baseline == "ssm" ? std::vector<std::string>{"direct"}
+               : a.baseline == "moveit" ? std::vector<std::string>{"fcl-rrt"}
+                                        : splitList(a.planners);
   o.separation.lambda = a.lambda;
   o.separation.humanSpeed = a.humanSpeed;
   o.margin = a.margin;
@@ -95,20 +103,29 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
   std::unique_ptr<OutputFolder> outDir;
   if (!a.out.empty()) outDir = std::make_unique<OutputFolder>(a.out);
   ClosedLoop loop(*dev, scene, o);
+  std::string plannerList;
+  for (const auto& p : o.planners) plannerList += (plannerList.empty() ? "" : ",") + p;
   std::printf("run: %s, %u frames at %.0f fps, %zu cameras %ux%u, %s silhouettes, depth %u, backend %s, planners %s, "
               "%s mode (%s)\n",
               scene.name.c_str(), loop.frames(), scene.fps, scene.cameras.size(), a.width, a.height, a.silhouettes.c_str(),
-              a.depth, a.backend.c_str(), a.planners.c_str(), a.wallClock ? "wall-clock" : "deterministic",
+              a.depth, a.backend.c_str(), plannerList.c_str(), a.wallClock ? "wall-clock" : "deterministic",
               a.wallClock ? "measured latency" : ("latency " + std::to_string(a.latency) + " s, " +
                                                    std::to_string(a.iterations) + " iterations per agent").c_str());
   if (!a.quiet)
     std::printf("%5s %6s | %7s %6s %6s %6s | %6s %5s %5s %5s | %5s | %7s | %5s %s\n", "frame", "t", "percept", "world",
                 "annot", "plan", "d(q)", "v(q)", "cap", "speed", "valid", "true_d", "goals", "path");
   std::vector<LoopFrame> frames;
+  std::unique_ptr<RunMedia> media;
+  if (!a.out.empty()) media = std::make_unique<RunMedia>(a.out, scene.cameras[0], scene.fps, loop.frames());
+  std::vector<Eigen::Vector3d> flange;
   ProgressBar bar("run", loop.frames());
   while (loop.done() < loop.frames()) {
     frames.push_back(loop.step());
     const LoopFrame& f = frames.back();
+    if (media) {
+      flange.push_back(scene.robot.frames(f.q).back().translation());
+      media->add(f.frame, loop.image(0).rgb, projectOccupied(loop.snapshot()->octree(), scene.cameras[0]), flange);
+    }
     if (!a.quiet)
       std::printf("%5u %6.2f | %7.1f %6.1f %6.1f %6.1f | %6.3f %5.2f %5.2f %5.2f | %2u/%-2u | %7.3f | %5u %s\n", f.frame,
                   f.time, f.perceptionMs, f.worldMs, f.annotateMs, f.planMs, f.distance, f.heuristic, f.cap, f.jointSpeed,
@@ -169,6 +186,8 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
                    {"speed (fraction of the joint limits)", {{"v(q) = min(1, d/lambda)", v, {0.1f, 0.6f, 0.2f}}, {"cap", cap, {0.6f, 0.4f, 0.0f}}, {"executed", speed, {0.1f, 0.1f, 0.1f}}}, 0, 1},
                    {"goals reached", {{"goals", goals, {0.5f, 0.1f, 0.6f}}}, 0, maxGoals}});
     writePng(a.out + "/camera0-last.png", loop.image(0).rgb);
+    for (const std::string& f : media->finish()) std::printf("  wrote %s\n", f.c_str());
+    std::printf("  wrote %s/run.png, %s/camera0-last.png\n", a.out.c_str(), a.out.c_str());
   }
   json perFrame = json::array();
   for (const LoopFrame& f : frames)
@@ -185,6 +204,7 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
                {"frames", T.frames},
                {"mode", a.wallClock ? "wall-clock" : "deterministic"},
                {"planners", o.planners},
+               {"baseline", a.baseline},
                {"silhouettes", a.silhouettes},
                {"backend", a.backend},
                {"separation", {{"human_speed", sp.humanSpeed}, {"reaction_time", sp.reactionTime}, {"intrusion", sp.intrusion},

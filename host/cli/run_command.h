@@ -10,7 +10,7 @@
 namespace hg {
 
 struct RunArgs {
-  std::string scene, backend = "cpu", out, report, silhouettes = "gt", planners = "prm,rrt,spline";
+  std::string scene, backend = "cpu", out, report, silhouettes = "gt", planners = "prm,rrt,spline", baseline;
   uint32_t frames = 0, width = 320, height = 180, depth = 8, iterations = 200;
   double lambda = 0.5, latency = 0.05, agentMs = 15, margin = 0.02, fps = 15, humanSpeed = 1.6;
   bool wallClock = false, quiet = false;

@@ -4,6 +4,7 @@
 #include <fcl/geometry/octree/octree.h>
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 #include <octomap/OcTree.h>
 
@@ -100,6 +101,23 @@ FclPeer::Result FclPeer::distance(const std::vector<double>& q) const {
     }
   }
   return best;
+}
+
+bool FclPeer::collides(const std::vector<double>& q) const {
+  const auto frames = impl_->robot->frames(q);
+  const fcl::CollisionRequestd request;
+  for (size_t i = 0; i < impl_->links.size(); ++i) {
+    const fcl::Transform3d pose(frames[impl_->linkIndex[i]].matrix());
+    const fcl::CollisionObjectd link(impl_->links[i], pose);
+    for (const auto& geometry : {std::shared_ptr<fcl::CollisionGeometryd>(impl_->octree),
+                                 std::shared_ptr<fcl::CollisionGeometryd>(impl_->breps)}) {
+      if (!geometry) continue;
+      const fcl::CollisionObjectd other(geometry, fcl::Transform3d::Identity());
+      fcl::CollisionResultd result;
+      if (fcl::collide(&link, &other, request, result)) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace hg

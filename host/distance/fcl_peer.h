@@ -28,6 +28,9 @@ class FclPeer {
   };
   // The minimum over the links of FCL's distance to the octree and to the B-Reps.
   Result distance(const std::vector<double>& q) const;
+  // Whether some link touches the octree's voxels or the B-Reps' faces (FCL's collision test: a
+  // link wholly inside a B-Rep box is not found, as with any mesh pair in FCL).
+  bool collides(const std::vector<double>& q) const;
   size_t voxels() const { return voxels_; }
 
  private:

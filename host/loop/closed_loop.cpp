@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <thread>
 
 #include "engine/error.h"
@@ -46,6 +47,7 @@ struct ClosedLoop::Impl {
   std::unique_ptr<PathAnnotator> annotator;
   std::unique_ptr<WorldDistance> here;
   std::deque<Pending> pending;
+  std::shared_ptr<const Reconstruction> snapshot;
   bool inContact = false;
   double speedSum = 0;
 };
@@ -106,6 +108,7 @@ ClosedLoop::ClosedLoop(Device& device, const Scene& scene, const ClosedLoopOptio
 ClosedLoop::~ClosedLoop() = default;
 
 const CameraImage& ClosedLoop::image(size_t c) const { return impl_->images.at(c); }
+const std::shared_ptr<const Reconstruction>& ClosedLoop::snapshot() const { return impl_->snapshot; }
 
 LoopFrame ClosedLoop::step() {
   Impl& m = *impl_;
@@ -142,6 +145,7 @@ LoopFrame ClosedLoop::step() {
     }
   }
   const std::shared_ptr<const Reconstruction> snap = m.server->step(in);
+  m.snapshot = snap;
   out.perceptionMs = msSince(t);
 
   // The planning world: the octree without the arm (its margin and shadow at q) and the B-Reps.
@@ -176,19 +180,35 @@ LoopFrame ClosedLoop::step() {
   if (hasValid()) out.pathLatencyMs = out.annotateMs;
   t = Clock::now();
   PlanningRequest req{goal, q, scene_.task.goals[goal], published};
-  for (auto& a : agents_) {
+  if (options_.deterministic) {
+    // One after the other, a budget of iterations each: the same run for the same seed.
+    for (auto& a : agents_) {
+      AgentBudget b;
+      b.iterations = options_.iterations;
+      a->work(req, board_, b);
+      if (out.pathLatencyMs < 0 && hasValid()) out.pathLatencyMs = out.annotateMs + msSince(t);
+    }
+  } else {
+    // Concurrently, each on its own thread with its own distance query against the same
+    // world, until the time slice ends; the first valid path on the board stops the clock.
     AgentBudget b;
-    if (options_.deterministic) b.iterations = options_.iterations;
-    else b.deadline = Clock::now() + std::chrono::microseconds(int64_t(options_.agentMs * 1000));
-    a->work(req, board_, b);
-    if (out.pathLatencyMs < 0 && hasValid()) out.pathLatencyMs = out.annotateMs + msSince(t);
+    b.deadline = Clock::now() + std::chrono::microseconds(int64_t(options_.agentMs * 1000));
+    std::mutex first;
+    std::vector<std::thread> pool;
+    for (auto& a : agents_)
+      pool.emplace_back([&, agent = a.get()] {
+        agent->work(req, board_, b);
+        std::lock_guard<std::mutex> lock(first);
+        if (out.pathLatencyMs < 0 && hasValid()) out.pathLatencyMs = out.annotateMs + msSince(t);
+      });
+    for (auto& th : pool) th.join();
   }
   m.annotator->annotate(board_, published);
   board_.prune(options_.keepPerGoal);
   out.planMs = msSince(t);
   const double compute = (out.perceptionMs + out.worldMs + out.annotateMs + out.planMs) / 1000;
   out.latency = options_.deterministic ? options_.latency : compute;
-  lastLatency_ = compute;
+  lastLatency_ = std::max(compute, 0.9 * lastLatency_);  // a decaying maximum: the age bound must not trail a slow frame
   for (const PathSuggestion& s : board_.all()) {
     ++out.suggestions;
     if (s.valid && s.checkedFrame == frame_ && s.goal == goal) ++out.validPaths;

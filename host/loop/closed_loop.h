@@ -9,14 +9,16 @@
 //
 // Deterministic mode: agents run one after the other with a budget of planner iterations per
 // frame and the latency charged is a fixed figure; with the same seed a run is the same. Wall-
-// clock mode: agents get a time slice each and the latency charged is the measured compute of
-// perception, world building, annotation and planning.
+// clock mode: agents run concurrently, one thread each, for a time slice per frame, and the
+// latency charged is the measured compute of perception, world building, annotation and
+// planning (the server's step runs between planning rounds, not beside them).
 #include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "engine/device.h"
+#include "host/server/server.h"
 #include "host/loop/ground_truth_separation.h"
 #include "host/planning/execution_agent.h"
 #include "host/planning/planner_agent.h"
@@ -99,6 +101,8 @@ class ClosedLoop {
   const AnnotationContext& context() const { return ctx_; }
   // The last frame's rendering of camera c (rgb), for previews and videos.
   const CameraImage& image(size_t c) const;
+  // The last frame's reconstruction (null before the first step).
+  const std::shared_ptr<const Reconstruction>& snapshot() const;
   const Scene& scene() const { return scene_; }
 
  private:

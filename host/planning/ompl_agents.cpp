@@ -19,6 +19,7 @@
 #include <random>
 
 #include "engine/error.h"
+#include "host/distance/fcl_peer.h"
 #include "host/planning/planner_agent.h"
 
 namespace hg {
@@ -118,6 +119,19 @@ class CertifiedMotion : public ob::MotionValidator {
   AgentWorld& w_;
 };
 
+// The MoveIt user's check: FCL's collision test against the snapshot (its octree as an
+// fcl::OcTree, the B-Reps as a mesh), motions sampled at OMPL's default resolution.
+class FclValidity : public ob::StateValidityChecker {
+ public:
+  FclValidity(const ob::SpaceInformationPtr& si, const std::unique_ptr<FclPeer>& fcl) : ob::StateValidityChecker(si), fcl_(fcl) {}
+  bool isValid(const ob::State* s) const override {
+    return !fcl_ || !fcl_->collides(toConfig(s, si_->getStateDimension()));
+  }
+
+ private:
+  const std::unique_ptr<FclPeer>& fcl_;
+};
+
 // The time a straight motion takes at full joint speed, stretched by the paper's speed factor at
 // its middle: slow near obstacles costs like a detour.
 class TraversalTime : public ob::OptimizationObjective {
@@ -202,8 +216,12 @@ class OmplAgent : public PlannerAgent {
       return std::make_shared<SeededSampler>(s, seed * 0x9E3779B97F4A7C15ull + (*samplers)++);
     });
     si_ = std::make_shared<ob::SpaceInformation>(space);
-    si_->setStateValidityChecker(std::make_shared<DistanceValidity>(si_, world_));
-    si_->setMotionValidator(std::make_shared<CertifiedMotion>(si_, world_));
+    if (name_ == "fcl-rrt") {
+      si_->setStateValidityChecker(std::make_shared<FclValidity>(si_, fcl_));
+    } else {
+      si_->setStateValidityChecker(std::make_shared<DistanceValidity>(si_, world_));
+      si_->setMotionValidator(std::make_shared<CertifiedMotion>(si_, world_));
+    }
     si_->setup();
     makePlanner();
   }
@@ -217,7 +235,19 @@ class OmplAgent : public PlannerAgent {
     if (world_.distance->world() != r.world) {
       world_.distance->use(r.world);
       if (auto* lazy = dynamic_cast<og::LazyPRM*>(planner_.get())) lazy->clearValidity();
+      if (name_ == "fcl-rrt") {
+        // The snapshot as FCL sees it, voxels of the finest cell's width.
+        const double res = r.world->octree && r.world->octree->leafCount() ? finestWidth(*r.world->octree) : 0.01;
+        fcl_ = std::make_unique<FclPeer>(*ctx_.robot, r.world->octree.get(), r.world->breps.get(), res);
+      }
     }
+    // The MoveIt user's policy: replan only when the path it has is no longer valid.
+    if (name_ == "fcl-rrt")
+      for (const PathSuggestion& s : board.forGoal(r.goal))
+        if (s.agent == name_ && s.valid && s.checkedFrame == r.world->frame) {
+          finish(t0, q0);
+          return;
+        }
     // The roadmap is kept while it is small enough for the linear neighbour search.
     ob::PlannerData data(si_);
     if (name_ == "rrt" || !options_.keepRoadmap || (planner_->getPlannerData(data), data.numVertices() > kMaxRoadmap))
@@ -253,11 +283,21 @@ class OmplAgent : public PlannerAgent {
     } else {
       ++counts_.failed;
     }
+    finish(t0, q0);
+  }
+
+ private:
+  void finish(std::chrono::steady_clock::time_point t0, uint64_t q0) {
     counts_.queries += world_.queries() - q0;
     counts_.busyMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
 
- private:
+  static double finestWidth(const OctreeObstacles& o) {
+    double w = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < o.leafCount(); ++i) w = std::min(w, o.leaf(uint32_t(i)).hi.x() - o.leaf(uint32_t(i)).lo.x());
+    return w;
+  }
+
   void makePlanner() {
     if (name_ == "prm") planner_ = std::make_shared<LinearLazyPRM>(si_);
     else planner_ = std::make_shared<LinearRRTConnect>(si_);
@@ -271,16 +311,19 @@ class OmplAgent : public PlannerAgent {
   AgentWorld world_;
   ob::SpaceInformationPtr si_;
   ob::PlannerPtr planner_;
+  std::unique_ptr<FclPeer> fcl_;  // fcl-rrt: the latest world for FCL
 };
 
 }  // namespace
 
 std::unique_ptr<PlannerAgent> makeSplineAgent(const AnnotationContext& ctx, const AgentOptions& options);
+std::unique_ptr<PlannerAgent> makeDirectAgent(const AnnotationContext& ctx);
 
 std::unique_ptr<PlannerAgent> makeAgent(const std::string& name, const AnnotationContext& ctx, const AgentOptions& options) {
-  if (name == "prm" || name == "rrt") return std::make_unique<OmplAgent>(name, ctx, options);
+  if (name == "prm" || name == "rrt" || name == "fcl-rrt") return std::make_unique<OmplAgent>(name, ctx, options);
   if (name == "spline") return makeSplineAgent(ctx, options);
-  throw InputError("unknown planner '" + name + "' (prm, rrt or spline)");
+  if (name == "direct") return makeDirectAgent(ctx);
+  throw InputError("unknown planner '" + name + "' (prm, rrt, spline, or the baselines' direct and fcl-rrt)");
 }
 
 }  // namespace hg

@@ -53,7 +53,11 @@ struct AgentOptions {
 
 // "prm" (OMPL's LazyPRM: a roadmap kept between requests, edges checked lazily against the
 // current world), "rrt" (OMPL's RRT-Connect, a fresh pair of trees per request), "spline" (ours:
-// shortcuts and smooths the board's best suggestion). Throws InputError for another name.
+// shortcuts and smooths the board's best suggestion; with none, it offers the straight move).
+// The baselines' agents: "direct" (the straight joint move to the goal, never a detour: a
+// robot program's point-to-point move under speed-and-separation monitoring) and "fcl-rrt"
+// (RRT-Connect with FCL's collision test and OMPL's discrete motion checks, replanning only when
+// its path is no longer valid: what a MoveIt user would run). Throws InputError for another name.
 std::unique_ptr<PlannerAgent> makeAgent(const std::string& name, const AnnotationContext& ctx,
                                         const AgentOptions& options);
 

@@ -36,7 +36,18 @@ class SplineAgent : public PlannerAgent {
         if (s.valid && s.checkedFrame == r.world->frame && (pass == 1 || !done_.count(s.id)) &&
             (!src || s.duration < src->duration))
           src = &s;
-    if (!src) {
+    if (!src) {  // nothing to improve on: the straight move, if it certifies
+      PathSuggestion s;
+      s.agent = name_;
+      s.goal = r.goal;
+      s.waypoints = {r.start, r.target};
+      annotate(s, distance_, ctx_);
+      if (s.valid) {
+        board.post(std::move(s));
+        ++counts_.posted;
+      } else {
+        ++counts_.failed;
+      }
       finish(t0, q0);
       return;
     }
