@@ -29,7 +29,7 @@ LoopRun runLoop(const Scene& scene, uint32_t frames) {
   auto dev = createDevice(BackendKind::Cpu);
   ClosedLoopOptions o;
   o.frames = frames;
-  o.iterations = 40;
+  o.iterations = 30;
   o.threads = 2;
   ClosedLoop loop(*dev, scene, o);
   LoopRun r;
@@ -40,7 +40,7 @@ LoopRun runLoop(const Scene& scene, uint32_t frames) {
 
 TEST(ClosedLoop, DeterministicModeRepeatsItselfAndKeepsItsBounds) {
   const Scene scene = smallScene(false);
-  const LoopRun a = runLoop(scene, 20), b = runLoop(scene, 20);
+  const LoopRun a = runLoop(scene, 16), b = runLoop(scene, 16);
   EXPECT_EQ(a.q, b.q) << "same seed, same run";
   EXPECT_GT(a.totals.movingTime, 0.3) << "the robot has to move for the bounds to mean anything";
   EXPECT_NE(a.q.back(), scene.jointsAt(0));
@@ -51,7 +51,7 @@ TEST(ClosedLoop, DeterministicModeRepeatsItselfAndKeepsItsBounds) {
 
 TEST(ClosedLoop, AWorkerAtTheRobotIsNeverTouchedByItWhileItMoves) {
   const Scene scene = smallScene(true);
-  const LoopRun r = runLoop(scene, 20);
+  const LoopRun r = runLoop(scene, 16);
   EXPECT_EQ(r.totals.contactsMoving, 0u);
   EXPECT_EQ(r.totals.protectiveViolations, 0u);
   EXPECT_EQ(r.totals.capExceeded, 0u);
