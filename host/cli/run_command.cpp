@@ -162,9 +162,10 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
     if (f.pathLatencyMs >= 0) pathLatency.push_back(f.pathLatencyMs);
     else ++framesWithoutPath;
   }
-  std::printf("  execution: %llu decisions, %llu switches, %llu without a valid path, %llu faster paths refused at a "
-              "corner; snapshot -> valid annotated path %s ms median (%u frames had none)\n",
+  std::printf("  execution: %llu decisions, %llu switches, %llu without a valid path, %llu with valid paths but no speed on "
+              "them, %llu faster paths refused at a corner; snapshot -> valid annotated path %s ms median (%u frames had none)\n",
               (unsigned long long)ec.decisions, (unsigned long long)ec.switches, (unsigned long long)ec.noPath,
+              (unsigned long long)ec.noSpeed,
               (unsigned long long)ec.cornerRefused,
               pathLatency.empty() ? "-" : std::to_string(percentiles(pathLatency)["median"].get<double>()).c_str(),
               framesWithoutPath);
@@ -226,7 +227,7 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
                {"perception_ms", percentiles(perception)},
                {"path_latency_ms", percentiles(pathLatency)},
                {"frames_without_path", framesWithoutPath},
-               {"execution", {{"decisions", ec.decisions}, {"switches", ec.switches}, {"no_path", ec.noPath},
+               {"execution", {{"decisions", ec.decisions}, {"switches", ec.switches}, {"no_path", ec.noPath}, {"no_speed", ec.noSpeed},
                               {"corner_refused", ec.cornerRefused}}},
                {"agents", agents},
                {"per_frame", perFrame}});

@@ -80,44 +80,47 @@ FclPeer::FclPeer(const RobotModel& robot, const OctreeObstacles* octree, const B
 
 FclPeer::~FclPeer() = default;
 
-FclPeer::Result FclPeer::distance(const std::vector<double>& q) const {
-  const auto frames = impl_->robot->frames(q);
-  Result best;
-  fcl::DistanceRequestd request(/*enable_nearest_points=*/true);
-  for (size_t i = 0; i < impl_->links.size(); ++i) {
-    const fcl::Transform3d pose(frames[impl_->linkIndex[i]].matrix());
-    const fcl::CollisionObjectd link(impl_->links[i], pose);
-    for (const auto& geometry : {std::shared_ptr<fcl::CollisionGeometryd>(impl_->octree),
-                                 std::shared_ptr<fcl::CollisionGeometryd>(impl_->breps)}) {
+template <class Fn>
+void FclPeer::forEachPair(const std::vector<double>& q, Fn&& fn) const {
+  const Impl& impl = *impl_;
+  const auto frames = impl.robot->frames(q);
+  for (size_t i = 0; i < impl.links.size(); ++i) {
+    const fcl::Transform3d pose(frames[impl.linkIndex[i]].matrix());
+    const fcl::CollisionObjectd link(impl.links[i], pose);
+    for (const auto& geometry : {std::shared_ptr<fcl::CollisionGeometryd>(impl.octree),
+                                 std::shared_ptr<fcl::CollisionGeometryd>(impl.breps)}) {
       if (!geometry) continue;
       const fcl::CollisionObjectd other(geometry, fcl::Transform3d::Identity());
-      fcl::DistanceResultd result;
-      fcl::distance(&link, &other, request, result);
-      if (result.min_distance < best.distance) {
-        best.distance = result.min_distance;
-        best.a = result.nearest_points[0];
-        best.b = result.nearest_points[1];
-      }
+      if (!fn(link, other)) return;
     }
   }
+}
+
+FclPeer::Result FclPeer::distance(const std::vector<double>& q) const {
+  Result best;
+  const fcl::DistanceRequestd request(/*enable_nearest_points=*/true);
+  forEachPair(q, [&](const fcl::CollisionObjectd& link, const fcl::CollisionObjectd& other) {
+    fcl::DistanceResultd result;
+    fcl::distance(&link, &other, request, result);
+    if (result.min_distance < best.distance) {
+      best.distance = result.min_distance;
+      best.a = result.nearest_points[0];
+      best.b = result.nearest_points[1];
+    }
+    return true;
+  });
   return best;
 }
 
 bool FclPeer::collides(const std::vector<double>& q) const {
-  const auto frames = impl_->robot->frames(q);
+  bool hit = false;
   const fcl::CollisionRequestd request;
-  for (size_t i = 0; i < impl_->links.size(); ++i) {
-    const fcl::Transform3d pose(frames[impl_->linkIndex[i]].matrix());
-    const fcl::CollisionObjectd link(impl_->links[i], pose);
-    for (const auto& geometry : {std::shared_ptr<fcl::CollisionGeometryd>(impl_->octree),
-                                 std::shared_ptr<fcl::CollisionGeometryd>(impl_->breps)}) {
-      if (!geometry) continue;
-      const fcl::CollisionObjectd other(geometry, fcl::Transform3d::Identity());
-      fcl::CollisionResultd result;
-      if (fcl::collide(&link, &other, request, result)) return true;
-    }
-  }
-  return false;
+  forEachPair(q, [&](const fcl::CollisionObjectd& link, const fcl::CollisionObjectd& other) {
+    fcl::CollisionResultd result;
+    hit = fcl::collide(&link, &other, request, result) > 0;
+    return !hit;
+  });
+  return hit;
 }
 
 }  // namespace hg

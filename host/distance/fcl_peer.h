@@ -34,6 +34,10 @@ class FclPeer {
   size_t voxels() const { return voxels_; }
 
  private:
+  // fn(link, obstacle) for every movable link at q against the octree and the B-Reps, until it
+  // returns false.
+  template <class Fn>
+  void forEachPair(const std::vector<double>& q, Fn&& fn) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   size_t voxels_ = 0;

@@ -13,23 +13,13 @@ class DirectAgent : public PlannerAgent {
   const std::string& name() const override { return name_; }
 
   void work(const PlanningRequest& r, Blackboard& board, const AgentBudget&) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    ++counts_.requests;
-    const uint64_t q0 = distance_.queries();
     distance_.use(r.world);
+    const Request count(*this, distance_);
     PathSuggestion s;
     s.agent = name_;
     s.goal = r.goal;
     s.waypoints = {r.start, r.target};
-    annotate(s, distance_, ctx_);
-    if (s.valid) {
-      board.post(std::move(s));
-      ++counts_.posted;
-    } else {
-      ++counts_.failed;
-    }
-    counts_.queries += distance_.queries() - q0;
-    counts_.busyMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    offer(std::move(s), distance_, ctx_, board);
   }
 
  private:

@@ -42,6 +42,7 @@ void ExecutionAgent::decide(const std::shared_ptr<const PlanningWorld>& world,
   };
   std::vector<Candidate> cands;
   std::vector<double> clearance, caps;
+  bool noSpeed = false;  // a valid path that has a segment without speed
   // The path being followed, from here on.
   if (hasPath_ && !ctl_.atEnd()) {
     Candidate c;
@@ -76,6 +77,7 @@ void ExecutionAgent::decide(const std::shared_ptr<const PlanningWorld>& world,
     }
     c.duration = profilePath(c.path, c.caps, ctx_.limits, ctl_.pathSpeed(), ctx_.period).duration;
     if (std::isfinite(c.duration)) cands.push_back(std::move(c));
+    else noSpeed = true;
   }
   std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.duration < b.duration; });
   for (Candidate& c : cands) {
@@ -91,7 +93,7 @@ void ExecutionAgent::decide(const std::shared_ptr<const PlanningWorld>& world,
     }
     ++counts_.cornerRefused;
   }
-  ++counts_.noPath;
+  ++(noSpeed ? counts_.noSpeed : counts_.noPath);
   hasPath_ = false;
   ctl_.stop();
 }

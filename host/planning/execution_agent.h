@@ -19,6 +19,7 @@ struct ExecutionCounts {
   uint64_t decisions = 0;
   uint64_t switches = 0;     // a different suggestion taken
   uint64_t noPath = 0;       // decisions that found no valid path (the robot brakes or waits)
+  uint64_t noSpeed = 0;      // ... only valid paths with a segment the caps give no speed (it waits)
   uint64_t cornerRefused = 0;// faster suggestions not taken: too sharp a turn at the current speed
   uint32_t goalsReached = 0;
 };

@@ -174,6 +174,8 @@ class LinearLazyPRM : public og::LazyPRM {
   explicit LinearLazyPRM(const ob::SpaceInformationPtr& si) : og::LazyPRM(si) {
     setNearestNeighbors<ompl::NearestNeighborsLinear>();
   }
+  // OMPL 1.5's LazyPRM destructor is defaulted and leaves the roadmap's states allocated.
+  ~LinearLazyPRM() override { freeMemory(); }
   void setup() override {
     og::LazyPRM::setup();
     nn_->setDistanceFunction([this](const Vertex a, const Vertex b) { return distanceFunction(a, b); });
@@ -229,9 +231,7 @@ class OmplAgent : public PlannerAgent {
   const std::string& name() const override { return name_; }
 
   void work(const PlanningRequest& r, Blackboard& board, const AgentBudget& budget) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    ++counts_.requests;
-    const uint64_t q0 = world_.queries();
+    const Request count(*this, *world_.distance);
     if (world_.distance->world() != r.world) {
       world_.distance->use(r.world);
       if (auto* lazy = dynamic_cast<og::LazyPRM*>(planner_.get())) lazy->clearValidity();
@@ -244,10 +244,7 @@ class OmplAgent : public PlannerAgent {
     // The MoveIt user's policy: replan only when the path it has is no longer valid.
     if (name_ == "fcl-rrt")
       for (const PathSuggestion& s : board.forGoal(r.goal))
-        if (s.agent == name_ && s.valid && s.checkedFrame == r.world->frame) {
-          finish(t0, q0);
-          return;
-        }
+        if (s.agent == name_ && s.valid && s.checkedFrame == r.world->frame) return;
     // The roadmap is kept while it is small enough for the linear neighbour search.
     ob::PlannerData data(si_);
     if (name_ == "rrt" || !options_.keepRoadmap || (planner_->getPlannerData(data), data.numVertices() > kMaxRoadmap))
@@ -273,25 +270,13 @@ class OmplAgent : public PlannerAgent {
       for (const ob::State* st : path->getStates()) s.waypoints.push_back(toConfig(st, r.start.size()));
       s.waypoints.front() = r.start;
       s.waypoints.back() = r.target;
-      annotate(s, *world_.distance, ctx_);
-      if (s.valid) {
-        board.post(std::move(s));
-        ++counts_.posted;
-      } else {
-        ++counts_.failed;
-      }
+      offer(std::move(s), *world_.distance, ctx_, board);
     } else {
       ++counts_.failed;
     }
-    finish(t0, q0);
   }
 
  private:
-  void finish(std::chrono::steady_clock::time_point t0, uint64_t q0) {
-    counts_.queries += world_.queries() - q0;
-    counts_.busyMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  }
-
   static double finestWidth(const OctreeObstacles& o) {
     double w = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < o.leafCount(); ++i) w = std::min(w, o.leaf(uint32_t(i)).hi.x() - o.leaf(uint32_t(i)).lo.x());

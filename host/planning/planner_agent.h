@@ -43,6 +43,38 @@ class PlannerAgent {
   const AgentCounts& counts() const { return counts_; }
 
  protected:
+  // Counts one request, its time and the distance queries it made, however work() returns.
+  class Request {
+   public:
+    Request(PlannerAgent& agent, const WorldDistance& d)
+        : agent_(agent), d_(d), queries_(d.queries()), t0_(std::chrono::steady_clock::now()) {
+      ++agent_.counts_.requests;
+    }
+    ~Request() {
+      agent_.counts_.queries += d_.queries() - queries_;
+      agent_.counts_.busyMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_).count();
+    }
+    Request(const Request&) = delete;
+    Request& operator=(const Request&) = delete;
+
+   private:
+    PlannerAgent& agent_;
+    const WorldDistance& d_;
+    uint64_t queries_;
+    std::chrono::steady_clock::time_point t0_;
+  };
+
+  // Annotates s against d's world and posts it when it is valid; counts either way.
+  void offer(PathSuggestion s, WorldDistance& d, const AnnotationContext& ctx, Blackboard& board) {
+    annotate(s, d, ctx);
+    if (s.valid) {
+      board.post(std::move(s));
+      ++counts_.posted;
+    } else {
+      ++counts_.failed;
+    }
+  }
+
   AgentCounts counts_;
 };
 

@@ -23,10 +23,8 @@ class SplineAgent : public PlannerAgent {
   const std::string& name() const override { return name_; }
 
   void work(const PlanningRequest& r, Blackboard& board, const AgentBudget& budget) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    ++counts_.requests;
-    const uint64_t q0 = distance_.queries();
     distance_.use(r.world);
+    const Request count(*this, distance_);
     // The source: the fastest valid suggestion checked against this world, preferring one this
     // agent has not worked on yet.
     const PathSuggestion* src = nullptr;
@@ -41,14 +39,7 @@ class SplineAgent : public PlannerAgent {
       s.agent = name_;
       s.goal = r.goal;
       s.waypoints = {r.start, r.target};
-      annotate(s, distance_, ctx_);
-      if (s.valid) {
-        board.post(std::move(s));
-        ++counts_.posted;
-      } else {
-        ++counts_.failed;
-      }
-      finish(t0, q0);
+      offer(std::move(s), distance_, ctx_, board);
       return;
     }
     done_.insert(src->id);
@@ -93,15 +84,9 @@ class SplineAgent : public PlannerAgent {
     } else {
       ++counts_.failed;
     }
-    finish(t0, q0);
   }
 
  private:
-  void finish(std::chrono::steady_clock::time_point t0, uint64_t q0) {
-    counts_.queries += distance_.queries() - q0;
-    counts_.busyMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  }
-
   // Corners replaced by quadratic Bezier blends from rho before to rho after the corner.
   std::vector<Config> blend(const std::vector<Config>& w) const {
     if (w.size() < 3) return w;
