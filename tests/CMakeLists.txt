@@ -326,8 +326,10 @@ set_tests_properties(cli.hostile.corrupt_kernel_cache cli.hostile.one_line_stder
 # The blackboard, its agents, annotation, timing and the controller (issue 18).
 hg_test(test_planning unit test_planning.cpp)
 target_link_libraries(test_planning PRIVATE hg_planning hg_conformance)
-# The whole system in the loop, deterministic mode (issue 18).
-hg_test(test_closed_loop unit test_closed_loop.cpp)
+# The whole system in the loop, deterministic mode (issue 18). Labelled "loop", not "unit": under
+# the sanitizers it takes six minutes, and test_planning and cli.run_small keep the same code
+# under them.
+hg_test(test_closed_loop loop test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE hg_loop hg_backends)
 add_test(NAME cli.run_small COMMAND hullgraph run --frames 6 --width 160 --height 90 --iterations 20 --quiet
   --out run-small --report run-small/report.json)
