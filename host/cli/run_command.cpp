@@ -231,6 +231,14 @@ int runClosedLoop(const RunArgs& a, const BackendOptions& backendOptions, int th
                               {"corner_refused", ec.cornerRefused}}},
                {"agents", agents},
                {"per_frame", perFrame}});
+  // The safety properties are the run's verdict: a contact while the arm moves, a person closer
+  // than the protective separation, or a speed above the cap in force fails it.
+  if (T.contactsMoving || T.protectiveViolations || T.capExceeded) {
+    std::fprintf(stderr, "hullgraph: run: safety violated (%llu contacts while moving, %llu periods below S_p, %llu above the cap)\n",
+                 (unsigned long long)T.contactsMoving, (unsigned long long)T.protectiveViolations,
+                 (unsigned long long)T.capExceeded);
+    return 1;
+  }
   return 0;
 }
 
