@@ -5,7 +5,6 @@
 // the time a motion takes at the speed the heuristic allows as the optimisation objective.
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/OptimizationObjective.h>
-#include <ompl/base/PlannerData.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/StateValidityChecker.h>
@@ -67,7 +66,6 @@ class SeededSampler : public ob::StateSampler {
 struct AgentWorld {
   const AnnotationContext* ctx = nullptr;
   std::unique_ptr<WorldDistance> distance;
-  uint64_t queries() const { return distance->queries(); }
 };
 
 class DistanceValidity : public ob::StateValidityChecker {
@@ -246,8 +244,8 @@ class OmplAgent : public PlannerAgent {
       for (const PathSuggestion& s : board.forGoal(r.goal))
         if (s.agent == name_ && s.valid && s.checkedFrame == r.world->frame) return;
     // The roadmap is kept while it is small enough for the linear neighbour search.
-    ob::PlannerData data(si_);
-    if (name_ == "rrt" || !options_.keepRoadmap || (planner_->getPlannerData(data), data.numVertices() > kMaxRoadmap))
+    auto* lazy = dynamic_cast<og::LazyPRM*>(planner_.get());
+    if (!lazy || !options_.keepRoadmap || lazy->milestoneCount() > kMaxRoadmap)
       planner_->clear();
     else planner_->clearQuery();
     auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
