@@ -124,6 +124,17 @@ add_library(hg_loop STATIC
   loop/ground_truth_separation.cpp)
 target_link_libraries(hg_loop PUBLIC hg_planning hg_synth hg_camera_node hg_server hg_occlusion_tools)
 
+# Camera nodes on their own machines (paper 000 section 2.2.1): the wire format, the node's
+# endpoint and the server's puller on ZeroMQ, zstd and LZ4; a dataset camera as a node runs it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HG_NET_DEPS REQUIRED IMPORTED_TARGET libzmq libzstd liblz4)
+add_library(hg_net STATIC
+  net/camera_endpoint.cpp
+  net/camera_puller.cpp
+  net/camera_wire.cpp
+  net/replay_camera.cpp)
+target_link_libraries(hg_net PUBLIC hg_camera_node hg_occlusion_tools hg_synth hg_kernels hg_engine PRIVATE PkgConfig::HG_NET_DEPS Threads::Threads)
+
 # The backend conformance harness.
 # Shared, so that every family's self-registering cases are linked (a static archive would drop
 # the object files nothing refers to).
@@ -150,9 +161,9 @@ target_link_libraries(hg_cli_support PUBLIC hg_backends hg_io nlohmann_json::nlo
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(hg_host INTERFACE)
 target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_distance_fcl hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
-  hg_planning hg_loop hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
+  hg_planning hg_loop hg_net hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
-add_executable(hullgraph cli/main.cpp cli/distance_command.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
+add_executable(hullgraph cli/main.cpp cli/camera_node_command.cpp cli/distance_command.cpp cli/node_processes.cpp cli/remote_cameras.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
   cli/run_command.cpp cli/run_media.cpp cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

@@ -23,6 +23,9 @@ PACKAGES=(
   libfcl-dev
   # OMPL: the blackboard's PRM and RRT-Connect agents
   libompl-dev
+  # Camera nodes on their own machines: ZeroMQ (C library and the C++ header binding) and the
+  # two codecs the transport measures (zstd, the default, and LZ4)
+  libzmq3-dev cppzmq-dev libzstd-dev liblz4-dev
   # libFuzzer (clang's runtime) for the fuzz targets' smoke run; util-linux's flock for tests
   clang libclang-rt-14-dev util-linux
 )

@@ -18,6 +18,7 @@
 #include "host/cli/cli_common.h"
 #include "host/cli/occlusion_command.h"
 #include "host/cli/distance_command.h"
+#include "host/cli/camera_node_command.h"
 #include "host/cli/run_command.h"
 #include "host/cli/reconstruct_command.h"
 #include "host/cli/segment_command.h"
@@ -280,6 +281,10 @@ int run(int argc, char** argv) {
   auto* distanceCmd = addDistanceCommand(app, distanceArgs);
   RunArgs runArgs;
   auto* runCmd = addRunCommand(app, runArgs);
+  ReconstructArgs serverArgs;
+  auto* serverCmd = addServerCommand(app, serverArgs);
+  CameraNodeArgs nodeArgs;
+  auto* nodeCmd = addCameraNodeCommand(app, nodeArgs);
 
   // CLI11 reports a mistyped subcommand as "A subcommand is required"; name it instead.
   for (int i = 1; i < argc; ++i) {
@@ -320,6 +325,8 @@ int run(int argc, char** argv) {
   if (*reconstructCmd) return runReconstruct(reconstructArgs, g.backend, g.threads);
   if (*distanceCmd) return runDistance(distanceArgs, g.backend, g.threads);
   if (*runCmd) return runClosedLoop(runArgs, g.backend, g.threads);
+  if (*serverCmd) return runReconstruct(serverArgs, g.backend, g.threads);
+  if (*nodeCmd) return runCameraNode(nodeArgs, g.backend, g.threads);
   return 2;
 }
 

@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
+#include "host/cli/remote_cameras.h"
 #include "host/cli/sequence_replay.h"
 #include "host/common/distribution.h"
 #include "host/common/mask_ops.h"
@@ -31,10 +32,78 @@ namespace hg {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+void addNodeSegmentationOptions(CLI::App* c, ReconstructArgs& a) {
+  c->add_option("--abstain-probability", a.abstainProbability,
+                "A background pixel whose final foreground probability (after the spatial network) is at least this abstains (1: off)")
+      ->check(CLI::Range(0.004, 1.0));
+  c->add_option("--dark-level", a.darkLevel, "A background pixel with every channel below this abstains (0: off)")
+      ->check(CLI::Range(0u, 255u));
+  c->add_option("--clip-level", a.clipLevel,
+                "A background pixel learned against a background with two channels at or above this abstains (256: off)")
+      ->check(CLI::Range(1u, 256u));
+  c->add_option("--abstain-distance", a.abstainDistance,
+                "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
+      ->check(CLI::Range(0.0, 442.0));
+  addBackgroundOptions(c, a.background);
+  c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
+}
+
+std::vector<std::string> nodeSegmentationArgv(const ReconstructArgs& a) {
+  auto num = [](double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::string(b);
+  };
+  std::vector<std::string> v = {"--abstain-probability", num(a.abstainProbability), "--dark-level", std::to_string(a.darkLevel),
+                                "--clip-level", std::to_string(a.clipLevel), "--abstain-distance", num(a.abstainDistance),
+                                "--patterns", std::to_string(a.background.patterns), "--gain-tile",
+                                std::to_string(a.background.tile), "--blend-weight", num(a.background.blendWeight)};
+  if (a.noAbstain) v.push_back("--no-abstain");
+  if (a.background.compensation) v.push_back("--gain-compensation");
+  if (a.background.events) v.push_back("--light-events");
+  if (a.background.weightGateOwn) v.push_back("--weight-gate-own");
+  return v;
+}
+
+namespace {
+void addDistributedOptions(CLI::App* c, ReconstructArgs& a) {
+  c->add_option("--codec", a.codec, "The camera nodes' compression of their pyramids on the wire: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  c->add_option("--pull-deadline-ms", a.pullDeadlineMs,
+                "A camera that has not answered a pull by then abstains from the frame")
+      ->check(CLI::Range(1.0, 600000.0));
+}
+
+void addReconstructOptions(CLI::App* c, ReconstructArgs& a);
+}  // namespace
+
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   auto* c = app.add_subcommand("reconstruct",
                                "Camera-node segmentation, robot occlusion and the octree of dynamic obstacles, frame by "
                                "frame, against the ground truth");
+  addReconstructOptions(c, a);
+  c->add_flag("--distributed", a.distributed,
+              "Run each camera node as its own process on loopback and pull their results over ZeroMQ, in lockstep "
+              "on dataset time (the same octree as in-process)");
+  c->add_option("--inject-fault", a.faults,
+                "With --distributed: kill:C@F (SIGKILL camera C's node before frame F), restart:C@F, stall:C@F "
+                "(SIGSTOP), resume:C@F");
+  return c;
+}
+
+CLI::App* addServerCommand(CLI::App& app, ReconstructArgs& a) {
+  auto* c = app.add_subcommand("server",
+                               "The reconstruction server alone: pull every frame from the camera nodes a rig file names "
+                               "(hullgraph camera-node --lockstep), reconstruct and score as reconstruct does");
+  c->add_option("--rig", a.rig,
+                "Rig file (JSON): {\"cameras\": [{\"endpoint\": \"tcp://HOST:PORT\"}, ...]} in the dataset's camera order")
+      ->required();
+  addReconstructOptions(c, a);
+  return c;
+}
+
+namespace {
+void addReconstructOptions(CLI::App* c, ReconstructArgs& a) {
   c->add_option("--dataset", a.dataset, "Dataset folder (default: the default workcell at 960x540, generated once and cached)");
   c->add_option("--out", a.out, "Write octree.bt, octree.ply and preview.png here (default: hullgraph-reconstruct)");
   c->add_option("--backend", a.backend, "cpu, vulkan or opencl (camera nodes, occlusion and the octree)");
@@ -54,11 +123,6 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_flag("--explain-misses", a.explainMisses,
               "For every ground-truth voxel that comes out free: the camera that freed it and why its pixels were "
               "background (slower: reads back each camera's model on such frames)");
-  c->add_option("--abstain-probability", a.abstainProbability,
-                "A background pixel whose final foreground probability (after the spatial network) is at least this abstains (1: off)")
-      ->check(CLI::Range(0.004, 1.0));
-  c->add_option("--dark-level", a.darkLevel, "A background pixel with every channel below this abstains (0: off)")
-      ->check(CLI::Range(0u, 255u));
   c->add_option("--free-votes", a.freeVotes,
                 "k: a node is free when k cameras see it all background, or all that see it when fewer do (1: the "
                 "paper's rule; default 2)")
@@ -68,13 +132,6 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
               "(default; --no-free-majority: k free votes suffice)");
   c->add_flag("--fail-on-false-negative", a.failOnFalseNegative,
               "Exit 1 if any ground-truth occupied voxel comes out free after start-up (always so with --silhouettes gt)");
-  c->add_option("--clip-level", a.clipLevel,
-                "A background pixel learned against a background with two channels at or above this abstains (256: off)")
-      ->check(CLI::Range(1u, 256u));
-  c->add_option("--abstain-distance", a.abstainDistance,
-                "A background pixel farther than this (RGB levels) from every well-learned pattern abstains (0: off)")
-      ->check(CLI::Range(0.0, 442.0));
-  addBackgroundOptions(c, a.background);
   c->add_option("--node-budget", a.nodeBudget,
                 "Nodes the octree may check per frame before it stops refining, leaving the rest coarse: occupied "
                 "or unknown, never free (0: no limit; kernels/octree/octree.h)");
@@ -82,10 +139,11 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
                 "A target for the octree's time per frame, met by a node budget sized from the last frames' cost "
                 "(0: none; host/server/frame_budget.h)")
       ->check(CLI::Range(0.0, 1e6));
-  c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
+  addNodeSegmentationOptions(c, a);
+  addDistributedOptions(c, a);
   c->add_option("--report", a.report, "Write a JSON report to FILE");
-  return c;
 }
+}  // namespace
 
 int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOptions, int threads) {
   const auto wall = Clock::now();
@@ -93,6 +151,9 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   // scoring, so the trade-off tables put them side by side. makePeer refuses an unknown name.
   const bool peerSil = a.silhouettes != "gt" && a.silhouettes != "segment";
   if (peerSil) makePeer(a.silhouettes);
+  // The camera nodes as processes, pulled over the network (remote_cameras.h).
+  const bool remote = a.distributed || !a.rig.empty();
+  if (remote && peerSil) throw InputError("camera node processes run segment or gt silhouettes, not " + a.silhouettes);
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
   const OutputFolder outputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
@@ -102,7 +163,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const std::vector<Camera>& cams = d.cameras;
   const bool gtSil = a.silhouettes == "gt";
   if (gtSil && !ds.hasGroundTruth) throw InputError(dir + ": --silhouettes gt needs a dataset with ground truth (gt/)");
-  if (a.explainMisses && (gtSil || peerSil || !ds.hasGroundTruth))
+  if (a.explainMisses && (gtSil || peerSil || remote || !ds.hasGroundTruth))
     throw InputError("--explain-misses needs the camera nodes' silhouettes and a dataset with ground truth");
   const uint32_t frames = a.frames ? std::min(a.frames, ds.frameCount) : ds.frameCount;
   const uint32_t previewFrame = a.previewFrame >= 0 ? uint32_t(a.previewFrame) : frames - 1;
@@ -138,7 +199,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::vector<QuadtreePyramid> peerPyramids(nc);
   if (peerSil)
     for (size_t c = 0; c < nc; ++c) peers.push_back(makePeer(a.silhouettes));
-  if (!gtSil && !peerSil) {
+  std::unique_ptr<RemoteCameras> remoteCams;
+  std::vector<std::vector<uint8_t>> remoteMasks(nc);
+  if (remote) remoteCams = std::make_unique<RemoteCameras>(a, dir, cams);
+  if (!gtSil && !peerSil && !remote) {
     cameraMasks = std::make_unique<OcclusionPipeline>(*dev, cams, scene.robot, wc.robotMasks, nullptr, /*keepMasks=*/true,
                                                       MaskSource::Raster, /*pyramids=*/false);
     CameraNodeOutputs out;
@@ -200,6 +264,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       cameraMasks->run(q);
       masks = msSince(t);
     }
+    if (remoteCams) remoteCams->pull(f);
     FrameInputs in;
     in.fullUpdate = a.fullUpdate;
     in.cameras.resize(nc);
@@ -208,7 +273,8 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     double abstainedPixels = 0, allPixels = 0;
     std::vector<PixelChanges> framePixels(nc);
     for (size_t c = 0; c < nc; ++c) {
-      const RgbImage img = readDatasetFrame(ds, uint32_t(c), f);
+      // A server pulling from camera nodes reads no frames (only the preview's).
+      const RgbImage img = !remoteCams || f == previewFrame ? readDatasetFrame(ds, uint32_t(c), f) : RgbImage{};
       const std::vector<uint8_t>* silMask;
       std::vector<uint8_t> person, grown;
       if (ds.hasGroundTruth) person = readGtMask(ds, uint32_t(c), f, "person");
@@ -219,7 +285,19 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         if (gtSil) seg += msSince(t);
         gtIn.cameras[c].silhouette = &gtPyramids[c];
       }
-      if (gtSil) {
+      if (remoteCams) {
+        // What the node sent: an absent camera abstains, and counts as seeing nothing here.
+        in.cameras[c].silhouette = remoteCams->silhouette(c);
+        in.cameras[c].abstain = remoteCams->abstain(c);
+        remoteMasks[c] = in.cameras[c].silhouette ? in.cameras[c].silhouette->mask()
+                                                  : std::vector<uint8_t>(size_t(cams[c].width) * cams[c].height, 0);
+        silMask = &remoteMasks[c];
+        if (in.cameras[c].abstain) {
+          const std::vector<uint8_t> m = in.cameras[c].abstain->mask();
+          abstainedPixels += double(std::count_if(m.begin(), m.end(), [](uint8_t v) { return v != 0; }));
+          if (f == previewFrame) previewAbstain[c] = m;
+        }
+      } else if (gtSil) {
         in.cameras[c].silhouette = &gtPyramids[c];
         silMask = &grown;
       } else if (peerSil) {
@@ -262,10 +340,15 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       }
       in.cameras[c].captureTime = gtIn.cameras[c].captureTime = ds.joints[f].time;
       in.cameras[c].q = gtIn.cameras[c].q = q;
+      if (remoteCams && in.cameras[c].silhouette) {
+        // The pose and time the node's result belongs to.
+        in.cameras[c].captureTime = remoteCams->message(c).captureTime;
+        in.cameras[c].q = remoteCams->message(c).q;
+      }
       if (f == previewFrame) {
         previewImages[c] = img;
         previewSil[c] = *silMask;
-        if (abstain) previewAbstain[c] = nodes[c]->abstention();
+        if (abstain && !remoteCams) previewAbstain[c] = nodes[c]->abstention();
       }
     }
     const std::shared_ptr<const Reconstruction> rec = server.step(in);
@@ -473,6 +556,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                               {"voxel_frames", misses.voxels[c][k]},
                               {"litre_frames", misses.voxels[c][k] * misses.voxelVolume * 1e3}});
   }
+  if (remoteCams) std::printf("%s", remoteCams->summary().c_str());
   std::printf("wrote %s/octree.bt (OctoMap, %.4f m, %zu nodes), octree.ply (%zu boxes), both of frame %u, and preview.png\n",
               a.out.c_str(), bt.resolution, bt.nodes, plyBoxes, previewFrame);
   writeReport(a.report, {{"dataset", dir},
@@ -538,6 +622,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                            {"blend_weight", segOpt.blendWeight},
                            {"weight_gate_own", segOpt.weightGateOwn}}},
                          {"misses", missJson},
+                         {"transport", remoteCams ? remoteCams->report() : json(nullptr)},
                          {"wall_s", msSince(wall) / 1000},
                          {"per_frame", perFrame}});
   // With ground-truth silhouettes a single freed occupied voxel breaks the safety property.

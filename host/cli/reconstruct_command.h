@@ -32,9 +32,22 @@ struct ReconstructArgs {
   bool failOnFalseNegative = false;
   uint32_t nodeBudget = 0;
   double frameBudgetMs = 0;
+  // The camera nodes as processes, pulled over ZeroMQ (host/net, host/cli/remote_cameras.h):
+  // --distributed starts one per camera on loopback; `server --rig FILE` pulls from the
+  // endpoints a rig file names.
+  bool distributed = false;
+  std::string rig, codec = "zstd";
+  double pullDeadlineMs = 60000;        // per pull
+  std::vector<std::string> faults;      // injected into --distributed's nodes (node_processes.h)
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& args);
+// `server --rig FILE`: reconstruct with the silhouettes pulled from the rig's camera nodes.
+CLI::App* addServerCommand(CLI::App& app, ReconstructArgs& args);
+// The options a camera node's segmentation takes, shared by reconstruct and camera-node, and
+// the same values as arguments for a node process.
+void addNodeSegmentationOptions(CLI::App* command, ReconstructArgs& args);
+std::vector<std::string> nodeSegmentationArgv(const ReconstructArgs& args);
 int runReconstruct(const ReconstructArgs& args, const BackendOptions& backend, int threads);
 
 }  // namespace hg

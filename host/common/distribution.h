@@ -12,7 +12,7 @@
 namespace hg {
 
 struct Distribution {
-  double mean = 0, p50 = 0, p95 = 0, max = 0;
+  double mean = 0, p50 = 0, p95 = 0, p99 = 0, max = 0;
   size_t count = 0;
 
   // Nearest-rank percentiles (p95 of 20 values is the 19th smallest): a value that occurred.
@@ -25,10 +25,11 @@ struct Distribution {
     d.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
     d.p50 = rank(0.50);
     d.p95 = rank(0.95);
+    d.p99 = rank(0.99);
     d.max = v.back();
     return d;
   }
-  nlohmann::json toJson() const { return {{"mean", mean}, {"p50", p50}, {"p95", p95}, {"max", max}, {"frames", count}}; }
+  nlohmann::json toJson() const { return {{"mean", mean}, {"p50", p50}, {"p95", p95}, {"p99", p99}, {"max", max}, {"frames", count}}; }
 };
 
 }  // namespace hg

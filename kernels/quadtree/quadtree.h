@@ -81,6 +81,16 @@ class QuadtreePyramid {
     return layout_ == o.layout_ && words_ == o.words_;
   }
 
+  // The change flags made again from the node states, against `previous` (same layout) or, with
+  // none, every in-image pixel changed: exactly what the quadtree family computes for a frame
+  // whose previous frame was `previous`. A receiver that missed frames, or got them out of the
+  // sender's order, makes its own change flags against what it last used.
+  void rebaseChanges(const QuadtreePyramid* previous);
+  // Every change flag cleared (a pyramid sent for its states alone encodes smaller).
+  void clearChanges();
+  // Level 0 as a mask, 0 or 255 per pixel (the level is the pixels themselves).
+  std::vector<uint8_t> mask() const;
+
  private:
   bool bit(uint32_t level, uint32_t planeIndex, uint32_t x, uint32_t y) const;
   QuadtreeLayout layout_;

@@ -3,6 +3,7 @@
 
 #include "engine/error.h"
 #include "quadtree/quadtree.h"
+#include "quadtree/quadtree_core.h"
 
 namespace hg {
 
@@ -26,6 +27,40 @@ NodeState QuadtreePyramid::state(uint32_t level, uint32_t x, uint32_t y) const {
 
 bool QuadtreePyramid::changed(uint32_t level, uint32_t x, uint32_t y) const {
   return bit(level, 2, x, y);
+}
+
+void QuadtreePyramid::rebaseChanges(const QuadtreePyramid* previous) {
+  if (previous && !(previous->layout_ == layout_))
+    throw std::invalid_argument("quadtree pyramid: rebased on a pyramid of another size");
+  const QuadtreeLevel& l0 = layout_.level(0);
+  for (uint32_t y = 0; y < l0.height; ++y)
+    for (uint32_t wx = 0; wx < l0.pitch; ++wx) {
+      const uint32_t n = std::min(32u, layout_.width() - wx * 32);
+      const uint32_t valid = n >= 32 ? 0xffffffffu : ((1u << n) - 1u);
+      const uint32_t i = y * l0.pitch + wx;
+      words_[2 * l0.plane + i] = previous ? (words_[i] ^ previous->words_[i]) & valid : valid;
+    }
+  for (uint32_t l = 1; l < layout_.levelCount(); ++l) {
+    const QuadtreeReduceParams p = layout_.reduceParams(l);
+    for (uint32_t y = 0; y < p.dstHeight; ++y)
+      for (uint32_t wx = 0; wx < p.dstPitch; ++wx) qtReduce(words_.data(), p, wx, y);
+  }
+}
+
+void QuadtreePyramid::clearChanges() {
+  for (uint32_t l = 0; l < layout_.levelCount(); ++l) {
+    const QuadtreeLevel& lv = layout_.level(l);
+    std::fill_n(words_.begin() + lv.offset + 2 * lv.plane, lv.plane, 0u);
+  }
+}
+
+std::vector<uint8_t> QuadtreePyramid::mask() const {
+  std::vector<uint8_t> m(size_t(layout_.width()) * layout_.height());
+  const QuadtreeLevel& l0 = layout_.level(0);
+  for (uint32_t y = 0; y < layout_.height(); ++y)
+    for (uint32_t x = 0; x < layout_.width(); ++x)
+      m[size_t(y) * layout_.width() + x] = ((words_[y * l0.pitch + x / 32] >> (x % 32)) & 1u) ? 255 : 0;
+  return m;
 }
 
 namespace {

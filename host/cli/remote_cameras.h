@@ -1,0 +1,57 @@
+#pragma once
+// The silhouettes of `reconstruct --distributed` and `server --rig`: pulled every frame from
+// camera node processes over ZeroMQ (host/net), their change flags made again against what this
+// server last used of each camera, with the transport's figures kept for the report.
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/camera.h"
+#include "host/cli/node_processes.h"
+#include "host/cli/reconstruct_command.h"
+#include "host/net/camera_puller.h"
+
+namespace hg {
+
+class RemoteCameras {
+ public:
+  // --distributed: starts a node per camera of `dataset` (lockstep replay); with `a.rig`: the
+  // rig file's endpoints. Throws InputError for a rig file that does not fit the cameras.
+  RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras);
+  ~RemoteCameras();
+
+  // Frame f from every camera (lockstep: exactly frame f, as long as the pull deadline allows).
+  void pull(uint32_t f);
+  // This frame's pyramids of camera c, change flags against the last frame used; null: the
+  // camera abstains this frame (no answer, no frame, rejected).
+  const QuadtreePyramid* silhouette(size_t c) const;
+  const QuadtreePyramid* abstain(size_t c) const;
+  const CameraMessage& message(size_t c) const { return cams_[c].message; }
+  PullOutcome outcome(size_t c) const { return cams_[c].outcome; }
+  double pullMs() const { return lastPullMs_; }
+
+  // The transport's figures: pull latency, bytes per camera and frame, decode cost, outcomes.
+  nlohmann::json report() const;
+  std::string summary() const;
+
+ private:
+  struct Camera_ {
+    CameraMessage message;
+    PullOutcome outcome = PullOutcome::Timeout;
+    QuadtreePyramid silhouette, abstain, lastSilhouette, lastAbstain;
+    bool hasLast = false, hasLastAbstain = false;
+    uint64_t frames = 0, absent = 0, rejected = 0;
+    std::string lastProblem;
+  };
+  const ReconstructArgs& a_;
+  std::unique_ptr<NodeProcesses> nodes_;
+  std::unique_ptr<CameraPuller> puller_;
+  std::vector<NodeFault> faults_;
+  std::vector<Camera_> cams_;
+  std::vector<double> pullMs_, bytes_, decodeMs_, rebaseMs_;
+  double lastPullMs_ = 0;
+};
+
+}  // namespace hg

@@ -1,0 +1,158 @@
+#include "host/net/camera_puller.h"
+
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "engine/error.h"
+
+namespace hg {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+}  // namespace
+
+const char* pullOutcomeName(PullOutcome o) {
+  switch (o) {
+    case PullOutcome::Frame: return "frame";
+    case PullOutcome::NoFrame: return "no frame";
+    case PullOutcome::Timeout: return "timeout";
+    case PullOutcome::Unreachable: return "unreachable";
+    case PullOutcome::Rejected: return "rejected";
+  }
+  return "?";
+}
+
+struct CameraPuller::Impl {
+  zmq::context_t context{1};
+  std::vector<zmq::socket_t> sockets;
+  std::vector<uint64_t> calibrations;
+  std::vector<std::pair<uint32_t, uint32_t>> sizes;
+  uint64_t nextId = 1;
+  PullerStats stats;
+};
+
+CameraPuller::CameraPuller(std::vector<std::string> endpoints, std::vector<uint64_t> calibrations,
+                           std::vector<std::pair<uint32_t, uint32_t>> sizes, PullerOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  if (endpoints.size() != calibrations.size() || endpoints.size() != sizes.size())
+    throw InputError("camera puller: endpoints, calibrations and sizes differ in count");
+  impl_->calibrations = std::move(calibrations);
+  impl_->sizes = std::move(sizes);
+  for (const std::string& e : endpoints) {
+    zmq::socket_t s(impl_->context, zmq::socket_type::dealer);
+    s.set(zmq::sockopt::linger, 0);
+    // Queue a request only on a live connection: a dead node's pulls fail at once instead of
+    // piling up for it (and being answered, stale, when it comes back).
+    s.set(zmq::sockopt::immediate, 1);
+    s.set(zmq::sockopt::reconnect_ivl, options.reconnectMs);
+    s.set(zmq::sockopt::reconnect_ivl_max, std::max(options.reconnectMs, 200));
+    s.set(zmq::sockopt::heartbeat_ivl, std::max(1, options.heartbeatMs / 3));
+    s.set(zmq::sockopt::heartbeat_timeout, options.heartbeatMs);
+    s.set(zmq::sockopt::heartbeat_ttl, options.heartbeatMs);
+    s.set(zmq::sockopt::maxmsgsize, int64_t(kMaxCameraMessageBytes));
+    try {
+      s.connect(e);
+    } catch (const zmq::error_t& err) {
+      throw InputError("camera puller: bad endpoint '" + e + "': " + err.what());
+    }
+    impl_->sockets.push_back(std::move(s));
+  }
+}
+
+CameraPuller::~CameraPuller() = default;
+
+size_t CameraPuller::cameras() const { return impl_->sockets.size(); }
+const PullerStats& CameraPuller::stats() const { return impl_->stats; }
+
+std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline) {
+  Impl& m = *impl_;
+  const size_t n = m.sockets.size();
+  if (requests.size() != n) throw InputError("camera puller: one request per camera");
+  std::vector<CameraPull> out(n);
+  std::vector<bool> waiting(n, false);
+  const auto start = Clock::now(), end = start + deadline;
+  ++m.stats.pulls;
+  size_t open = 0;
+  for (size_t c = 0; c < n; ++c) {
+    requests[c].id = m.nextId++;
+    const std::vector<uint8_t> bytes = encodePullRequest(requests[c]);
+    bool sent = false;
+    try {
+      sent = bool(m.sockets[c].send(zmq::buffer(bytes), zmq::send_flags::dontwait));
+    } catch (const zmq::error_t&) {
+    }
+    if (!sent) {
+      out[c].outcome = PullOutcome::Unreachable;
+      ++m.stats.unreachable;
+      continue;
+    }
+    waiting[c] = true;
+    ++open;
+  }
+  std::vector<zmq::pollitem_t> items(n);
+  std::vector<zmq::message_t> parts;
+  while (open > 0) {
+    const auto now = Clock::now();
+    if (now >= end) break;
+    for (size_t c = 0; c < n; ++c) items[c] = {m.sockets[c].handle(), 0, short(waiting[c] ? ZMQ_POLLIN : 0), 0};
+    zmq::poll(items.data(), n, std::chrono::duration_cast<std::chrono::milliseconds>(end - now + std::chrono::microseconds(999)));
+    for (size_t c = 0; c < n; ++c) {
+      if (!waiting[c] || !(items[c].revents & ZMQ_POLLIN)) continue;
+      while (waiting[c]) {
+        parts.clear();
+        if (!zmq::recv_multipart(m.sockets[c], std::back_inserter(parts), zmq::recv_flags::dontwait)) break;
+        const auto got = Clock::now();
+        const auto header =
+            parts.empty() ? std::nullopt : decodeReplyHeader({static_cast<const uint8_t*>(parts[0].data()), parts[0].size()});
+        if (header && header->request != requests[c].id) {
+          ++m.stats.late;  // the answer to a pull that had given up on it
+          continue;
+        }
+        CameraPull& p = out[c];
+        p.latencyMs = msBetween(start, got);
+        waiting[c] = false;
+        --open;
+        if (!header || (header->status == ReplyStatus::Frame) != (parts.size() == 2) || parts.size() > 2) {
+          p.outcome = PullOutcome::Rejected;
+          p.problem = "not a reply of this protocol version";
+          ++m.stats.rejected;
+          break;
+        }
+        if (header->status != ReplyStatus::Frame) {
+          p.outcome = PullOutcome::NoFrame;
+          break;
+        }
+        p.bytes = parts[1].size();
+        try {
+          const auto d0 = Clock::now();
+          p.message = decodeCameraMessage({static_cast<const uint8_t*>(parts[1].data()), parts[1].size()});
+          p.decodeMs = msBetween(d0, Clock::now());
+          if (p.message.camera != c)
+            throw InputError("camera " + std::to_string(c) + "'s endpoint sent camera " + std::to_string(p.message.camera) + "'s frame");
+          if (p.message.calibration != m.calibrations[c])
+            throw InputError("camera " + std::to_string(c) + "'s calibration id differs from the rig file's");
+          if (p.message.silhouette.layout().width() != m.sizes[c].first || p.message.silhouette.layout().height() != m.sizes[c].second)
+            throw InputError("camera " + std::to_string(c) + " sent another image size");
+          if (requests[c].lockstep && p.message.sequence != requests[c].wanted)
+            throw InputError("camera " + std::to_string(c) + " sent frame " + std::to_string(p.message.sequence) + " for " +
+                             std::to_string(requests[c].wanted));
+          p.outcome = PullOutcome::Frame;
+        } catch (const std::exception& e) {
+          p.outcome = PullOutcome::Rejected;
+          p.problem = e.what();
+          p.message = {};
+          ++m.stats.rejected;
+        }
+      }
+    }
+  }
+  for (size_t c = 0; c < n; ++c)
+    if (waiting[c]) {
+      out[c].outcome = PullOutcome::Timeout;
+      ++m.stats.timeouts;
+    }
+  return out;
+}
+
+}  // namespace hg
