@@ -127,7 +127,7 @@ target_link_libraries(hg_loop PUBLIC hg_planning hg_synth hg_camera_node hg_serv
 # Camera nodes on their own machines (paper 000 section 2.2.1): the wire format, the node's
 # endpoint and the server's puller on ZeroMQ, zstd and LZ4; a dataset camera as a node runs it.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HG_NET_DEPS REQUIRED IMPORTED_TARGET libzmq libzstd liblz4)
+pkg_check_modules(HG_NET_DEPS REQUIRED IMPORTED_TARGET GLOBAL libzmq libzstd liblz4)
 add_library(hg_net STATIC
   net/camera_endpoint.cpp
   net/camera_puller.cpp

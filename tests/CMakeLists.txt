@@ -206,6 +206,8 @@ hg_test(test_distance_kernel unit test_distance_kernel.cpp)
 target_link_libraries(test_distance_kernel PRIVATE hg_distance hg_conformance)
 hg_test(test_octree_votes unit test_octree_votes.cpp)
 target_link_libraries(test_octree_votes PRIVATE hg_server hg_backends)
+hg_test(test_transport unit test_transport.cpp)
+target_link_libraries(test_transport PRIVATE hg_net PkgConfig::HG_NET_DEPS)
 hg_test(test_reconstruct unit test_reconstruct.cpp)
 target_link_libraries(test_reconstruct PRIVATE hg_host)
 
@@ -223,6 +225,11 @@ foreach(backend vulkan opencl)
     reconstruct --dataset ${HG_SYNTH_DIR} --depth 6 --silhouettes gt --backend ${backend} --frames 12
     --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-${backend})
 endforeach()
+# The camera nodes as processes on loopback (issue 19): the same octree as in-process, and the
+# faults of a cell (a node killed, restarted, stalled) survived without freeing a voxel.
+add_test(NAME cli.reconstruct_distributed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/distributed.sh
+  $<TARGET_FILE:hullgraph> ${CMAKE_CURRENT_BINARY_DIR}/distributed)
+set_tests_properties(cli.reconstruct_distributed PROPERTIES LABELS "cli" ENVIRONMENT "${HG_TEST_ENV}")
 # Safety with the camera nodes' own silhouettes: the whole default sequence at 240x136, through
 # segmentation, abstention and two free votes, frees no ground-truth occupied voxel on any frame
 # after start-up (the paper's rule, --free-votes 1 --no-abstain, frees up to 20 litres a frame).

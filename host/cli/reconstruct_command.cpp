@@ -374,6 +374,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
                 {"coarse_depth", st.coarseDepth},
                 {"node_budget", tm.nodeBudget},
                 {"abstained_share", allPixels ? abstainedPixels / allPixels : 0.0}};
+    if (remoteCams) row["transport"] = remoteCams->frameJson();
     {
       const OctreeTreeHeader header = octreeHeader(rec->octree().words());
       const FrameWork work = FrameWork::fromHeader(header, a.depth);

@@ -58,11 +58,16 @@ RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& datase
 RemoteCameras::~RemoteCameras() = default;
 
 void RemoteCameras::pull(uint32_t f) {
+  // The first pull, and the one after a restart, wait for connections being made.
+  bool connecting = pullMs_.empty();
   for (const NodeFault& fault : faults_) {
     if (fault.frame != f || !nodes_) continue;
     switch (fault.kind) {
       case NodeFault::Kind::Kill: nodes_->kill(fault.camera); break;
-      case NodeFault::Kind::Restart: nodes_->restart(fault.camera); break;
+      case NodeFault::Kind::Restart:
+        nodes_->restart(fault.camera);
+        connecting = true;
+        break;
       case NodeFault::Kind::Stall: nodes_->stall(fault.camera); break;
       case NodeFault::Kind::Resume: nodes_->resume(fault.camera); break;
     }
@@ -75,7 +80,8 @@ void RemoteCameras::pull(uint32_t f) {
   }
   const auto t = Clock::now();
   std::vector<CameraPull> pulls =
-      puller_->pull(std::move(requests), std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000)));
+      puller_->pull(std::move(requests), std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000)),
+                    connecting ? std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000)) : std::chrono::microseconds(0));
   lastPullMs_ = msSince(t);
   pullMs_.push_back(lastPullMs_);
   for (size_t c = 0; c < cams_.size(); ++c) {
@@ -107,6 +113,13 @@ void RemoteCameras::pull(uint32_t f) {
     }
     rebaseMs_.push_back(msSince(r0));
   }
+}
+
+json RemoteCameras::frameJson() const {
+  json absent = json::array();
+  for (size_t c = 0; c < cams_.size(); ++c)
+    if (cams_[c].outcome != PullOutcome::Frame) absent.push_back({{"camera", c}, {"why", pullOutcomeName(cams_[c].outcome)}});
+  return {{"pull_ms", lastPullMs_}, {"absent", absent}};
 }
 
 const QuadtreePyramid* RemoteCameras::silhouette(size_t c) const {
@@ -148,7 +161,11 @@ std::string RemoteCameras::summary() const {
                 "rejected, %llu late replies dropped\n",
                 a_.codec.c_str(), p.p50, p.p99, b.p50, b.max, dm.mean, (unsigned long long)s.timeouts,
                 (unsigned long long)s.unreachable, (unsigned long long)s.rejected, (unsigned long long)s.late);
-  return buf;
+  std::string text = buf;
+  text += "  frames used per camera:";
+  for (const Camera_& k : cams_) text += " " + std::to_string(k.frames);
+  text += "\n";
+  return text;
 }
 
 }  // namespace hg

@@ -31,6 +31,8 @@ class RemoteCameras {
   const CameraMessage& message(size_t c) const { return cams_[c].message; }
   PullOutcome outcome(size_t c) const { return cams_[c].outcome; }
   double pullMs() const { return lastPullMs_; }
+  // This frame's pull: its time and the cameras that abstained, and why.
+  nlohmann::json frameJson() const;
 
   // The transport's figures: pull latency, bytes per camera and frame, decode cost, outcomes.
   nlohmann::json report() const;

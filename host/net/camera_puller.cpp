@@ -3,6 +3,9 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
+#include <algorithm>
+#include <thread>
+
 #include "engine/error.h"
 
 namespace hg {
@@ -65,7 +68,8 @@ CameraPuller::~CameraPuller() = default;
 size_t CameraPuller::cameras() const { return impl_->sockets.size(); }
 const PullerStats& CameraPuller::stats() const { return impl_->stats; }
 
-std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline) {
+std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline,
+                                           std::chrono::microseconds connectGrace) {
   Impl& m = *impl_;
   const size_t n = m.sockets.size();
   if (requests.size() != n) throw InputError("camera puller: one request per camera");
@@ -74,22 +78,34 @@ std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, st
   const auto start = Clock::now(), end = start + deadline;
   ++m.stats.pulls;
   size_t open = 0;
-  for (size_t c = 0; c < n; ++c) {
-    requests[c].id = m.nextId++;
+  std::vector<bool> unsent(n, true);
+  auto trySend = [&](size_t c) {
     const std::vector<uint8_t> bytes = encodePullRequest(requests[c]);
     bool sent = false;
     try {
       sent = bool(m.sockets[c].send(zmq::buffer(bytes), zmq::send_flags::dontwait));
     } catch (const zmq::error_t&) {
     }
-    if (!sent) {
-      out[c].outcome = PullOutcome::Unreachable;
-      ++m.stats.unreachable;
-      continue;
-    }
+    if (!sent) return;
+    unsent[c] = false;
     waiting[c] = true;
     ++open;
+  };
+  for (size_t c = 0; c < n; ++c) {
+    requests[c].id = m.nextId++;
+    trySend(c);
   }
+  const auto graceEnd = start + std::min(connectGrace, deadline);
+  while (Clock::now() < graceEnd && std::find(unsent.begin(), unsent.end(), true) != unsent.end()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    for (size_t c = 0; c < n; ++c)
+      if (unsent[c]) trySend(c);
+  }
+  for (size_t c = 0; c < n; ++c)
+    if (unsent[c]) {
+      out[c].outcome = PullOutcome::Unreachable;
+      ++m.stats.unreachable;
+    }
   std::vector<zmq::pollitem_t> items(n);
   std::vector<zmq::message_t> parts;
   while (open > 0) {

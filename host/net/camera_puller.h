@@ -55,8 +55,11 @@ class CameraPuller {
 
   size_t cameras() const;
   // One pull: request r[c] to camera c (r[c].id is set here), all at once; returns when every
-  // camera has answered or `deadline` has passed.
-  std::vector<CameraPull> pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline);
+  // camera has answered or `deadline` has passed. A camera without a connection is unreachable
+  // at once, unless `connectGrace` (at most the deadline) lets the pull wait for its
+  // connection: the first pull, or one right after a node was restarted.
+  std::vector<CameraPull> pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline,
+                               std::chrono::microseconds connectGrace = std::chrono::microseconds(0));
   const PullerStats& stats() const;
 
  private:
