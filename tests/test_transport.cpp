@@ -178,11 +178,11 @@ TEST(Transport, PullsTakeTheLatestAndLockstepWaitsForItsFrame) {
   node.publish(1, frameBytes(1));
   p = server.pull({latest()}, 2s);
   ASSERT_EQ(p[0].outcome, PullOutcome::Frame);
-  EXPECT_EQ(p[0].message.sequence, 1u);
+  EXPECT_EQ(p[0].header.sequence, 1u);
   // Lockstep: a frame still in the ring, then one the node makes while the pull waits.
   p = server.pull({lockstep(0, 2000)}, 2s);
   ASSERT_EQ(p[0].outcome, PullOutcome::Frame);
-  EXPECT_EQ(p[0].message.sequence, 0u);
+  EXPECT_EQ(p[0].header.sequence, 0u);
   std::thread maker([&] {
     EXPECT_TRUE(node.waitForDemand(2, 2000ms));
     node.publish(2, frameBytes(2));
@@ -190,7 +190,7 @@ TEST(Transport, PullsTakeTheLatestAndLockstepWaitsForItsFrame) {
   p = server.pull({lockstep(2, 2000)}, 2s);
   maker.join();
   ASSERT_EQ(p[0].outcome, PullOutcome::Frame);
-  EXPECT_EQ(p[0].message.sequence, 2u);
+  EXPECT_EQ(p[0].header.sequence, 2u);
   // A node that abstains at a frame says so.
   node.publish(3, nullptr);
   p = server.pull({lockstep(3, 2000)}, 2s);
@@ -208,7 +208,7 @@ TEST(Transport, ASlowNodeMissesTheDeadlineAndItsLateAnswerIsDropped) {
   // The held request is answered now, too late: the next pull takes its own answer only.
   p = server.pull({lockstep(1, 500)}, 2s);
   ASSERT_EQ(p[0].outcome, PullOutcome::Frame);
-  EXPECT_EQ(p[0].message.sequence, 1u);
+  EXPECT_EQ(p[0].header.sequence, 1u);
   EXPECT_EQ(server.stats().late, 1u);
 }
 
@@ -225,7 +225,7 @@ TEST(Transport, ADeadNodeIsFoundAtOnceAndAServerRestartIsServed) {
     server = newPuller(endpoint);
     auto p = server->pull({latest()}, 2s, 2s);
     ASSERT_EQ(p[0].outcome, PullOutcome::Frame);
-    EXPECT_EQ(p[0].message.sequence, 5u);
+    EXPECT_EQ(p[0].header.sequence, 5u);
   }
   // The node is gone: once the connection has dropped, pulls fail without waiting.
   std::this_thread::sleep_for(100ms);
@@ -239,7 +239,7 @@ TEST(Transport, ADeadNodeIsFoundAtOnceAndAServerRestartIsServed) {
   again.publish(6, frameBytes(6));
   p = server->pull({latest()}, 2s, 2s);
   ASSERT_EQ(p[0].outcome, PullOutcome::Frame);
-  EXPECT_EQ(p[0].message.sequence, 6u);
+  EXPECT_EQ(p[0].header.sequence, 6u);
 }
 
 TEST(Transport, GarbageWrongVersionsAndWrongCalibrationsAreRejectedAndCounted) {
@@ -277,7 +277,13 @@ TEST(Transport, GarbageWrongVersionsAndWrongCalibrationsAreRejectedAndCounted) {
     }
   });
   std::vector<PullOutcome> got;
-  for (size_t i = 0; i < replies.size(); ++i) got.push_back(server.pull({latest()}, 2s, 2s)[0].outcome);
+  std::vector<CameraMessage> messages;
+  for (size_t i = 0; i < replies.size(); ++i) {
+    // The header is checked on arrival, the rest when the server decodes it.
+    std::vector<CameraPull> p = server.pull({latest()}, 2s, 2s);
+    server.decode(p, messages, 2);
+    got.push_back(p[0].outcome);
+  }
   node.join();
   EXPECT_EQ(got[0], PullOutcome::Rejected);
   EXPECT_EQ(got[1], PullOutcome::Rejected);
@@ -285,7 +291,8 @@ TEST(Transport, GarbageWrongVersionsAndWrongCalibrationsAreRejectedAndCounted) {
   EXPECT_EQ(got[3], PullOutcome::Rejected);
   EXPECT_EQ(got[4], PullOutcome::Rejected);
   EXPECT_EQ(got[5], PullOutcome::Frame);
-  EXPECT_GE(server.stats().rejected, 4u);
+  EXPECT_EQ(messages[0].sequence, 1u);
+  EXPECT_EQ(server.stats().rejected, 5u);
 }
 
 TEST(Transport, AnEndpointInUseIsBadInput) {

@@ -289,8 +289,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         // What the node sent: an absent camera abstains, and counts as seeing nothing here.
         in.cameras[c].silhouette = remoteCams->silhouette(c);
         in.cameras[c].abstain = remoteCams->abstain(c);
-        remoteMasks[c] = in.cameras[c].silhouette ? in.cameras[c].silhouette->mask()
-                                                  : std::vector<uint8_t>(size_t(cams[c].width) * cams[c].height, 0);
+        if (in.cameras[c].silhouette)
+          in.cameras[c].silhouette->mask(remoteMasks[c]);
+        else
+          remoteMasks[c].assign(size_t(cams[c].width) * cams[c].height, 0);
         silMask = &remoteMasks[c];
         if (in.cameras[c].abstain) {
           const std::vector<uint8_t> m = in.cameras[c].abstain->mask();

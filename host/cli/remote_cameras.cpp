@@ -1,6 +1,8 @@
 #include "host/cli/remote_cameras.h"
 
+#include <atomic>
 #include <chrono>
+#include <thread>
 #include <cstdio>
 
 #include "engine/error.h"
@@ -72,18 +74,47 @@ void RemoteCameras::pull(uint32_t f) {
       case NodeFault::Kind::Resume: nodes_->resume(fault.camera); break;
     }
   }
+  // This frame's pyramids go where the frame before last's were; the last frame's are the base.
+  messages_.resize(cams_.size());
+  for (size_t c = 0; c < cams_.size(); ++c) {
+    Camera_& k = cams_[c];
+    if (k.outcome != PullOutcome::Frame) continue;
+    std::swap(k.lastSilhouette, messages_[c].silhouette);
+    k.hasLast = true;
+    if (messages_[c].abstain) {
+      std::swap(k.lastAbstain, *messages_[c].abstain);
+      k.hasLastAbstain = true;
+    }
+  }
   std::vector<PullRequest> requests(cams_.size());
   for (PullRequest& r : requests) {
     r.lockstep = true;
     r.wanted = f;
     r.waitMs = uint32_t(a_.pullDeadlineMs);
   }
+  const auto deadline = std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000));
   const auto t = Clock::now();
-  std::vector<CameraPull> pulls =
-      puller_->pull(std::move(requests), std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000)),
-                    connecting ? std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000)) : std::chrono::microseconds(0));
+  std::vector<CameraPull> pulls = puller_->pull(std::move(requests), deadline, connecting ? deadline : std::chrono::microseconds(0));
   lastPullMs_ = msSince(t);
   pullMs_.push_back(lastPullMs_);
+  // Decoding and the change flags, a camera per thread.
+  const auto u = Clock::now();
+  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  puller_->decode(pulls, messages_, threads);
+  std::atomic<size_t> next{0};
+  auto rebase = [&] {
+    for (size_t c; (c = next++) < cams_.size();) {
+      if (pulls[c].outcome != PullOutcome::Frame) continue;
+      Camera_& k = cams_[c];
+      messages_[c].silhouette.rebaseChanges(k.hasLast ? &k.lastSilhouette : nullptr);
+      if (messages_[c].abstain) messages_[c].abstain->rebaseChanges(k.hasLastAbstain ? &k.lastAbstain : nullptr);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned i = 1; i < threads; ++i) pool.emplace_back(rebase);
+  rebase();
+  for (auto& th : pool) th.join();
+  unpackMs_.push_back(msSince(u));
   for (size_t c = 0; c < cams_.size(); ++c) {
     Camera_& k = cams_[c];
     k.outcome = pulls[c].outcome;
@@ -96,22 +127,8 @@ void RemoteCameras::pull(uint32_t f) {
       continue;
     }
     ++k.frames;
-    bytes_.push_back(double(pulls[c].bytes));
+    bytes_.push_back(double(pulls[c].bytes.size()));
     decodeMs_.push_back(pulls[c].decodeMs);
-    const auto r0 = Clock::now();
-    k.message = std::move(pulls[c].message);
-    k.silhouette = std::move(k.message.silhouette);
-    k.silhouette.rebaseChanges(k.hasLast ? &k.lastSilhouette : nullptr);
-    k.lastSilhouette = k.silhouette;
-    k.hasLast = true;
-    if (k.message.abstain) {
-      k.abstain = std::move(*k.message.abstain);
-      k.message.abstain.reset();
-      k.abstain.rebaseChanges(k.hasLastAbstain ? &k.lastAbstain : nullptr);
-      k.lastAbstain = k.abstain;
-      k.hasLastAbstain = true;
-    }
-    rebaseMs_.push_back(msSince(r0));
   }
 }
 
@@ -123,11 +140,11 @@ json RemoteCameras::frameJson() const {
 }
 
 const QuadtreePyramid* RemoteCameras::silhouette(size_t c) const {
-  return cams_[c].outcome == PullOutcome::Frame ? &cams_[c].silhouette : nullptr;
+  return cams_[c].outcome == PullOutcome::Frame ? &messages_[c].silhouette : nullptr;
 }
 
 const QuadtreePyramid* RemoteCameras::abstain(size_t c) const {
-  return cams_[c].outcome == PullOutcome::Frame && cams_[c].hasLastAbstain ? &cams_[c].abstain : nullptr;
+  return cams_[c].outcome == PullOutcome::Frame && messages_[c].abstain ? &*messages_[c].abstain : nullptr;
 }
 
 json RemoteCameras::report() const {
@@ -143,7 +160,7 @@ json RemoteCameras::report() const {
           {"pull_ms", Distribution::of(pullMs_).toJson()},
           {"bytes_per_camera_frame", Distribution::of(bytes_).toJson()},
           {"decode_ms_per_camera_frame", Distribution::of(decodeMs_).toJson()},
-          {"rebase_ms_per_camera_frame", Distribution::of(rebaseMs_).toJson()},
+          {"unpack_ms_per_frame", Distribution::of(unpackMs_).toJson()},
           {"late_replies", s.late},
           {"rejected", s.rejected},
           {"timeouts", s.timeouts},
@@ -152,14 +169,15 @@ json RemoteCameras::report() const {
 }
 
 std::string RemoteCameras::summary() const {
-  const Distribution p = Distribution::of(pullMs_), b = Distribution::of(bytes_), dm = Distribution::of(decodeMs_);
+  const Distribution p = Distribution::of(pullMs_), b = Distribution::of(bytes_), dm = Distribution::of(decodeMs_),
+                     um = Distribution::of(unpackMs_);
   const PullerStats& s = puller_->stats();
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "  transport (%s): pull p50 %.2f / p99 %.2f ms (lockstep: the nodes' segmentation included), %.0f bytes per "
-                "camera and frame at the median (max %.0f), decode %.3f ms per camera; %llu timeouts, %llu unreachable, %llu "
-                "rejected, %llu late replies dropped\n",
-                a_.codec.c_str(), p.p50, p.p99, b.p50, b.max, dm.mean, (unsigned long long)s.timeouts,
+                "camera and frame at the median (max %.0f), decode %.3f ms per camera (%.2f ms per frame with the change "
+                "flags, all cameras); %llu timeouts, %llu unreachable, %llu rejected, %llu late replies dropped\n",
+                a_.codec.c_str(), p.p50, p.p99, b.p50, b.max, dm.mean, um.mean, (unsigned long long)s.timeouts,
                 (unsigned long long)s.unreachable, (unsigned long long)s.rejected, (unsigned long long)s.late);
   std::string text = buf;
   text += "  frames used per camera:";

@@ -28,7 +28,7 @@ class RemoteCameras {
   // camera abstains this frame (no answer, no frame, rejected).
   const QuadtreePyramid* silhouette(size_t c) const;
   const QuadtreePyramid* abstain(size_t c) const;
-  const CameraMessage& message(size_t c) const { return cams_[c].message; }
+  const CameraMessage& message(size_t c) const { return messages_[c]; }
   PullOutcome outcome(size_t c) const { return cams_[c].outcome; }
   double pullMs() const { return lastPullMs_; }
   // This frame's pull: its time and the cameras that abstained, and why.
@@ -40,9 +40,9 @@ class RemoteCameras {
 
  private:
   struct Camera_ {
-    CameraMessage message;
     PullOutcome outcome = PullOutcome::Timeout;
-    QuadtreePyramid silhouette, abstain, lastSilhouette, lastAbstain;
+    // The last frame used (the change flags' base); this frame's is in messages_[c].
+    QuadtreePyramid lastSilhouette, lastAbstain;
     bool hasLast = false, hasLastAbstain = false;
     uint64_t frames = 0, absent = 0, rejected = 0;
     std::string lastProblem;
@@ -52,7 +52,8 @@ class RemoteCameras {
   std::unique_ptr<CameraPuller> puller_;
   std::vector<NodeFault> faults_;
   std::vector<Camera_> cams_;
-  std::vector<double> pullMs_, bytes_, decodeMs_, rebaseMs_;
+  std::vector<CameraMessage> messages_;
+  std::vector<double> pullMs_, bytes_, decodeMs_, unpackMs_;
   double lastPullMs_ = 0;
 };
 

@@ -4,6 +4,7 @@
 #include <zmq_addon.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <thread>
 
 #include "engine/error.h"
@@ -67,6 +68,39 @@ CameraPuller::~CameraPuller() = default;
 
 size_t CameraPuller::cameras() const { return impl_->sockets.size(); }
 const PullerStats& CameraPuller::stats() const { return impl_->stats; }
+
+void CameraPuller::decode(std::vector<CameraPull>& pulls, std::vector<CameraMessage>& messages, unsigned threads) {
+  Impl& m = *impl_;
+  messages.resize(pulls.size());
+  std::vector<size_t> todo;
+  for (size_t c = 0; c < pulls.size(); ++c)
+    if (pulls[c].outcome == PullOutcome::Frame) todo.push_back(c);
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next++) < todo.size();) {
+      const size_t c = todo[i];
+      CameraPull& p = pulls[c];
+      const auto t = Clock::now();
+      try {
+        decodeCameraMessage(p.bytes, messages[c]);
+        if (messages[c].silhouette.layout().width() != m.sizes[c].first ||
+            messages[c].silhouette.layout().height() != m.sizes[c].second)
+          throw InputError("camera " + std::to_string(c) + " sent another image size");
+      } catch (const std::exception& e) {
+        p.outcome = PullOutcome::Rejected;
+        p.problem = e.what();
+      }
+      p.decodeMs = msBetween(t, Clock::now());
+    }
+  };
+  const unsigned n = std::max(1u, std::min<unsigned>(threads, unsigned(todo.size())));
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < n; ++k) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const size_t c : todo)
+    if (pulls[c].outcome == PullOutcome::Rejected) ++m.stats.rejected;
+}
 
 std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline,
                                            std::chrono::microseconds connectGrace) {
@@ -139,27 +173,27 @@ std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, st
           p.outcome = PullOutcome::NoFrame;
           break;
         }
-        p.bytes = parts[1].size();
-        try {
-          const auto d0 = Clock::now();
-          p.message = decodeCameraMessage({static_cast<const uint8_t*>(parts[1].data()), parts[1].size()});
-          p.decodeMs = msBetween(d0, Clock::now());
-          if (p.message.camera != c)
-            throw InputError("camera " + std::to_string(c) + "'s endpoint sent camera " + std::to_string(p.message.camera) + "'s frame");
-          if (p.message.calibration != m.calibrations[c])
-            throw InputError("camera " + std::to_string(c) + "'s calibration id differs from the rig file's");
-          if (p.message.silhouette.layout().width() != m.sizes[c].first || p.message.silhouette.layout().height() != m.sizes[c].second)
-            throw InputError("camera " + std::to_string(c) + " sent another image size");
-          if (requests[c].lockstep && p.message.sequence != requests[c].wanted)
-            throw InputError("camera " + std::to_string(c) + " sent frame " + std::to_string(p.message.sequence) + " for " +
-                             std::to_string(requests[c].wanted));
-          p.outcome = PullOutcome::Frame;
-        } catch (const std::exception& e) {
+        const std::span<const uint8_t> body(static_cast<const uint8_t*>(parts[1].data()), parts[1].size());
+        const auto h = peekCameraMessage(body);
+        std::string problem;
+        if (!h)
+          problem = "not a camera message of this version";
+        else if (h->camera != c)
+          problem = "camera " + std::to_string(c) + "'s endpoint sent camera " + std::to_string(h->camera) + "'s frame";
+        else if (h->calibration != m.calibrations[c])
+          problem = "camera " + std::to_string(c) + "'s calibration id differs from the rig file's";
+        else if (requests[c].lockstep && h->sequence != requests[c].wanted)
+          problem = "camera " + std::to_string(c) + " sent frame " + std::to_string(h->sequence) + " for " +
+                    std::to_string(requests[c].wanted);
+        if (!problem.empty()) {
           p.outcome = PullOutcome::Rejected;
-          p.problem = e.what();
-          p.message = {};
+          p.problem = problem;
           ++m.stats.rejected;
+          break;
         }
+        p.outcome = PullOutcome::Frame;
+        p.header = *h;
+        p.bytes.assign(body.begin(), body.end());
       }
     }
   }

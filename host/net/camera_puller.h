@@ -25,11 +25,11 @@ const char* pullOutcomeName(PullOutcome o);
 
 struct CameraPull {
   PullOutcome outcome = PullOutcome::Timeout;
-  CameraMessage message;   // with Frame
-  std::string problem;     // with Rejected: why
-  double latencyMs = 0;    // request sent -> reply decoded (Frame, NoFrame, Rejected)
-  size_t bytes = 0;        // the reply's message bytes
-  double decodeMs = 0;     // of the latency, decompressing and decoding
+  std::vector<uint8_t> bytes;   // with Frame: the message as it came (header checked, see decode)
+  CameraMessageHeader header;   // with Frame
+  std::string problem;          // with Rejected: why
+  double latencyMs = 0;         // request sent -> reply received (Frame, NoFrame, Rejected)
+  double decodeMs = 0;          // decode(): decompressing and decoding it
 };
 
 struct PullerStats {
@@ -60,6 +60,10 @@ class CameraPuller {
   // connection: the first pull, or one right after a node was restarted.
   std::vector<CameraPull> pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline,
                                std::chrono::microseconds connectGrace = std::chrono::microseconds(0));
+  // The pulled frames decoded into messages[c] (their storage reused frame after frame), on up
+  // to `threads` threads; a message that fails to decode or has another image size than camera
+  // c's turns its pull Rejected.
+  void decode(std::vector<CameraPull>& pulls, std::vector<CameraMessage>& messages, unsigned threads);
   const PullerStats& stats() const;
 
  private:

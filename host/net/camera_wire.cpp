@@ -76,15 +76,14 @@ std::vector<uint8_t> statesOf(const QuadtreePyramid& p) {
   return encodeQuadtree(copy);
 }
 
-QuadtreePyramid pyramidOf(std::span<const uint8_t> packed, size_t raw, WireCodec codec, const char* what,
-                          uint32_t width, uint32_t height) {
+void pyramidInto(std::span<const uint8_t> packed, size_t raw, WireCodec codec, const char* what, uint32_t width,
+                 uint32_t height, QuadtreePyramid& out) {
   const std::vector<uint8_t> states = decompressBytes(packed, raw, codec);
-  QuadtreePyramid p = decodeQuadtree(states);
-  if (p.layout().width() != width || p.layout().height() != height)
-    throw InputError(std::string("camera message: the ") + what + " pyramid is " + std::to_string(p.layout().width()) +
-                     "x" + std::to_string(p.layout().height()) + ", the message says " + std::to_string(width) + "x" +
+  decodeQuadtree(states, out);
+  if (out.layout().width() != width || out.layout().height() != height)
+    throw InputError(std::string("camera message: the ") + what + " pyramid is " + std::to_string(out.layout().width()) +
+                     "x" + std::to_string(out.layout().height()) + ", the message says " + std::to_string(width) + "x" +
                      std::to_string(height));
-  return p;
 }
 
 }  // namespace
@@ -202,6 +201,12 @@ std::optional<CameraMessageHeader> peekCameraMessage(std::span<const uint8_t> by
 }
 
 CameraMessage decodeCameraMessage(std::span<const uint8_t> bytes) {
+  CameraMessage m;
+  decodeCameraMessage(bytes, m);
+  return m;
+}
+
+void decodeCameraMessage(std::span<const uint8_t> bytes, CameraMessage& m) {
   if (bytes.size() > kMaxCameraMessageBytes)
     throw InputError("camera message: " + std::to_string(bytes.size()) + " bytes, more than the " +
                      std::to_string(kMaxCameraMessageBytes) + " accepted");
@@ -211,7 +216,6 @@ CameraMessage decodeCameraMessage(std::span<const uint8_t> bytes) {
   if (version != kWireVersion)
     throw InputError("camera message: version " + std::to_string(version) + ", this server speaks " +
                      std::to_string(kWireVersion));
-  CameraMessage m;
   m.camera = r.get<uint16_t>();
   m.calibration = r.get<uint64_t>();
   m.sequence = r.get<uint64_t>();
@@ -238,9 +242,13 @@ CameraMessage decodeCameraMessage(std::span<const uint8_t> bytes) {
     throw InputError("camera message: " + std::to_string(r.left()) + " payload bytes, the header says " +
                      std::to_string(size_t(silPacked) + absPacked));
   const WireCodec codec = WireCodec(codecByte);
-  m.silhouette = pyramidOf(r.take(silPacked), silRaw, codec, "silhouette", width, height);
-  if (flags & 1u) m.abstain = pyramidOf(r.take(absPacked), absRaw, codec, "abstention", width, height);
-  return m;
+  pyramidInto(r.take(silPacked), silRaw, codec, "silhouette", width, height, m.silhouette);
+  if (flags & 1u) {
+    if (!m.abstain) m.abstain.emplace();
+    pyramidInto(r.take(absPacked), absRaw, codec, "abstention", width, height, *m.abstain);
+  } else {
+    m.abstain.reset();
+  }
 }
 
 std::vector<uint8_t> encodePullRequest(const PullRequest& q) {

@@ -63,6 +63,9 @@ std::vector<uint8_t> encodeCameraMessage(const CameraMessage& m, WireCodec codec
 // Throws InputError naming the problem: bad magic, another version, truncated, oversized, sizes
 // that disagree, a codec stream that does not decode to its stated size, a bad pyramid.
 CameraMessage decodeCameraMessage(std::span<const uint8_t> bytes);
+// The same into `out`, reusing its pyramids' storage (the server decodes every camera's frame
+// into the same memory); on an error `out` holds garbage.
+void decodeCameraMessage(std::span<const uint8_t> bytes, CameraMessage& out);
 // The camera id and sequence alone, for a receiver that must route a message before decoding it
 // (nullopt: not a camera message of this version).
 struct CameraMessageHeader {

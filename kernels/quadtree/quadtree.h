@@ -90,6 +90,7 @@ class QuadtreePyramid {
   void clearChanges();
   // Level 0 as a mask, 0 or 255 per pixel (the level is the pixels themselves).
   std::vector<uint8_t> mask() const;
+  void mask(std::vector<uint8_t>& out) const;
 
  private:
   bool bit(uint32_t level, uint32_t planeIndex, uint32_t x, uint32_t y) const;
@@ -103,6 +104,9 @@ class QuadtreePyramid {
 std::vector<uint8_t> encodeQuadtree(const QuadtreePyramid& pyramid);
 // Throws InputError naming the problem on a truncated or malformed encoding.
 QuadtreePyramid decodeQuadtree(std::span<const uint8_t> bytes);
+// The same into `out`, reusing its storage when the size matches (a receiver decoding every
+// frame of a camera touches no fresh memory). On an error `out` holds garbage.
+void decodeQuadtree(std::span<const uint8_t> bytes, QuadtreePyramid& out);
 
 // The reference pyramid of a mask given the previous frame's pyramid (nullptr: no previous
 // frame). Runs the reference kernels over the whole grid on the calling thread.

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
 #include "engine/error.h"
@@ -55,12 +56,27 @@ void QuadtreePyramid::clearChanges() {
 }
 
 std::vector<uint8_t> QuadtreePyramid::mask() const {
-  std::vector<uint8_t> m(size_t(layout_.width()) * layout_.height());
-  const QuadtreeLevel& l0 = layout_.level(0);
-  for (uint32_t y = 0; y < layout_.height(); ++y)
-    for (uint32_t x = 0; x < layout_.width(); ++x)
-      m[size_t(y) * layout_.width() + x] = ((words_[y * l0.pitch + x / 32] >> (x % 32)) & 1u) ? 255 : 0;
+  std::vector<uint8_t> m;
+  mask(m);
   return m;
+}
+
+void QuadtreePyramid::mask(std::vector<uint8_t>& m) const {
+  const uint32_t w = layout_.width();
+  m.resize(size_t(w) * layout_.height());
+  const QuadtreeLevel& l0 = layout_.level(0);
+  for (uint32_t y = 0; y < layout_.height(); ++y) {
+    uint8_t* row = m.data() + size_t(y) * w;
+    for (uint32_t wx = 0; wx < l0.pitch; ++wx) {
+      const uint32_t bits = words_[y * l0.pitch + wx];
+      const uint32_t x0 = wx * 32, n = std::min(32u, w - x0);
+      if (bits == 0 || bits == 0xffffffffu) {
+        std::memset(row + x0, bits ? 255 : 0, n);
+        continue;
+      }
+      for (uint32_t i = 0; i < n; ++i) row[x0 + i] = ((bits >> i) & 1u) ? 255 : 0;
+    }
+  }
 }
 
 namespace {
