@@ -42,7 +42,11 @@ CLI::App* addCameraNodeCommand(CLI::App& app, CameraNodeArgs& a) {
   c->add_flag("--lockstep", a.lockstep,
               "Replay on dataset time: frame n is made when a pull asks for it (the distributed run then equals the "
               "in-process one); default: live, at the dataset's frame rate on the wall clock");
-  c->add_option("--epoch", a.epoch, "Live: wall-clock time (s, system clock) of frame 0, the same on every node (default: now)");
+  c->add_option("--epoch", a.epoch,
+                "Live: wall-clock time (s, system clock) of frame 0, the same on every node (default: the frame time of "
+                "the server's first pull)");
+  c->add_option("--delay-ms", a.delayMs, "Live: serve each result this long after its capture (a slow camera PC)")
+      ->check(CLI::Range(0.0, 60000.0));
   c->add_option("--announce-fd", a.announceFd, "Write the bound endpoint and a newline to this file descriptor")
       ->check(CLI::Range(0, 1024));
   addNodeSegmentationOptions(c, s);
@@ -81,6 +85,10 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
     std::shared_ptr<const std::vector<uint8_t>> bytes;
     if (!(segment && startedAt > 0 && int64_t(f) - startedAt < int64_t(so.trainingFrames)))
       bytes = std::make_shared<const std::vector<uint8_t>>(encodeCameraMessage(m, codec));
+    if (a.delayMs > 0) {
+      const double wait = captureTime + a.delayMs / 1000 - systemNow();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+    }
     endpoint.publish(f, std::move(bytes));
   };
 
@@ -95,7 +103,9 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
       ++next;
     }
   } else {
-    const double epoch = a.epoch > 0 ? a.epoch : systemNow();
+    double epoch = a.epoch;
+    while (epoch <= 0 && !gStop)
+      if (const auto t = endpoint.firstPullTime(std::chrono::milliseconds(200))) epoch = *t;
     const double t0 = d.dataset.joints[0].time;
     auto at = [&](uint32_t f) { return epoch + (d.dataset.joints[f].time - t0); };
     while (!gStop && next < frames) {

@@ -18,8 +18,12 @@ struct CameraNodeArgs {
   std::string listen = "tcp://127.0.0.1:5600", codec = "zstd";
   bool lockstep = false;
   // Live: the wall-clock time (s since the epoch, system clock) of the dataset's frame 0; every
-  // node of a rig is given the same, so their frames are captured together (0: now).
+  // node of a rig is given the same, so their frames are captured together (0: the frame time of
+  // the server's first pull, which every node receives alike).
   double epoch = 0;
+  // Live: hold each result this long after its capture before serving it (a slow camera PC, for
+  // the time rule's tests).
+  double delayMs = 0;
   int announceFd = -1;  // write the bound endpoint and a newline here once listening
 };
 

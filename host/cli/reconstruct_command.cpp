@@ -70,8 +70,15 @@ void addDistributedOptions(CLI::App* c, ReconstructArgs& a) {
   c->add_option("--codec", a.codec, "The camera nodes' compression of their pyramids on the wire: zstd, lz4 or none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}));
   c->add_option("--pull-deadline-ms", a.pullDeadlineMs,
-                "A camera that has not answered a pull by then abstains from the frame")
+                "A camera that has not answered a pull by then abstains from the frame (default: 60000 in lockstep, 50 "
+                "live)")
       ->check(CLI::Range(1.0, 600000.0));
+  c->add_flag("--live", a.live,
+              "Camera nodes at their own pace, at the dataset's frame rate on the wall clock: each pull takes the "
+              "newest frame; a camera whose capture time is off it by more than --tolerance-ms abstains");
+  c->add_option("--tolerance-ms", a.toleranceMs,
+                "Live: capture times further apart than this are never combined as if simultaneous")
+      ->check(CLI::Range(0.0, 1000.0));
 }
 
 void addReconstructOptions(CLI::App* c, ReconstructArgs& a);
@@ -85,6 +92,7 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructArgs& a) {
   c->add_flag("--distributed", a.distributed,
               "Run each camera node as its own process on loopback and pull their results over ZeroMQ, in lockstep "
               "on dataset time (the same octree as in-process)");
+  c->add_option("--node-delay", a.nodeDelays, "With --distributed --live: C:MS, camera C's node serves every result MS late");
   c->add_option("--inject-fault", a.faults,
                 "With --distributed: kill:C@F (SIGKILL camera C's node before frame F), restart:C@F, stall:C@F "
                 "(SIGSTOP), resume:C@F");
@@ -256,7 +264,23 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   std::printf("%6s %9s %9s %9s %9s %8s %9s %9s %9s %7s\n", "frame", "seg ms", "server ms", "levels ms", "visited", "kept",
               "occ m^3", "unkn m^3", "FN m^3", "IoU");
   ProgressBar bar("reconstruct " + a.backend, frames);
-  for (uint32_t f = 0; f < frames; ++f) {
+  // Live (camera nodes at their own pace): a step is a pull, and its frame is the newest one the
+  // cameras agree on in time (remote_cameras.h); otherwise step and frame are the same.
+  const bool live = remoteCams && a.live;
+  uint32_t steps = 0;
+  for (uint32_t step = 0; step < frames; ++step) {
+    uint32_t f = step;
+    if (live) {
+      const int64_t got = remoteCams->pullLive();
+      if (got < 0) {
+        --step;  // no camera had a frame in time: nothing to reconstruct
+        continue;
+      }
+      f = uint32_t(got);
+    } else if (remoteCams) {
+      remoteCams->pull(f);
+    }
+    ++steps;
     const std::vector<double>& q = ds.joints[f].q;
     double masks = 0, seg = 0;
     if (cameraMasks) {
@@ -264,7 +288,6 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       cameraMasks->run(q);
       masks = msSince(t);
     }
-    if (remoteCams) remoteCams->pull(f);
     FrameInputs in;
     in.fullUpdate = a.fullUpdate;
     in.cameras.resize(nc);
@@ -281,7 +304,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       if (gtSil || gtServer) {
         grown = growMask(person, cams[c].width, cams[c].height);
         t = Clock::now();
-        rebuildPyramid(gtPyramids[c], grown.data(), cams[c], f == 0);
+        rebuildPyramid(gtPyramids[c], grown.data(), cams[c], steps == 1);
         if (gtSil) seg += msSince(t);
         gtIn.cameras[c].silhouette = &gtPyramids[c];
       }
@@ -305,7 +328,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       } else if (peerSil) {
         t = Clock::now();
         peers[c]->apply(img.rgb.data(), cams[c].width, cams[c].height, peerMasks[c]);
-        rebuildPyramid(peerPyramids[c], peerMasks[c].data(), cams[c], f == 0);
+        rebuildPyramid(peerPyramids[c], peerMasks[c].data(), cams[c], steps == 1);
         seg += msSince(t);
         in.cameras[c].silhouette = &peerPyramids[c];
         silMask = &peerMasks[c];
@@ -462,6 +485,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       bt = writeOctomapBt(rec->octree(), (fs::path(a.out) / "octree.bt").string());
     }
     bar.update(f + 1);
+    if (live && f + 1 >= frames) break;
   }
   bar.finish();
 
@@ -475,7 +499,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   }
   writePng((fs::path(a.out) / "preview.png").string(), contactSheet(tiles, 480));
 
-  const double n = frames;
+  const double n = steps;
   std::printf("reconstruct: %s, %zu cameras %ux%u, %u frames, octree depth %u, silhouettes %s, backend %s\n", dir.c_str(), nc,
               cams[0].width, cams[0].height, frames, a.depth, a.silhouettes.c_str(), a.backend.c_str());
   std::printf("  per frame: camera nodes %.1f ms (%.1f ms per camera, their robot masks included), server %.1f ms "

@@ -36,8 +36,13 @@ struct ReconstructArgs {
   // --distributed starts one per camera on loopback; `server --rig FILE` pulls from the
   // endpoints a rig file names.
   bool distributed = false;
+  // Nodes at their own pace on the wall clock (not lockstep): each pull takes the newest frame
+  // and cameras whose capture times differ from it by more than toleranceMs abstain.
+  bool live = false;
+  double toleranceMs = 2;
+  std::vector<std::string> nodeDelays;  // "C:MS": camera C's node serves its results MS late
   std::string rig, codec = "zstd";
-  double pullDeadlineMs = 60000;        // per pull
+  double pullDeadlineMs = 0;            // per pull; 0: 60000 in lockstep, 50 live
   std::vector<std::string> faults;      // injected into --distributed's nodes (node_processes.h)
 };
 

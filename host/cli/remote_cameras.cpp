@@ -34,12 +34,26 @@ RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& datase
     }
   } else {
     for (const std::string& f : a.faults) faults_.push_back(parseNodeFault(f));
+    std::vector<std::string> delays(cameras.size());
+    for (const std::string& d : a.nodeDelays) {
+      const size_t colon = d.find(':');
+      size_t cam = cameras.size();
+      try {
+        cam = std::stoul(d.substr(0, colon));
+        (void)std::stod(d.substr(colon + 1));
+      } catch (const std::logic_error&) {
+      }
+      if (colon == std::string::npos || cam >= cameras.size()) throw InputError("--node-delay '" + d + "': expected CAMERA:MS");
+      delays[cam] = d.substr(colon + 1);
+    }
     for (const NodeFault& f : faults_)
       if (f.camera >= cameras.size()) throw InputError("fault on camera " + std::to_string(f.camera) + ": no such camera");
     std::vector<std::vector<std::string>> args;
     for (size_t c = 0; c < cameras.size(); ++c) {
       std::vector<std::string> v = {"--camera", std::to_string(c), "--dataset", dataset, "--backend", a.backend,
-                                    "--silhouettes", a.silhouettes, "--codec", a.codec, "--lockstep"};
+                                    "--silhouettes", a.silhouettes, "--codec", a.codec};
+      if (!a.live) v.push_back("--lockstep");
+      if (!delays[c].empty()) v.insert(v.end(), {"--delay-ms", delays[c]});
       if (a.frames) v.insert(v.end(), {"--frames", std::to_string(a.frames)});
       const std::vector<std::string> seg = nodeSegmentationArgv(a);
       v.insert(v.end(), seg.begin(), seg.end());
@@ -59,17 +73,17 @@ RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& datase
 
 RemoteCameras::~RemoteCameras() = default;
 
-void RemoteCameras::pull(uint32_t f) {
-  // The first pull, and the one after a restart, wait for connections being made.
-  bool connecting = pullMs_.empty();
+std::chrono::microseconds RemoteCameras::deadline() const {
+  const double ms = a_.pullDeadlineMs > 0 ? a_.pullDeadlineMs : a_.live ? 50.0 : 60000.0;
+  return std::chrono::microseconds(int64_t(ms * 1000));
+}
+
+void RemoteCameras::startPull() {
   for (const NodeFault& fault : faults_) {
-    if (fault.frame != f || !nodes_) continue;
+    if (fault.frame != steps_ || !nodes_) continue;
     switch (fault.kind) {
       case NodeFault::Kind::Kill: nodes_->kill(fault.camera); break;
-      case NodeFault::Kind::Restart:
-        nodes_->restart(fault.camera);
-        connecting = true;
-        break;
+      case NodeFault::Kind::Restart: nodes_->restart(fault.camera); break;
       case NodeFault::Kind::Stall: nodes_->stall(fault.camera); break;
       case NodeFault::Kind::Resume: nodes_->resume(fault.camera); break;
     }
@@ -86,17 +100,9 @@ void RemoteCameras::pull(uint32_t f) {
       k.hasLastAbstain = true;
     }
   }
-  std::vector<PullRequest> requests(cams_.size());
-  for (PullRequest& r : requests) {
-    r.lockstep = true;
-    r.wanted = f;
-    r.waitMs = uint32_t(a_.pullDeadlineMs);
-  }
-  const auto deadline = std::chrono::microseconds(int64_t(a_.pullDeadlineMs * 1000));
-  const auto t = Clock::now();
-  std::vector<CameraPull> pulls = puller_->pull(std::move(requests), deadline, connecting ? deadline : std::chrono::microseconds(0));
-  lastPullMs_ = msSince(t);
-  pullMs_.push_back(lastPullMs_);
+}
+
+void RemoteCameras::finishPull(std::vector<CameraPull>& pulls) {
   // Decoding and the change flags, a camera per thread.
   const auto u = Clock::now();
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
@@ -130,6 +136,102 @@ void RemoteCameras::pull(uint32_t f) {
     bytes_.push_back(double(pulls[c].bytes.size()));
     decodeMs_.push_back(pulls[c].decodeMs);
   }
+  ++steps_;
+}
+
+void RemoteCameras::pull(uint32_t f) {
+  // The first pull, and the one after a restart, wait for connections being made.
+  bool connecting = pullMs_.empty();
+  for (const NodeFault& fault : faults_)
+    if (fault.frame == steps_ && fault.kind == NodeFault::Kind::Restart) connecting = true;
+  startPull();
+  std::vector<PullRequest> requests(cams_.size());
+  const auto limit = deadline();
+  for (PullRequest& r : requests) {
+    r.lockstep = true;
+    r.wanted = f;
+    r.waitMs = uint32_t(limit.count() / 1000);
+  }
+  const auto t = Clock::now();
+  std::vector<CameraPull> pulls = puller_->pull(std::move(requests), limit, connecting ? limit : std::chrono::microseconds(0));
+  lastPullMs_ = msSince(t);
+  pullMs_.push_back(lastPullMs_);
+  finishPull(pulls);
+}
+
+int64_t RemoteCameras::pullLive() {
+  bool connecting = pullMs_.empty();
+  for (const NodeFault& fault : faults_)
+    if (fault.frame == steps_ && fault.kind == NodeFault::Kind::Restart) connecting = true;
+  startPull();
+  const auto limit = deadline();
+  const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  std::vector<PullRequest> requests(cams_.size());
+  for (PullRequest& r : requests) {
+    r.wanted = uint64_t(lastLive_ + 1);
+    r.waitMs = 1000;  // held by the node until it has a new frame: a camera behind answers late, not old
+    r.frameTime = now;
+  }
+  const auto t = Clock::now();
+  // The first pull also tells nodes without an epoch when the rig's time starts: give them a
+  // moment to start their first frame.
+  // Wait (up to a second) for a new frame, then give every camera the deadline to send its own.
+  std::vector<CameraPull> pulls = puller_->pull(requests, std::chrono::microseconds(connecting ? 5000000 : 1000000),
+                                                connecting ? limit : std::chrono::microseconds(0), limit);
+  int64_t ref = -1;
+  double tRef = 0;
+  for (const CameraPull& p : pulls)
+    if (p.outcome == PullOutcome::Frame && (ref < 0 || p.header.captureTime > tRef)) {
+      ref = int64_t(p.header.sequence);
+      tRef = p.header.captureTime;
+    }
+  if (ref <= lastLive_) {  // nothing newer than the last frame (answers at the deadline carry old ones)
+    lastPullMs_ = msSince(t);
+    for (Camera_& k : cams_) k.outcome = PullOutcome::NoFrame;  // nothing used: the last frames stay the base
+    if (std::chrono::duration<double>(Clock::now() - lastAnswer_).count() > 10)
+      throw InputError("no camera node has answered with a frame for ten seconds");
+    return -1;
+  }
+  lastAnswer_ = Clock::now();
+  const double tolerance = a_.toleranceMs / 1000;
+  auto late = [&](const CameraPull& p) { return p.outcome == PullOutcome::Frame && tRef - p.header.captureTime > tolerance; };
+  // From the first frame's arrival: the server's own wait for the rig.
+  double first = 1e30;
+  for (const CameraPull& p : pulls)
+    if (p.outcome == PullOutcome::Frame) first = std::min(first, p.latencyMs);
+  waitMs_.push_back(first);
+  const auto collectStart = t + std::chrono::microseconds(int64_t(first * 1000));
+  if (std::any_of(pulls.begin(), pulls.end(), late)) {
+    // Once more, for the reference frame itself, those that sent an older one (a camera that sent
+    // nothing has had its deadline), in one more deadline.
+    const auto left = limit;
+    {
+      for (PullRequest& r : requests) {
+        r.lockstep = true;
+        r.wanted = uint64_t(ref);
+        r.waitMs = uint32_t(std::max<int64_t>(1, left.count() / 1000));
+      }
+      std::vector<CameraPull> again = puller_->pull(requests, left);
+      for (size_t c = 0; c < pulls.size(); ++c)
+        if (late(pulls[c]) && again[c].outcome == PullOutcome::Frame) pulls[c] = std::move(again[c]);
+      ++secondRounds_;
+    }
+  }
+  double spread = 0;
+  for (CameraPull& p : pulls) {
+    if (late(p)) {
+      p.outcome = PullOutcome::Stale;
+      ++stale_;
+    } else if (p.outcome == PullOutcome::Frame) {
+      spread = std::max(spread, tRef - p.header.captureTime);
+    }
+  }
+  lastPullMs_ = msSince(collectStart);
+  pullMs_.push_back(lastPullMs_);
+  spreadMs_.push_back(spread * 1000);
+  finishPull(pulls);
+  lastLive_ = ref;
+  return ref;
 }
 
 json RemoteCameras::frameJson() const {
@@ -161,6 +263,12 @@ json RemoteCameras::report() const {
           {"bytes_per_camera_frame", Distribution::of(bytes_).toJson()},
           {"decode_ms_per_camera_frame", Distribution::of(decodeMs_).toJson()},
           {"unpack_ms_per_frame", Distribution::of(unpackMs_).toJson()},
+          {"mode", a_.live ? "live" : "lockstep"},
+          {"tolerance_ms", a_.toleranceMs},
+          {"capture_spread_ms", Distribution::of(spreadMs_).toJson()},
+          {"live_wait_for_frame_ms", Distribution::of(waitMs_).toJson()},
+          {"stale", stale_},
+          {"second_rounds", secondRounds_},
           {"late_replies", s.late},
           {"rejected", s.rejected},
           {"timeouts", s.timeouts},
@@ -174,12 +282,21 @@ std::string RemoteCameras::summary() const {
   const PullerStats& s = puller_->stats();
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "  transport (%s): pull p50 %.2f / p99 %.2f ms (lockstep: the nodes' segmentation included), %.0f bytes per "
+                "  transport (%s): pull p50 %.2f / p99 %.2f ms (%s), %.0f bytes per "
                 "camera and frame at the median (max %.0f), decode %.3f ms per camera (%.2f ms per frame with the change "
                 "flags, all cameras); %llu timeouts, %llu unreachable, %llu rejected, %llu late replies dropped\n",
-                a_.codec.c_str(), p.p50, p.p99, b.p50, b.max, dm.mean, um.mean, (unsigned long long)s.timeouts,
+                a_.codec.c_str(), p.p50, p.p99,
+                a_.live ? "from the first camera's answer" : "lockstep: the nodes' work on the frame included", b.p50, b.max, dm.mean, um.mean, (unsigned long long)s.timeouts,
                 (unsigned long long)s.unreachable, (unsigned long long)s.rejected, (unsigned long long)s.late);
   std::string text = buf;
+  if (a_.live) {
+    const Distribution w = Distribution::of(waitMs_);
+    std::snprintf(buf, sizeof buf,
+                  "  live: %zu frames (the pull counted from the first camera's answer; before it the server waited "
+                  "p50 %.1f ms for a new frame), %llu camera frames stale (capture more than %.1f ms off the frame's)\n",
+                  pullMs_.size(), w.p50, (unsigned long long)stale_, a_.toleranceMs);
+    text += buf;
+  }
   text += "  frames used per camera:";
   for (const Camera_& k : cams_) text += " " + std::to_string(k.frames);
   text += "\n";

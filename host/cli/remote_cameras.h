@@ -22,8 +22,15 @@ class RemoteCameras {
   RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras);
   ~RemoteCameras();
 
-  // Frame f from every camera (lockstep: exactly frame f, as long as the pull deadline allows).
+  // Lockstep: frame f from every camera, as long as the pull deadline allows.
   void pull(uint32_t f);
+  // Live: the newest frame after the last one, from every camera that has it in time. The time
+  // rule: the frame's time is the newest capture among the answers; a camera whose capture time
+  // is further than the tolerance from it is asked once more for that very frame (its node keeps
+  // the last few), and abstains (Stale) if it cannot give it before the deadline. Returns the
+  // frame's sequence number, or -1 when no camera had a new frame in time. Throws InputError
+  // when none has answered for ten seconds.
+  int64_t pullLive();
   // This frame's pyramids of camera c, change flags against the last frame used; null: the
   // camera abstains this frame (no answer, no frame, rejected).
   const QuadtreePyramid* silhouette(size_t c) const;
@@ -53,8 +60,15 @@ class RemoteCameras {
   std::vector<NodeFault> faults_;
   std::vector<Camera_> cams_;
   std::vector<CameraMessage> messages_;
-  std::vector<double> pullMs_, bytes_, decodeMs_, unpackMs_;
+  void startPull();
+  void finishPull(std::vector<CameraPull>& pulls);
+  std::chrono::microseconds deadline() const;
+  std::vector<double> pullMs_, bytes_, decodeMs_, unpackMs_, spreadMs_, waitMs_;
   double lastPullMs_ = 0;
+  uint32_t steps_ = 0;
+  int64_t lastLive_ = -1;
+  std::chrono::steady_clock::time_point lastAnswer_ = std::chrono::steady_clock::now();
+  uint64_t stale_ = 0, secondRounds_ = 0;
 };
 
 }  // namespace hg

@@ -31,6 +31,7 @@ struct CameraEndpoint::Impl {
   std::deque<std::pair<uint64_t, std::shared_ptr<const std::vector<uint8_t>>>> ring;  // oldest first
   uint64_t demanded = 0;
   bool anyDemand = false;
+  std::optional<double> firstPullTime;
   std::atomic<bool> stopping{false};
   EndpointStats stats;
 };
@@ -77,6 +78,12 @@ bool CameraEndpoint::waitForDemand(uint64_t next, std::chrono::milliseconds time
   return impl_->demandChanged.wait_for(lock, timeout, [&] {
     return impl_->stopping || (impl_->anyDemand && impl_->demanded >= next);
   }) && !impl_->stopping;
+}
+
+std::optional<double> CameraEndpoint::firstPullTime(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  impl_->demandChanged.wait_for(lock, timeout, [&] { return impl_->stopping || impl_->firstPullTime.has_value(); });
+  return impl_->firstPullTime;
 }
 
 uint64_t CameraEndpoint::demanded() const {
@@ -153,6 +160,10 @@ void CameraEndpoint::serve() {
         if (!r) {
           ++m.stats.rejected;  // garbage is dropped unanswered: the sender's deadline covers it
           continue;
+        }
+        if (!m.firstPullTime) {
+          m.firstPullTime = r->frameTime;
+          m.demandChanged.notify_all();
         }
         if (r->lockstep || r->wanted) {
           m.demanded = m.anyDemand ? std::max(m.demanded, r->wanted) : r->wanted;

@@ -16,6 +16,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,6 +44,9 @@ class CameraEndpoint {
   void publish(uint64_t sequence, std::shared_ptr<const std::vector<uint8_t>> message);
   // The highest frame a pull has asked for (0 before any).
   uint64_t demanded() const;
+  // Blocks until the first pull has come (or `timeout`); its frame time, the server's clock's
+  // origin for a live node that was given none.
+  std::optional<double> firstPullTime(std::chrono::milliseconds timeout);
   // Lockstep: blocks until some pull has asked for frame `next` or later, or `timeout` passes;
   // true when one has.
   bool waitForDemand(uint64_t next, std::chrono::milliseconds timeout);

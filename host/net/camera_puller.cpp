@@ -23,6 +23,7 @@ const char* pullOutcomeName(PullOutcome o) {
     case PullOutcome::Timeout: return "timeout";
     case PullOutcome::Unreachable: return "unreachable";
     case PullOutcome::Rejected: return "rejected";
+    case PullOutcome::Stale: return "stale";
   }
   return "?";
 }
@@ -103,13 +104,15 @@ void CameraPuller::decode(std::vector<CameraPull>& pulls, std::vector<CameraMess
 }
 
 std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline,
-                                           std::chrono::microseconds connectGrace) {
+                                           std::chrono::microseconds connectGrace, std::chrono::microseconds afterFirst) {
   Impl& m = *impl_;
   const size_t n = m.sockets.size();
   if (requests.size() != n) throw InputError("camera puller: one request per camera");
   std::vector<CameraPull> out(n);
   std::vector<bool> waiting(n, false);
-  const auto start = Clock::now(), end = start + deadline;
+  const auto start = Clock::now();
+  auto end = start + deadline;
+  bool anyFrame = false;
   ++m.stats.pulls;
   size_t open = 0;
   std::vector<bool> unsent(n, true);
@@ -193,6 +196,8 @@ std::vector<CameraPull> CameraPuller::pull(std::vector<PullRequest> requests, st
         }
         p.outcome = PullOutcome::Frame;
         p.header = *h;
+        if (!anyFrame && afterFirst.count() > 0) end = std::min(end, got + afterFirst);
+        anyFrame = true;
         p.bytes.assign(body.begin(), body.end());
       }
     }

@@ -20,6 +20,7 @@ enum class PullOutcome : uint8_t {
   Timeout,      // no answer before the deadline
   Unreachable,  // not connected: the request could not even be queued
   Rejected,     // an answer that failed its checks (garbage, truncated, wrong version or camera)
+  Stale,        // a frame captured too far from the others to be combined with them
 };
 const char* pullOutcomeName(PullOutcome o);
 
@@ -58,8 +59,11 @@ class CameraPuller {
   // camera has answered or `deadline` has passed. A camera without a connection is unreachable
   // at once, unless `connectGrace` (at most the deadline) lets the pull wait for its
   // connection: the first pull, or one right after a node was restarted.
+  // With `afterFirst` > 0 the pull also ends that long after the first frame came (a live
+  // server waits for a new frame, then gives the other cameras that long to send theirs).
   std::vector<CameraPull> pull(std::vector<PullRequest> requests, std::chrono::microseconds deadline,
-                               std::chrono::microseconds connectGrace = std::chrono::microseconds(0));
+                               std::chrono::microseconds connectGrace = std::chrono::microseconds(0),
+                               std::chrono::microseconds afterFirst = std::chrono::microseconds(0));
   // The pulled frames decoded into messages[c] (their storage reused frame after frame), on up
   // to `threads` threads; a message that fails to decode or has another image size than camera
   // c's turns its pull Rejected.

@@ -41,3 +41,23 @@ if any(c not in (2, 5) for f in absent for c in absent[f] if f > 0): fail("a hea
 if r["accuracy"]["max_false_negative_m3_all_frames"] != 0: fail("an occupied voxel came out free")
 print("distributed: octree equal to in-process; faults: camera 2 dead 42-46, back at 47; camera 5 stalled 44-45, back by 48; no voxel freed")
 PY
+
+# Live: the nodes at the dataset's 8 fps on the wall clock. Camera 3's node serves every result
+# 20 ms after capture (inside the 150 ms deadline: used), camera 6's a second late (never in time:
+# it abstains, and its old frames are never combined with the others' new ones).
+"$hg" "${common[@]}" --silhouettes gt --distributed --live --pull-deadline-ms 150 --node-delay 3:20 --node-delay 6:1000 \
+  --out "$out/live" --report "$out/live.json" > "$out/live.log" || { echo "FAIL: the live run exited $?"; cat "$out/live.log"; exit 1; }
+python3 - "$out/live.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+t = r["transport"]
+used = {c["camera"]: c["frames"] for c in t["cameras"]}
+frames = len(r["per_frame"])
+def fail(msg):
+    print("FAIL:", msg); print(json.dumps(t)); sys.exit(1)
+if used[6] != 0: fail("camera 6, a second late, was combined with the others")
+if used[3] < frames // 2: fail("camera 3, 20 ms late, was left out of most frames")
+if t["capture_spread_ms"]["max"] > t["tolerance_ms"]: fail("capture times further apart than the tolerance were combined")
+if r["accuracy"]["max_false_negative_m3_all_frames"] != 0: fail("an occupied voxel came out free")
+print(f"live: {frames} frames, camera 3 (20 ms late) in {used[3]}, camera 6 (1 s late) in none, no voxel freed")
+PY
