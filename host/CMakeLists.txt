@@ -132,6 +132,7 @@ add_library(hg_net STATIC
   net/camera_endpoint.cpp
   net/camera_puller.cpp
   net/camera_wire.cpp
+  net/joint_state_feed.cpp
   net/replay_camera.cpp)
 target_link_libraries(hg_net PUBLIC hg_camera_node hg_occlusion_tools hg_synth hg_kernels hg_engine PRIVATE PkgConfig::HG_NET_DEPS Threads::Threads)
 

@@ -13,6 +13,7 @@
 #include "host/net/camera_endpoint.h"
 #include "host/net/camera_puller.h"
 #include "host/net/camera_wire.h"
+#include "host/net/joint_state_feed.h"
 
 namespace hg {
 namespace {
@@ -293,6 +294,34 @@ TEST(Transport, GarbageWrongVersionsAndWrongCalibrationsAreRejectedAndCounted) {
   EXPECT_EQ(got[5], PullOutcome::Frame);
   EXPECT_EQ(messages[0].sequence, 1u);
   EXPECT_EQ(server.stats().rejected, 5u);
+}
+
+TEST(Transport, TheJointStateFeedInterpolatesToTheCaptureTimeAndNeverGuesses) {
+  JointStatePublisher controller("tcp://127.0.0.1:*");
+  JointStateSubscriber node(controller.endpoint());
+  // PUB/SUB drops what is sent before the subscription is in place: send until one arrives.
+  for (int i = 0; i < 200 && node.received() == 0; ++i) {
+    controller.publish({0.0, {0.0, 1.0}});
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_GT(node.received(), 0u);
+  controller.publish({0.01, {0.1, 1.0}});
+  controller.publish({0.02, {0.3, 0.5}});
+  const auto q = node.at(0.015, 1000ms);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_NEAR((*q)[0], 0.2, 1e-12);
+  EXPECT_NEAR((*q)[1], 0.75, 1e-12);
+  EXPECT_EQ(node.at(0.02, 100ms).value(), (std::vector<double>{0.3, 0.5}));
+  // Later than anything sent: no pose, however long the wait.
+  EXPECT_FALSE(node.at(0.5, 50ms).has_value());
+  // Garbage and samples out of time order are dropped.
+  const std::vector<uint8_t> bad = {'H', 'G', 'J', 'S', 1, 0};
+  EXPECT_FALSE(decodeJointSample(bad.data(), bad.size()).has_value());
+  controller.publish({0.005, {9.0, 9.0}});
+  controller.publish({0.03, {0.5, 0.5}});
+  EXPECT_TRUE(node.at(0.03, 1000ms).has_value());
+  EXPECT_NEAR(node.at(0.025, 10ms).value()[0], 0.4, 1e-12);
+  EXPECT_EQ(node.rejected(), 1u);
 }
 
 TEST(Transport, AnEndpointInUseIsBadInput) {

@@ -12,6 +12,7 @@
 #include "host/cli/cli_common.h"
 #include "host/cli/sequence_replay.h"
 #include "host/net/camera_endpoint.h"
+#include "host/net/joint_state_feed.h"
 #include "host/net/replay_camera.h"
 
 namespace hg {
@@ -47,6 +48,9 @@ CLI::App* addCameraNodeCommand(CLI::App& app, CameraNodeArgs& a) {
                 "the server's first pull)");
   c->add_option("--delay-ms", a.delayMs, "Live: serve each result this long after its capture (a slow camera PC)")
       ->check(CLI::Range(0.0, 60000.0));
+  c->add_option("--robot-state", a.robotState,
+                "Live: the robot controller's joint-state publisher (ZeroMQ endpoint); each frame's arm mask is rendered "
+                "at the pose interpolated to its capture time (default: the recording's joint angles)");
   c->add_option("--announce-fd", a.announceFd, "Write the bound endpoint and a newline to this file descriptor")
       ->check(CLI::Range(0, 1024));
   addNodeSegmentationOptions(c, s);
@@ -65,6 +69,8 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
   const bool segment = s.silhouettes == "segment";
   ReplayCamera camera(*dev, d, a.camera, s.silhouettes, so, segment && !s.noAbstain);
   const uint32_t frames = s.frames ? std::min(s.frames, d.dataset.frameCount) : d.dataset.frameCount;
+  std::unique_ptr<JointStateSubscriber> feed;
+  if (!a.robotState.empty()) feed = std::make_unique<JointStateSubscriber>(a.robotState);
   CameraEndpoint endpoint(a.listen);
   const std::string line = endpoint.endpoint() + "\n";
   if (a.announceFd >= 0) {
@@ -80,9 +86,19 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
   int64_t startedAt = -1;
   auto serveFrame = [&](uint32_t f, double captureTime) {
     if (startedAt < 0) startedAt = f;
-    CameraMessage m = camera.frame(f);
-    m.captureTime = captureTime;
     std::shared_ptr<const std::vector<uint8_t>> bytes;
+    std::optional<std::vector<double>> q;
+    if (feed) {
+      // Without the arm's pose at the capture time the node can neither mask the arm nor vouch
+      // for its pixels: it abstains from the frame.
+      q = feed->at(captureTime, std::chrono::milliseconds(100));
+      if (!q) {
+        endpoint.publish(f, nullptr);
+        return;
+      }
+    }
+    CameraMessage m = q ? camera.frame(f, *q) : camera.frame(f);
+    m.captureTime = captureTime;
     if (!(segment && startedAt > 0 && int64_t(f) - startedAt < int64_t(so.trainingFrames)))
       bytes = std::make_shared<const std::vector<uint8_t>>(encodeCameraMessage(m, codec));
     if (a.delayMs > 0) {

@@ -24,6 +24,9 @@ struct CameraNodeArgs {
   // Live: hold each result this long after its capture before serving it (a slow camera PC, for
   // the time rule's tests).
   double delayMs = 0;
+  // Live: the robot controller's joint-state publisher (host/net/joint_state_feed.h); empty: the
+  // recording's joint angles.
+  std::string robotState;
   int announceFd = -1;  // write the bound endpoint and a newline here once listening
 };
 

@@ -209,7 +209,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     for (size_t c = 0; c < nc; ++c) peers.push_back(makePeer(a.silhouettes));
   std::unique_ptr<RemoteCameras> remoteCams;
   std::vector<std::vector<uint8_t>> remoteMasks(nc);
-  if (remote) remoteCams = std::make_unique<RemoteCameras>(a, dir, cams);
+  if (remote) remoteCams = std::make_unique<RemoteCameras>(a, dir, cams, ds.joints);
   if (!gtSil && !peerSil && !remote) {
     cameraMasks = std::make_unique<OcclusionPipeline>(*dev, cams, scene.robot, wc.robotMasks, nullptr, /*keepMasks=*/true,
                                                       MaskSource::Raster, /*pyramids=*/false);

@@ -14,7 +14,8 @@ namespace hg {
 
 using json = nlohmann::json;
 
-RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras)
+RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras,
+                             const std::vector<JointRow>& joints)
     : a_(a), cams_(cameras.size()) {
   std::vector<std::string> endpoints;
   if (!a.rig.empty()) {
@@ -48,12 +49,17 @@ RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& datase
     }
     for (const NodeFault& f : faults_)
       if (f.camera >= cameras.size()) throw InputError("fault on camera " + std::to_string(f.camera) + ": no such camera");
+    if (a.live) {
+      joints_ = joints;
+      feed_ = std::make_unique<JointStatePublisher>("tcp://127.0.0.1:*");
+    }
     std::vector<std::vector<std::string>> args;
     for (size_t c = 0; c < cameras.size(); ++c) {
       std::vector<std::string> v = {"--camera", std::to_string(c), "--dataset", dataset, "--backend", a.backend,
                                     "--silhouettes", a.silhouettes, "--codec", a.codec};
       if (!a.live) v.push_back("--lockstep");
       if (!delays[c].empty()) v.insert(v.end(), {"--delay-ms", delays[c]});
+      if (feed_) v.insert(v.end(), {"--robot-state", feed_->endpoint()});
       if (a.frames) v.insert(v.end(), {"--frames", std::to_string(a.frames)});
       const std::vector<std::string> seg = nodeSegmentationArgv(a);
       v.insert(v.end(), seg.begin(), seg.end());
@@ -71,7 +77,45 @@ RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& datase
   puller_ = std::make_unique<CameraPuller>(endpoints, ids, sizes);
 }
 
-RemoteCameras::~RemoteCameras() = default;
+RemoteCameras::~RemoteCameras() {
+  feedStop_ = true;
+  if (feedThread_.joinable()) feedThread_.join();
+}
+
+void RemoteCameras::startFeed(double epoch) {
+  if (!feed_ || feedThread_.joinable() || joints_.empty()) return;
+  // A controller's 100 Hz joint states, interpolated between the recording's rows, and every row
+  // at its own time (the camera frames are captured then).
+  feedThread_ = std::thread([this, epoch] {
+    const double t0 = joints_.front().time, period = 0.01;
+    auto sleepUntil = [&](double t) {
+      const auto at = std::chrono::system_clock::time_point(
+          std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(t)));
+      while (!feedStop_ && std::chrono::system_clock::now() < at)
+        std::this_thread::sleep_for(std::min<std::chrono::system_clock::duration>(at - std::chrono::system_clock::now(),
+                                                                                   std::chrono::milliseconds(20)));
+    };
+    size_t row = 0;
+    for (double tick = 0; !feedStop_ && row < joints_.size();) {
+      const double rowAt = joints_[row].time - t0;
+      JointSample s;
+      if (rowAt <= tick) {
+        s = {epoch + rowAt, joints_[row].q};
+        if (rowAt == tick) tick += period;
+        ++row;
+      } else {
+        const JointRow& lo = joints_[row - (row ? 1 : 0)];
+        const double w = row ? (tick - (lo.time - t0)) / (rowAt - (lo.time - t0)) : 0;
+        s.time = epoch + tick;
+        s.q = lo.q;
+        for (size_t j = 0; j < s.q.size(); ++j) s.q[j] += w * (joints_[row].q[j] - lo.q[j]);
+        tick += period;
+      }
+      sleepUntil(s.time);
+      feed_->publish(s);
+    }
+  });
+}
 
 std::chrono::microseconds RemoteCameras::deadline() const {
   const double ms = a_.pullDeadlineMs > 0 ? a_.pullDeadlineMs : a_.live ? 50.0 : 60000.0;
@@ -166,6 +210,7 @@ int64_t RemoteCameras::pullLive() {
   startPull();
   const auto limit = deadline();
   const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  if (pullMs_.empty() && waitMs_.empty()) startFeed(now);  // the nodes' clock starts with this pull
   std::vector<PullRequest> requests(cams_.size());
   for (PullRequest& r : requests) {
     r.wanted = uint64_t(lastLive_ + 1);

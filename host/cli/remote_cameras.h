@@ -4,14 +4,18 @@
 // server last used of each camera, with the transport's figures kept for the report.
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <memory>
+#include <thread>
 #include <string>
 #include <vector>
 
 #include "engine/camera.h"
 #include "host/cli/node_processes.h"
 #include "host/cli/reconstruct_command.h"
+#include "host/dataset/dataset.h"
 #include "host/net/camera_puller.h"
+#include "host/net/joint_state_feed.h"
 
 namespace hg {
 
@@ -19,7 +23,11 @@ class RemoteCameras {
  public:
   // --distributed: starts a node per camera of `dataset` (lockstep replay); with `a.rig`: the
   // rig file's endpoints. Throws InputError for a rig file that does not fit the cameras.
-  RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras);
+  // Live --distributed also stands in for the robot controller: it publishes the recording's
+  // joint states (`joints`) on the wall clock from the first pull on, and the nodes take the
+  // arm's pose from that feed.
+  RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras,
+                const std::vector<JointRow>& joints);
   ~RemoteCameras();
 
   // Lockstep: frame f from every camera, as long as the pull deadline allows.
@@ -55,6 +63,11 @@ class RemoteCameras {
     std::string lastProblem;
   };
   const ReconstructArgs& a_;
+  void startFeed(double epoch);
+  std::vector<JointRow> joints_;
+  std::unique_ptr<JointStatePublisher> feed_;
+  std::thread feedThread_;
+  std::atomic<bool> feedStop_{false};
   std::unique_ptr<NodeProcesses> nodes_;
   std::unique_ptr<CameraPuller> puller_;
   std::vector<NodeFault> faults_;

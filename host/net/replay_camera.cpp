@@ -34,6 +34,11 @@ ReplayCamera::~ReplayCamera() = default;
 uint32_t ReplayCamera::frames() const { return d_.dataset.frameCount; }
 
 CameraMessage ReplayCamera::frame(uint32_t f) {
+  if (f >= d_.dataset.frameCount) throw InputError("camera node: the dataset ends at frame " + std::to_string(d_.dataset.frameCount - 1));
+  return frame(f, d_.dataset.joints[f].q);
+}
+
+CameraMessage ReplayCamera::frame(uint32_t f, const std::vector<double>& q) {
   if (f < next_) throw InputError("camera node: frame " + std::to_string(f) + " asked, " + std::to_string(next_) + " is next");
   if (f >= d_.dataset.frameCount) throw InputError("camera node: the dataset ends at frame " + std::to_string(d_.dataset.frameCount - 1));
   next_ = f + 1;
@@ -43,7 +48,10 @@ CameraMessage ReplayCamera::frame(uint32_t f) {
   m.calibration = calibration_;
   m.sequence = f;
   m.captureTime = d_.dataset.joints[f].time;
-  m.q = d_.dataset.joints[f].q;
+  if (q.size() != d_.scene.robot.dof())
+    throw InputError("camera node: a pose of " + std::to_string(q.size()) + " joints for a robot of " +
+                     std::to_string(d_.scene.robot.dof()));
+  m.q = q;
   if (gt_) {
     const std::vector<uint8_t> grown = growMask(readGtMask(d_.dataset, camera_, f, "person"), cam.width, cam.height);
     const QuadtreeLayout layout(cam.width, cam.height);

@@ -30,6 +30,9 @@ class ReplayCamera {
   // given; a live node that falls behind skips to the newest). captureTime is the dataset's time
   // of the frame.
   CameraMessage frame(uint32_t f);
+  // The same with the robot at `q` (the joint-state feed's pose at the capture time) instead of
+  // the recording's.
+  CameraMessage frame(uint32_t f, const std::vector<double>& q);
   uint32_t frames() const;
 
  private:

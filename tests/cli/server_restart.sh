@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# `hullgraph server --rig` against camera nodes started on their own (issue 19): eight live
+# nodes on loopback; a first server is killed mid-run, a second one takes over, and the nodes,
+# which never stopped, serve it (ground-truth silhouettes: the server exits 1 on a freed voxel).
+#   server_restart.sh HULLGRAPH OUT
+set -euo pipefail
+hg=$1 out=$2
+rm -rf "$out"
+mkdir -p "$out"
+"$hg" synth --frames 56 --width 64 --height 36 --out "$out/data" > "$out/synth.log"
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; wait 2> /dev/null || true; }
+trap cleanup EXIT
+# Frame 0 four seconds from now on every node: room for eight to start and a server to connect.
+epoch=$(python3 -c 'import time; print(f"{time.time() + 4:.3f}")')
+for c in 0 1 2 3 4 5 6 7; do
+  "$hg" camera-node --camera $c --dataset "$out/data" --silhouettes gt --listen "tcp://127.0.0.1:*" --epoch "$epoch" \
+    > "$out/node$c.log" 2>&1 &
+  pids+=($!)
+done
+for c in 0 1 2 3 4 5 6 7; do
+  for i in $(seq 100); do grep -q "listening on" "$out/node$c.log" && break; sleep 0.1; done
+done
+python3 - "$out" <<'PY'
+import json, re, sys
+out = sys.argv[1]
+eps = [re.search(r"listening on (\S+)", open(f"{out}/node{c}.log").read()).group(1) for c in range(8)]
+json.dump({"cameras": [{"endpoint": e} for e in eps]}, open(f"{out}/rig.json", "w"))
+PY
+server=(server --rig "$out/rig.json" --dataset "$out/data" --depth 6 --silhouettes gt --live --pull-deadline-ms 150)
+# The first server runs three seconds into the sequence, then goes (SIGKILL: no goodbye).
+"$hg" "${server[@]}" --out "$out/first" > "$out/first.log" 2>&1 &
+first=$!
+sleep 7
+kill -9 $first 2> /dev/null || true
+wait $first 2> /dev/null || true
+"$hg" "${server[@]}" --out "$out/second" --report "$out/second.json" > "$out/second.log" \
+  || { echo "FAIL: the second server exited $?"; cat "$out/second.log"; exit 1; }
+python3 - "$out/second.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+frames = [f["frame"] for f in r["per_frame"]]
+used = [c["frames"] for c in r["transport"]["cameras"]]
+if not frames or frames[0] < 8: print("FAIL: the second server did not start mid-sequence:", frames[:3]); sys.exit(1)
+if min(used) < len(frames) // 2: print("FAIL: cameras left out of the second server's frames:", used); sys.exit(1)
+print(f"server restart: the second server took over at frame {frames[0]}, {len(frames)} frames, cameras used {used}")
+PY
