@@ -62,3 +62,10 @@ for backend in cpu vulkan opencl; do
       --out "build/reports/reconstruct-$backend" --report "build/reports/reconstruct-$backend.json"
   fi
 done
+# The same on camera node processes pulled over ZeroMQ on loopback, in lockstep: the octree must
+# be the in-process one byte for byte; then live, nodes at their own pace with the time rule.
+./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 8 --distributed \
+  --out build/reports/reconstruct-distributed --report build/reports/reconstruct-distributed.json
+cmp build/reports/reconstruct-cpu/octree.bt build/reports/reconstruct-distributed/octree.bt
+./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 8 --distributed --live --silhouettes gt \
+  --out build/reports/reconstruct-live --report build/reports/reconstruct-live.json
