@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -33,6 +34,9 @@ CLI::App* addCameraNodeCommand(CLI::App& app, CameraNodeArgs& a) {
   ReconstructArgs& s = a.segmentation;
   c->add_option("--camera", a.camera, "The camera of the dataset this node is (rig order)")->required();
   c->add_option("--dataset", s.dataset, "Dataset folder (default: the default workcell at 960x540)");
+  auto* video = c->add_option("--video", a.video, "The camera's frames from this video file instead of the dataset's");
+  c->add_option("--images", a.images, "The camera's frames from this folder (NNNNNN.png or .jpg) instead of the dataset's")
+      ->excludes(video);
   c->add_option("--listen", a.listen, "ZeroMQ endpoint to bind (tcp://HOST:PORT; a port of * lets the system pick)");
   c->add_option("--backend", s.backend, "cpu, vulkan or opencl");
   c->add_option("--silhouettes", s.silhouettes, "segment (the camera node) or gt (the dataset's, grown by a pixel)")
@@ -63,7 +67,22 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
   const ReconstructArgs& s = a.segmentation;
   auto dev = requireDevice(parseBackend(s.backend), backendOptions);
   const std::string dir = s.dataset.empty() ? defaultDataset(threads) : s.dataset;
-  const DatasetScene d = openDatasetScene(dir);
+  DatasetScene d = openDatasetScene(dir);
+  if (a.camera < d.dataset.cameras.size() && (!a.video.empty() || !a.images.empty())) {
+    // Another source for this camera's frames; the first and the last frame are read here, so a
+    // short or unreadable source is bad input now, not a node that dies mid-run.
+    DatasetCamera& dc = d.dataset.cameras[a.camera];
+    if (s.silhouettes == "gt") throw InputError("--video / --images have no ground truth: use --silhouettes segment");
+    dc.videoPath = a.video;
+    dc.framesDir = a.images;
+    if (!a.images.empty()) {
+      namespace fs = std::filesystem;
+      dc.frameExtension = fs::exists(fs::path(a.images) / (frameStem(0) + ".jpg")) ? ".jpg" : ".png";
+    }
+    const uint32_t last = (s.frames ? std::min(s.frames, d.dataset.frameCount) : d.dataset.frameCount) - 1;
+    readDatasetFrame(d.dataset, a.camera, 0);
+    readDatasetFrame(d.dataset, a.camera, last);
+  }
   const WireCodec codec = parseWireCodec(a.codec);
   const SegmentOptions so = reconstructSegmentOptions(d.scene, s);
   const bool segment = s.silhouettes == "segment";

@@ -15,6 +15,9 @@ namespace hg {
 struct CameraNodeArgs {
   ReconstructArgs segmentation;  // the dataset, backend, silhouettes and segmentation options
   uint32_t camera = 0;
+  // The camera's frames from elsewhere than the dataset (its rig, robot and joint log still come
+  // from it): a video file, or a folder of NNNNNN.png / .jpg.
+  std::string video, images;
   std::string listen = "tcp://127.0.0.1:5600", codec = "zstd";
   bool lockstep = false;
   // Live: the wall-clock time (s since the epoch, system clock) of the dataset's frame 0; every

@@ -23,6 +23,12 @@
 namespace fs = std::filesystem;
 
 namespace hg {
+std::string frameStem(uint32_t frame) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06u", frame);
+  return buf;
+}
+
 namespace {
 
 // libpng and GStreamer print their own lines on a bad file; ours is the one that counts.
@@ -45,11 +51,6 @@ std::string camName(uint32_t cam) {
   return buf;
 }
 
-std::string frameStem(uint32_t frame) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%06u", frame);
-  return buf;
-}
 
 std::string sizeText(uint32_t w, uint32_t h) { return std::to_string(w) + "x" + std::to_string(h); }
 

@@ -82,6 +82,8 @@ void verifyDatasetContents(const Dataset& dataset, const std::function<void(uint
 // calibration. A video camera's frames are cheapest read in order: each is decoded once, while
 // going back reopens the video.
 RgbImage readDatasetFrame(const Dataset& dataset, uint32_t cam, uint32_t frame);
+// A frame's file name without its extension: "000042".
+std::string frameStem(uint32_t frame);
 // A ground-truth mask ("person", "robot" or "static"): width * height bytes of 0 or 255.
 std::vector<uint8_t> readGtMask(const Dataset& dataset, uint32_t cam, uint32_t frame,
                                 const char* kind);

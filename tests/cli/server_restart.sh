@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# `hullgraph server --rig` against camera nodes started on their own (issue 19): eight live
-# nodes on loopback; a first server is killed mid-run, a second one takes over, and the nodes,
-# which never stopped, serve it (ground-truth silhouettes: the server exits 1 on a freed voxel).
+# `hullgraph server --rig` against camera nodes started on their own (issue 19). First eight
+# lockstep nodes, camera 3's reading its frames from a folder (--images) instead of the dataset:
+# the server's octree is the in-process one byte for byte. Then eight live nodes on loopback; a
+# first server is killed mid-run, a second one takes over, and the nodes, which never stopped,
+# serve it (ground-truth silhouettes: the server exits 1 on a freed voxel).
 #   server_restart.sh HULLGRAPH OUT
 set -euo pipefail
 hg=$1 out=$2
@@ -9,8 +11,35 @@ rm -rf "$out"
 mkdir -p "$out"
 "$hg" synth --frames 56 --width 64 --height 36 --out "$out/data" > "$out/synth.log"
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; wait 2> /dev/null || true; }
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; wait 2> /dev/null || true; pids=(); }
 trap cleanup EXIT
+rig() {  # rig.json from the nodes' "listening on" lines
+  for c in 0 1 2 3 4 5 6 7; do
+    for i in $(seq 200); do grep -q "listening on" "$out/node$c.log" && break; sleep 0.1; done
+  done
+  python3 - "$out" <<'PY'
+import json, re, sys
+out = sys.argv[1]
+eps = [re.search(r"listening on (\S+)", open(f"{out}/node{c}.log").read()).group(1) for c in range(8)]
+json.dump({"cameras": [{"endpoint": e} for e in eps]}, open(f"{out}/rig.json", "w"))
+PY
+}
+
+cp -r "$out/data/frames/cam_03" "$out/cam3-frames"
+for c in 0 1 2 3 4 5 6 7; do
+  extra=()
+  [[ $c == 3 ]] && extra=(--images "$out/cam3-frames")
+  "$hg" camera-node --camera $c --dataset "$out/data" --lockstep --listen "tcp://127.0.0.1:*" "${extra[@]}" \
+    > "$out/node$c.log" 2>&1 &
+  pids+=($!)
+done
+rig
+"$hg" server --rig "$out/rig.json" --dataset "$out/data" --depth 6 --out "$out/lockstep" > "$out/lockstep.log" \
+  || { echo "FAIL: the lockstep server exited $?"; cat "$out/lockstep.log"; exit 1; }
+"$hg" reconstruct --dataset "$out/data" --depth 6 --out "$out/in" > "$out/in.log"
+cmp "$out/in/octree.bt" "$out/lockstep/octree.bt" || { echo "FAIL: server --rig differs from in-process"; exit 1; }
+echo "server --rig (lockstep, camera 3 from --images): octree equal to in-process"
+cleanup
 # Frame 0 four seconds from now on every node: room for eight to start and a server to connect.
 epoch=$(python3 -c 'import time; print(f"{time.time() + 4:.3f}")')
 for c in 0 1 2 3 4 5 6 7; do
@@ -18,15 +47,7 @@ for c in 0 1 2 3 4 5 6 7; do
     > "$out/node$c.log" 2>&1 &
   pids+=($!)
 done
-for c in 0 1 2 3 4 5 6 7; do
-  for i in $(seq 100); do grep -q "listening on" "$out/node$c.log" && break; sleep 0.1; done
-done
-python3 - "$out" <<'PY'
-import json, re, sys
-out = sys.argv[1]
-eps = [re.search(r"listening on (\S+)", open(f"{out}/node{c}.log").read()).group(1) for c in range(8)]
-json.dump({"cameras": [{"endpoint": e} for e in eps]}, open(f"{out}/rig.json", "w"))
-PY
+rig
 server=(server --rig "$out/rig.json" --dataset "$out/data" --depth 6 --silhouettes gt --live --pull-deadline-ms 150)
 # The first server runs three seconds into the sequence, then goes (SIGKILL: no goodbye).
 "$hg" "${server[@]}" --out "$out/first" > "$out/first.log" 2>&1 &
