@@ -96,7 +96,7 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
     if (write(a.announceFd, line.data(), line.size()) != ssize_t(line.size())) throw InputError("--announce-fd: cannot write");
     close(a.announceFd);
   } else {
-    std::printf("camera-node %u: listening on %s\n", a.camera, line.c_str());
+    std::printf("camera-node %u: listening on %s", a.camera, line.c_str());
     std::fflush(stdout);
   }
 
