@@ -86,7 +86,7 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
   const WireCodec codec = parseWireCodec(a.codec);
   const SegmentOptions so = reconstructSegmentOptions(d.scene, s);
   const bool segment = s.silhouettes == "segment";
-  ReplayCamera camera(*dev, d, a.camera, s.silhouettes, so, segment && !s.noAbstain);
+  ReplayCamera camera(*dev, d, a.camera, s.silhouettes, so, segment && !s.noAbstain, abstainBlockLevel(s));
   const uint32_t frames = s.frames ? std::min(s.frames, d.dataset.frameCount) : d.dataset.frameCount;
   std::unique_ptr<JointStateSubscriber> feed;
   if (!a.robotState.empty()) feed = std::make_unique<JointStateSubscriber>(a.robotState);

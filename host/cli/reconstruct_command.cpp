@@ -46,6 +46,16 @@ void addNodeSegmentationOptions(CLI::App* c, ReconstructArgs& a) {
       ->check(CLI::Range(0.0, 442.0));
   addBackgroundOptions(c, a.background);
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
+  c->add_option("--abstain-block", a.abstainBlock,
+                "Grow each camera node's abstention to blocks of this many pixels before it is sent (1: off; fewer "
+                "bytes on the wire, more unknown space)")
+      ->check(CLI::IsMember({1u, 2u, 4u, 8u, 16u, 32u, 64u}));
+}
+
+uint32_t abstainBlockLevel(const ReconstructArgs& a) {
+  uint32_t l = 0;
+  while ((1u << l) < a.abstainBlock) ++l;
+  return l;
 }
 
 std::vector<std::string> nodeSegmentationArgv(const ReconstructArgs& a) {
@@ -59,6 +69,7 @@ std::vector<std::string> nodeSegmentationArgv(const ReconstructArgs& a) {
                                 "--patterns", std::to_string(a.background.patterns), "--gain-tile",
                                 std::to_string(a.background.tile), "--blend-weight", num(a.background.blendWeight)};
   if (a.noAbstain) v.push_back("--no-abstain");
+  if (a.abstainBlock != 1) v.insert(v.end(), {"--abstain-block", std::to_string(a.abstainBlock)});
   if (a.background.compensation) v.push_back("--gain-compensation");
   if (a.background.events) v.push_back("--light-events");
   if (a.background.weightGateOwn) v.push_back("--weight-gate-own");
@@ -220,7 +231,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
     out.abstention = abstain;
     for (const auto& c : cams) nodes.push_back(std::make_unique<CameraNode>(*dev, c.width, c.height, segOpt, true, out));
   }
-  std::vector<QuadtreePyramid> gtPyramids(nc);
+  std::vector<QuadtreePyramid> gtPyramids(nc), coarseAbstain(nc);
   // The same frames from ground-truth silhouettes, beside the camera nodes' run: what they leave
   // unknown is what no segmentation could resolve (out of view, behind the arm or a static
   // obstacle), so only the unknown volume beyond it counts as excess.
@@ -338,8 +349,14 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
         seg += msSince(t);
         in.cameras[c].silhouette = &nodes[c]->pyramid();
         if (abstain) {
-          in.cameras[c].abstain = &nodes[c]->abstentionPyramid();
-          const auto& m = nodes[c]->abstention();
+          if (a.abstainBlock > 1) {
+            coarseAbstain[c] =
+                nodes[c]->abstentionPyramid().coarsened(abstainBlockLevel(a), steps > 1 ? &coarseAbstain[c] : nullptr);
+            in.cameras[c].abstain = &coarseAbstain[c];
+          } else {
+            in.cameras[c].abstain = &nodes[c]->abstentionPyramid();
+          }
+          const std::vector<uint8_t> m = a.abstainBlock > 1 ? coarseAbstain[c].mask() : nodes[c]->abstention();
           abstainedPixels += double(std::count_if(m.begin(), m.end(), [](uint8_t v) { return v != 0; }));
         }
         silMask = &nodes[c]->silhouette();
@@ -373,7 +390,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
       if (f == previewFrame) {
         previewImages[c] = img;
         previewSil[c] = *silMask;
-        if (abstain && !remoteCams) previewAbstain[c] = nodes[c]->abstention();
+        if (abstain && !remoteCams) previewAbstain[c] = a.abstainBlock > 1 ? coarseAbstain[c].mask() : nodes[c]->abstention();
       }
     }
     const std::shared_ptr<const Reconstruction> rec = server.step(in);

@@ -26,6 +26,9 @@ struct ReconstructArgs {
   uint32_t clipLevel = 250;
   double abstainDistance = 0;
   bool noAbstain = false;
+  // The abstention mask grown to blocks of this many pixels before it leaves the camera node
+  // (a power of two; 1: as segmented). Conservative, and far fewer bytes on the wire.
+  uint32_t abstainBlock = 1;
   BackgroundArgs background;
   uint32_t freeVotes = 2;
   bool freeMajority = true;
@@ -53,6 +56,8 @@ CLI::App* addServerCommand(CLI::App& app, ReconstructArgs& args);
 // the same values as arguments for a node process.
 void addNodeSegmentationOptions(CLI::App* command, ReconstructArgs& args);
 std::vector<std::string> nodeSegmentationArgv(const ReconstructArgs& args);
+// The quadtree level of --abstain-block (0 for 1 pixel).
+uint32_t abstainBlockLevel(const ReconstructArgs& args);
 int runReconstruct(const ReconstructArgs& args, const BackendOptions& backend, int threads);
 
 }  // namespace hg

@@ -178,6 +178,10 @@ void RemoteCameras::finishPull(std::vector<CameraPull>& pulls) {
     }
     ++k.frames;
     bytes_.push_back(double(pulls[c].bytes.size()));
+    if (const auto z = peekCameraMessageSizes(pulls[c].bytes)) {
+      silBytes_.push_back(double(z->silhouettePacked));
+      absBytes_.push_back(double(z->abstainPacked));
+    }
     decodeMs_.push_back(pulls[c].decodeMs);
   }
   ++steps_;
@@ -307,6 +311,8 @@ json RemoteCameras::report() const {
           {"pull_ms", Distribution::of(pullMs_).toJson()},
           {"bytes_per_camera_frame", Distribution::of(bytes_).toJson()},
           {"decode_ms_per_camera_frame", Distribution::of(decodeMs_).toJson()},
+          {"silhouette_bytes_per_camera_frame", Distribution::of(silBytes_).toJson()},
+          {"abstention_bytes_per_camera_frame", Distribution::of(absBytes_).toJson()},
           {"unpack_ms_per_frame", Distribution::of(unpackMs_).toJson()},
           {"mode", a_.live ? "live" : "lockstep"},
           {"tolerance_ms", a_.toleranceMs},

@@ -76,7 +76,7 @@ class RemoteCameras {
   void startPull();
   void finishPull(std::vector<CameraPull>& pulls);
   std::chrono::microseconds deadline() const;
-  std::vector<double> pullMs_, bytes_, decodeMs_, unpackMs_, spreadMs_, waitMs_;
+  std::vector<double> pullMs_, bytes_, silBytes_, absBytes_, decodeMs_, unpackMs_, spreadMs_, waitMs_;
   double lastPullMs_ = 0;
   uint32_t steps_ = 0;
   int64_t lastLive_ = -1;

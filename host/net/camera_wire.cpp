@@ -200,6 +200,18 @@ std::optional<CameraMessageHeader> peekCameraMessage(std::span<const uint8_t> by
   return h;
 }
 
+std::optional<EncodedSizes> peekCameraMessageSizes(std::span<const uint8_t> bytes) {
+  if (!peekCameraMessage(bytes)) return std::nullopt;
+  Reader r(bytes.subspan(44), "camera message");
+  EncodedSizes z;
+  z.silhouetteRaw = r.get<uint32_t>();
+  z.silhouettePacked = r.get<uint32_t>();
+  z.abstainRaw = r.get<uint32_t>();
+  z.abstainPacked = r.get<uint32_t>();
+  z.total = bytes.size();
+  return z;
+}
+
 CameraMessage decodeCameraMessage(std::span<const uint8_t> bytes) {
   CameraMessage m;
   decodeCameraMessage(bytes, m);

@@ -74,6 +74,8 @@ struct CameraMessageHeader {
   double captureTime = 0;
 };
 std::optional<CameraMessageHeader> peekCameraMessage(std::span<const uint8_t> bytes);
+// What a message's parts weigh, from its header alone (nullopt: not a message of this version).
+std::optional<EncodedSizes> peekCameraMessageSizes(std::span<const uint8_t> bytes);
 
 struct PullRequest {
   uint64_t id = 0;

@@ -9,8 +9,8 @@
 namespace hg {
 
 ReplayCamera::ReplayCamera(Device& device, const DatasetScene& d, uint32_t camera, const std::string& silhouettes,
-                             const SegmentOptions& options, bool abstain)
-    : d_(d), camera_(camera), gt_(silhouettes == "gt"), abstain_(abstain && silhouettes != "gt") {
+                             const SegmentOptions& options, bool abstain, uint32_t abstainLevel)
+    : d_(d), camera_(camera), gt_(silhouettes == "gt"), abstain_(abstain && silhouettes != "gt"), abstainLevel_(abstainLevel) {
   if (camera >= d.cameras.size())
     throw InputError("--camera " + std::to_string(camera) + ": the dataset has " + std::to_string(d.cameras.size()) + " cameras");
   if (silhouettes != "gt" && silhouettes != "segment")
@@ -63,7 +63,7 @@ CameraMessage ReplayCamera::frame(uint32_t f, const std::vector<double>& q) {
   masks_->run(m.q);
   node_->step(img.rgb.data(), masks_->mask(0).data());
   m.silhouette = node_->pyramid();
-  if (abstain_) m.abstain = node_->abstentionPyramid();
+  if (abstain_) m.abstain = abstainLevel_ ? node_->abstentionPyramid().coarsened(abstainLevel_, nullptr) : node_->abstentionPyramid();
   return m;
 }
 

@@ -22,8 +22,10 @@ class ReplayCamera {
   // silhouettes: "segment" (the camera node, with `options`; abstention pyramids when
   // `abstain`) or "gt" (the dataset's person mask grown by a pixel). Throws InputError for a
   // camera the dataset lacks, or gt on a dataset without ground truth.
+  // abstainLevel: the abstention sent grown to blocks of 2^abstainLevel pixels
+  // (QuadtreePyramid::coarsened).
   ReplayCamera(Device& device, const DatasetScene& d, uint32_t camera, const std::string& silhouettes,
-                const SegmentOptions& options, bool abstain);
+               const SegmentOptions& options, bool abstain, uint32_t abstainLevel = 0);
   ~ReplayCamera();
 
   // Frame f, later than the last one asked (the background model learns from every frame it is
@@ -39,6 +41,7 @@ class ReplayCamera {
   const DatasetScene& d_;
   uint32_t camera_;
   bool gt_, abstain_;
+  uint32_t abstainLevel_;
   uint64_t calibration_;
   std::unique_ptr<OcclusionPipeline> masks_;
   std::unique_ptr<CameraNode> node_;

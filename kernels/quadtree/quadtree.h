@@ -88,6 +88,11 @@ class QuadtreePyramid {
   void rebaseChanges(const QuadtreePyramid* previous);
   // Every change flag cleared (a pyramid sent for its states alone encodes smaller).
   void clearChanges();
+  // The mask grown to whole blocks of 2^level pixels: a block with any pixel set is all set (the
+  // `any` plane of that level). Change flags against `previous` (nullptr: all changed). For a
+  // mask whose set pixels may only grow safely (a camera's "cannot tell" pixels): coarser, it
+  // encodes in fewer bytes.
+  QuadtreePyramid coarsened(uint32_t level, const QuadtreePyramid* previous) const;
   // Level 0 as a mask, 0 or 255 per pixel (the level is the pixels themselves).
   std::vector<uint8_t> mask() const;
   void mask(std::vector<uint8_t>& out) const;

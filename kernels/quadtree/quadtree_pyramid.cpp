@@ -48,6 +48,21 @@ void QuadtreePyramid::rebaseChanges(const QuadtreePyramid* previous) {
   }
 }
 
+QuadtreePyramid QuadtreePyramid::coarsened(uint32_t level, const QuadtreePyramid* previous) const {
+  level = std::min(level, layout_.topLevel());
+  const QuadtreeLevel& L = layout_.level(level);
+  std::vector<uint8_t> m(size_t(layout_.width()) * layout_.height(), 0);
+  for (uint32_t by = 0; by < L.height; ++by)
+    for (uint32_t bx = 0; bx < L.width; ++bx) {
+      if (!((words_[L.offset + by * L.pitch + bx / 32] >> (bx % 32)) & 1u)) continue;
+      const uint32_t x0 = bx << level, y0 = by << level;
+      const uint32_t x1 = std::min(layout_.width(), x0 + (1u << level)), y1 = std::min(layout_.height(), y0 + (1u << level));
+      for (uint32_t y = y0; y < y1; ++y) std::memset(&m[size_t(y) * layout_.width() + x0], 255, x1 - x0);
+    }
+  if (previous && !(previous->layout_ == layout_)) previous = nullptr;
+  return QuadtreePyramid(layout_, quadtreeReference(layout_, m.data(), previous ? previous->words_.data() : nullptr));
+}
+
 void QuadtreePyramid::clearChanges() {
   for (uint32_t l = 0; l < layout_.levelCount(); ++l) {
     const QuadtreeLevel& lv = layout_.level(l);
