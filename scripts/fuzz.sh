@@ -45,7 +45,7 @@ if [[ ! -d $seeds/png ]]; then
 fi
 
 targets=("$@")
-((${#targets[@]})) || targets=(camera_yaml scene_json joints_csv capsules_csv png mesh static_occlusion cache_entry)
+((${#targets[@]})) || targets=(camera_yaml scene_json joints_csv capsules_csv png mesh static_occlusion cache_entry camera_message)
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
 for t in "${targets[@]}"; do

@@ -76,9 +76,18 @@ std::vector<uint8_t> statesOf(const QuadtreePyramid& p) {
   return encodeQuadtree(copy);
 }
 
+uint32_t getLE32(const std::vector<uint8_t>& b, size_t at) {
+  uint32_t v;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;
+}
+
 void pyramidInto(std::span<const uint8_t> packed, size_t raw, WireCodec codec, const char* what, uint32_t width,
                  uint32_t height, QuadtreePyramid& out) {
   const std::vector<uint8_t> states = decompressBytes(packed, raw, codec);
+  // The encoding's own size first: a claim of a huge image must not allocate one.
+  if (states.size() < 16 || getLE32(states, 8) != width || getLE32(states, 12) != height)
+    throw InputError(std::string("camera message: the ") + what + " pyramid's size is not the message's");
   decodeQuadtree(states, out);
   if (out.layout().width() != width || out.layout().height() != height)
     throw InputError(std::string("camera message: the ") + what + " pyramid is " + std::to_string(out.layout().width()) +

@@ -1,6 +1,6 @@
 # libFuzzer targets, one per file format hullgraph reads (issue 14). Built only with
 # -DHG_FUZZ=ON and clang (scripts/fuzz.sh); every project source is then instrumented.
-set(HG_FUZZ_TARGETS camera_yaml scene_json joints_csv capsules_csv png mesh static_occlusion cache_entry)
+set(HG_FUZZ_TARGETS camera_yaml scene_json joints_csv capsules_csv png mesh static_occlusion cache_entry camera_message)
 set(HG_FUZZ_LIBS_camera_yaml hg_io)
 set(HG_FUZZ_LIBS_scene_json hg_synth)
 set(HG_FUZZ_LIBS_joints_csv hg_io)
@@ -9,6 +9,7 @@ set(HG_FUZZ_LIBS_png hg_io)
 set(HG_FUZZ_LIBS_mesh hg_workcell)
 set(HG_FUZZ_LIBS_static_occlusion hg_workcell)
 set(HG_FUZZ_LIBS_cache_entry hg_engine)
+set(HG_FUZZ_LIBS_camera_message hg_net)
 add_custom_target(hg_fuzz)
 foreach(t ${HG_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cpp)
