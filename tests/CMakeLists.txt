@@ -230,6 +230,12 @@ endforeach()
 add_test(NAME cli.reconstruct_distributed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/distributed.sh
   $<TARGET_FILE:hullgraph> ${CMAKE_CURRENT_BINARY_DIR}/distributed)
 set_tests_properties(cli.reconstruct_distributed PROPERTIES LABELS "cli" ENVIRONMENT "${HG_TEST_ENV}")
+hg_cli_error(cli.reconstruct_live_in_process reconstruct --dataset ${HG_SYNTH_DIR} --live --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+hg_cli_error(cli.server_bad_rig server --rig ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt --dataset ${HG_SYNTH_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+hg_cli_error(cli.camera_node_bad_endpoint camera-node --camera 0 --dataset ${HG_SYNTH_DIR} --listen nonsense)
+hg_cli_error(cli.camera_node_missing_video camera-node --camera 0 --dataset ${HG_SYNTH_DIR} --video /nonexistent.avi)
+set_tests_properties(cli.reconstruct_live_in_process cli.server_bad_rig cli.camera_node_bad_endpoint cli.camera_node_missing_video
+  PROPERTIES FIXTURES_REQUIRED synth_small)
 add_test(NAME cli.server_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/server_restart.sh
   $<TARGET_FILE:hullgraph> ${CMAKE_CURRENT_BINARY_DIR}/server-restart)
 set_tests_properties(cli.server_restart PROPERTIES LABELS "cli" ENVIRONMENT "${HG_TEST_ENV}" TIMEOUT 120)

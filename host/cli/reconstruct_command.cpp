@@ -173,6 +173,10 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   // The camera nodes as processes, pulled over the network (remote_cameras.h).
   const bool remote = a.distributed || !a.rig.empty();
   if (remote && peerSil) throw InputError("camera node processes run segment or gt silhouettes, not " + a.silhouettes);
+  if (!remote && (a.live || !a.nodeDelays.empty() || !a.faults.empty()))
+    throw InputError("--live, --node-delay and --inject-fault need camera node processes (--distributed, or server --rig)");
+  if (!a.distributed && (!a.nodeDelays.empty() || !a.faults.empty()))
+    throw InputError("--node-delay and --inject-fault act on the nodes --distributed starts");
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
   const OutputFolder outputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
