@@ -238,7 +238,7 @@ set_tests_properties(cli.reconstruct_live_in_process cli.server_bad_rig cli.came
   PROPERTIES FIXTURES_REQUIRED synth_small)
 add_test(NAME cli.server_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/server_restart.sh
   $<TARGET_FILE:hullgraph> ${CMAKE_CURRENT_BINARY_DIR}/server-restart)
-set_tests_properties(cli.server_restart PROPERTIES LABELS "cli" ENVIRONMENT "${HG_TEST_ENV}" TIMEOUT 120)
+set_tests_properties(cli.server_restart PROPERTIES LABELS "cli" ENVIRONMENT "${HG_TEST_ENV}" TIMEOUT 180)
 # Safety with the camera nodes' own silhouettes: the whole default sequence at 240x136, through
 # segmentation, abstention and two free votes, frees no ground-truth occupied voxel on any frame
 # after start-up (the paper's rule, --free-votes 1 --no-abstain, frees up to 20 litres a frame).

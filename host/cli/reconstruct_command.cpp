@@ -180,7 +180,14 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   auto dev = requireDevice(parseBackend(a.backend), backendOptions);
   const OutputFolder outputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
-  const DatasetScene d = openDatasetScene(dir);
+  DatasetScene d = openDatasetScene(dir);
+  if (!a.rig.empty()) {
+    // The rig file's calibrations, where it gives them, are the server's cameras: a node whose
+    // own differs is refused by its calibration id.
+    const RigFile rig = readRigFile(a.rig, d.cameras);
+    for (size_t c = 0; c < d.cameras.size(); ++c)
+      if (rig.calibrations[c]) d.cameras[c] = *rig.calibrations[c];
+  }
   const Dataset& ds = d.dataset;
   const Scene& scene = d.scene;
   const std::vector<Camera>& cams = d.cameras;

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <thread>
 #include <cstdio>
 
@@ -9,30 +10,50 @@
 #include "engine/file_io.h"
 #include "host/cli/cli_common.h"
 #include "host/common/distribution.h"
+#include "host/io/camera_yaml.h"
 
 namespace hg {
 
 using json = nlohmann::json;
+
+RigFile readRigFile(const std::string& path, const std::vector<Camera>& cameras) {
+  json rig;
+  try {
+    rig = json::parse(readInputFile(path, size_t(1) << 20, "rig file"));
+  } catch (const json::exception& e) {
+    throw InputError(path + ": not JSON: " + e.what());
+  }
+  if (!rig.is_object() || !rig.contains("cameras") || !rig["cameras"].is_array() || rig["cameras"].size() != cameras.size())
+    throw InputError(path + ": \"cameras\" must list " + std::to_string(cameras.size()) + " cameras, one per camera of the rig");
+  RigFile out;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const json& e = rig["cameras"][c];
+    if (!e.is_object() || !e.contains("endpoint") || !e["endpoint"].is_string())
+      throw InputError(path + ": camera " + std::to_string(c) + " needs an \"endpoint\" string");
+    out.endpoints.push_back(e["endpoint"].get<std::string>());
+    std::optional<Camera> cal;
+    if (e.contains("calibration")) {
+      if (!e["calibration"].is_string()) throw InputError(path + ": camera " + std::to_string(c) + "'s \"calibration\" must be a file name");
+      const std::filesystem::path f = dir / e["calibration"].get<std::string>();
+      cal = readCameraYaml(f.string());
+      if (cal->width != cameras[c].width || cal->height != cameras[c].height)
+        throw InputError(f.string() + ": " + std::to_string(cal->width) + "x" + std::to_string(cal->height) +
+                         ", but camera " + std::to_string(c) + "'s frames are " + std::to_string(cameras[c].width) + "x" +
+                         std::to_string(cameras[c].height));
+      cal->name = cameras[c].name;  // the rig position names the camera (passes, reports), not the file
+    }
+    out.calibrations.push_back(std::move(cal));
+  }
+  return out;
+}
 
 RemoteCameras::RemoteCameras(const ReconstructArgs& a, const std::string& dataset, const std::vector<Camera>& cameras,
                              const std::vector<JointRow>& joints)
     : a_(a), cams_(cameras.size()) {
   std::vector<std::string> endpoints;
   if (!a.rig.empty()) {
-    json rig;
-    try {
-      rig = json::parse(readInputFile(a.rig, size_t(1) << 20, "rig file"));
-    } catch (const json::exception& e) {
-      throw InputError(a.rig + ": not JSON: " + e.what());
-    }
-    if (!rig.contains("cameras") || !rig["cameras"].is_array() || rig["cameras"].size() != cameras.size())
-      throw InputError(a.rig + ": \"cameras\" must list " + std::to_string(cameras.size()) + " cameras, one per camera of " +
-                       dataset);
-    for (const json& c : rig["cameras"]) {
-      if (!c.is_object() || !c.contains("endpoint") || !c["endpoint"].is_string())
-        throw InputError(a.rig + ": every camera needs an \"endpoint\" string");
-      endpoints.push_back(c["endpoint"].get<std::string>());
-    }
+    endpoints = readRigFile(a.rig, cameras).endpoints;
   } else {
     for (const std::string& f : a.faults) faults_.push_back(parseNodeFault(f));
     std::vector<std::string> delays(cameras.size());

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <string>
 #include <vector>
@@ -18,6 +19,16 @@
 #include "host/net/joint_state_feed.h"
 
 namespace hg {
+
+// A rig file: {"cameras": [{"endpoint": "tcp://HOST:PORT", "calibration": "cam_00.yml"}, ...]},
+// one entry per camera in the dataset's order; "calibration" (OpenCV YAML, relative to the rig
+// file) is optional and replaces the dataset's calibration of that camera (same image size).
+struct RigFile {
+  std::vector<std::string> endpoints;
+  std::vector<std::optional<Camera>> calibrations;
+};
+// Throws InputError naming the file for anything that does not fit `cameras`.
+RigFile readRigFile(const std::string& path, const std::vector<Camera>& cameras);
 
 class RemoteCameras {
  public:
