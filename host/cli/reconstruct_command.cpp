@@ -47,8 +47,8 @@ void addNodeSegmentationOptions(CLI::App* c, ReconstructArgs& a) {
   addBackgroundOptions(c, a.background);
   c->add_flag("--no-abstain", a.noAbstain, "Camera nodes vouch for every background pixel (no abstention)");
   c->add_option("--abstain-block", a.abstainBlock,
-                "Grow each camera node's abstention to blocks of this many pixels before it is sent (1: off; fewer "
-                "bytes on the wire, more unknown space)")
+                "Grow each camera node's abstention to blocks of this many pixels before it is sent (default 2; 1: as "
+                "segmented; fewer bytes on the wire, more unknown space)")
       ->check(CLI::IsMember({1u, 2u, 4u, 8u, 16u, 32u, 64u}));
 }
 
@@ -69,7 +69,7 @@ std::vector<std::string> nodeSegmentationArgv(const ReconstructArgs& a) {
                                 "--patterns", std::to_string(a.background.patterns), "--gain-tile",
                                 std::to_string(a.background.tile), "--blend-weight", num(a.background.blendWeight)};
   if (a.noAbstain) v.push_back("--no-abstain");
-  if (a.abstainBlock != 1) v.insert(v.end(), {"--abstain-block", std::to_string(a.abstainBlock)});
+  v.insert(v.end(), {"--abstain-block", std::to_string(a.abstainBlock)});
   if (a.background.compensation) v.push_back("--gain-compensation");
   if (a.background.events) v.push_back("--light-events");
   if (a.background.weightGateOwn) v.push_back("--weight-gate-own");

@@ -27,8 +27,10 @@ struct ReconstructArgs {
   double abstainDistance = 0;
   bool noAbstain = false;
   // The abstention mask grown to blocks of this many pixels before it leaves the camera node
-  // (a power of two; 1: as segmented). Conservative, and far fewer bytes on the wire.
-  uint32_t abstainBlock = 1;
+  // (a power of two; 1: as segmented). Conservative, and far fewer bytes on the wire: at 1080p
+  // 2x2 blocks take a camera's message from 14.4 to 6.4 KB for 1.4 % more excess volume
+  // (bench/README.md, "Camera nodes on their own machines").
+  uint32_t abstainBlock = 2;
   BackgroundArgs background;
   uint32_t freeVotes = 2;
   bool freeMajority = true;

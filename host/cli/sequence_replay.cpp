@@ -111,6 +111,7 @@ std::shared_ptr<const Reconstruction> replayTo(Device& device, const DatasetScen
   std::vector<std::unique_ptr<CameraNode>> nodes;
   for (const auto& c : cams) nodes.push_back(std::make_unique<CameraNode>(device, c.width, c.height, segOpt, true, out));
   std::shared_ptr<const Reconstruction> rec;
+  std::vector<QuadtreePyramid> coarse(nc);  // the abstention as the nodes send it (--abstain-block)
   for (uint32_t f = 0; f <= last; ++f) {
     masks.run(ds.joints[f].q);
     FrameInputs in = inputsFor(f);
@@ -118,7 +119,12 @@ std::shared_ptr<const Reconstruction> replayTo(Device& device, const DatasetScen
       const RgbImage img = readDatasetFrame(ds, uint32_t(c), f);
       nodes[c]->step(img.rgb.data(), masks.mask(c).data());
       in.cameras[c].silhouette = &nodes[c]->pyramid();
-      if (abstain) in.cameras[c].abstain = &nodes[c]->abstentionPyramid();
+      if (abstain && a.abstainBlock > 1) {
+        coarse[c] = nodes[c]->abstentionPyramid().coarsened(abstainBlockLevel(a), f ? &coarse[c] : nullptr);
+        in.cameras[c].abstain = &coarse[c];
+      } else if (abstain) {
+        in.cameras[c].abstain = &nodes[c]->abstentionPyramid();
+      }
     }
     rec = server.step(in);
     if (progress) progress(f + 1);
