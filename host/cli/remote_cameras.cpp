@@ -235,7 +235,11 @@ int64_t RemoteCameras::pullLive() {
   startPull();
   const auto limit = deadline();
   const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  if (pullMs_.empty() && waitMs_.empty()) startFeed(now);  // the nodes' clock starts with this pull
+  if (!liveStarted_) {
+    startFeed(now);  // the nodes' clock starts with this pull
+    lastAnswer_ = Clock::now();
+    liveStarted_ = true;
+  }
   std::vector<PullRequest> requests(cams_.size());
   for (PullRequest& r : requests) {
     r.wanted = uint64_t(lastLive_ + 1);
@@ -258,8 +262,8 @@ int64_t RemoteCameras::pullLive() {
   if (ref <= lastLive_) {  // nothing newer than the last frame (answers at the deadline carry old ones)
     lastPullMs_ = msSince(t);
     for (Camera_& k : cams_) k.outcome = PullOutcome::NoFrame;  // nothing used: the last frames stay the base
-    if (std::chrono::duration<double>(Clock::now() - lastAnswer_).count() > 10)
-      throw InputError("no camera node has answered with a frame for ten seconds");
+    if (std::chrono::duration<double>(Clock::now() - lastAnswer_).count() > 30)
+      throw InputError("no camera node has answered with a frame for thirty seconds");
     return -1;
   }
   lastAnswer_ = Clock::now();

@@ -48,7 +48,7 @@ class RemoteCameras {
   // is further than the tolerance from it is asked once more for that very frame (its node keeps
   // the last few), and abstains (Stale) if it cannot give it before the deadline. Returns the
   // frame's sequence number, or -1 when no camera had a new frame in time. Throws InputError
-  // when none has answered for ten seconds.
+  // when none has answered with a frame for thirty seconds.
   int64_t pullLive();
   // This frame's pyramids of camera c, change flags against the last frame used; null: the
   // camera abstains this frame (no answer, no frame, rejected).
@@ -91,6 +91,7 @@ class RemoteCameras {
   double lastPullMs_ = 0;
   uint32_t steps_ = 0;
   int64_t lastLive_ = -1;
+  bool liveStarted_ = false;
   std::chrono::steady_clock::time_point lastAnswer_ = std::chrono::steady_clock::now();
   uint64_t stale_ = 0, secondRounds_ = 0;
 };
