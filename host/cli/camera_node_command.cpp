@@ -73,10 +73,12 @@ int runCameraNode(const CameraNodeArgs& a, const BackendOptions& backendOptions,
     // short or unreadable source is bad input now, not a node that dies mid-run.
     DatasetCamera& dc = d.dataset.cameras[a.camera];
     if (s.silhouettes == "gt") throw InputError("--video / --images have no ground truth: use --silhouettes segment");
+    namespace fs = std::filesystem;
+    const std::string& source = a.video.empty() ? a.images : a.video;
+    if (!fs::exists(source)) throw InputError(source + ": no such file or folder");
     dc.videoPath = a.video;
     dc.framesDir = a.images;
     if (!a.images.empty()) {
-      namespace fs = std::filesystem;
       dc.frameExtension = fs::exists(fs::path(a.images) / (frameStem(0) + ".jpg")) ? ".jpg" : ".png";
     }
     const uint32_t last = (s.frames ? std::min(s.frames, d.dataset.frameCount) : d.dataset.frameCount) - 1;
