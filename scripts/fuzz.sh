@@ -44,6 +44,10 @@ if [[ ! -d $seeds/png ]]; then
   printf 'x' >"$seeds/cache_entry/short"
 fi
 
+# The wire's seeds are committed (tests/fuzz/regressions/camera_message: messages, a request, a
+# reply, a joint state written by the encoders); its generated-seed folder stays empty.
+mkdir -p "$seeds/camera_message"
+
 targets=("$@")
 ((${#targets[@]})) || targets=(camera_yaml scene_json joints_csv capsules_csv png mesh static_occlusion cache_entry camera_message)
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
