@@ -140,7 +140,8 @@ std::vector<uint8_t> compressBytes(std::span<const uint8_t> raw, WireCodec codec
 }
 
 std::vector<uint8_t> decompressBytes(std::span<const uint8_t> packed, size_t rawSize, WireCodec codec) {
-  if (rawSize > kMaxCameraMessageBytes) throw InputError("camera message: a pyramid of " + std::to_string(rawSize) + " bytes");
+  if (rawSize == 0 || rawSize > kMaxCameraMessageBytes)
+    throw InputError("camera message: a pyramid of " + std::to_string(rawSize) + " bytes");
   std::vector<uint8_t> out(rawSize);
   switch (codec) {
     case WireCodec::None:
