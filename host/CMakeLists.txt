@@ -85,6 +85,7 @@ target_link_libraries(hg_occlusion_tools PUBLIC hg_workcell hg_kernels embree)
 # The synthetic workcell: scene description, people, Embree renderer, dataset writer.
 add_library(hg_synth STATIC
   synth/dataset_scene.cpp
+  synth/depth_sensor_model.cpp
   synth/people.cpp
   synth/renderer.cpp
   synth/scene.cpp
@@ -92,6 +93,29 @@ add_library(hg_synth STATIC
   synth/textures.cpp
   ${HG_DEFAULT_SCENE_CPP})
 target_link_libraries(hg_synth PUBLIC hg_evaluation hg_io hg_occlusion_tools embree)
+
+# Offline B-Rep capture (paper 000 section 2.1): the depth sensor's noise and tracking error, sweep
+# and TUM RGB-D readers, per-frame plane extraction, fusion into the global model, alignment to
+# the cell, export, and the score against the scene's ground truth. Boost.Geometry (headers only)
+# does the polygons' union, buffer and intersection.
+find_package(Boost REQUIRED)
+add_library(hg_capture STATIC
+  capture/brep_alignment.cpp
+  capture/brep_capture.cpp
+  capture/brep_preview.cpp
+  capture/brep_export.cpp
+  capture/brep_fusion.cpp
+  capture/brep_score.cpp
+  capture/captured_brep.cpp
+  capture/plane_geometry.cpp
+  capture/depth_sensor.cpp
+  capture/plane_extraction.cpp
+  capture/sweep_reader.cpp)
+target_link_libraries(hg_capture PUBLIC hg_synth hg_distance hg_io Boost::headers OpenCV::core OpenCV::imgproc OpenCV::imgcodecs)
+# GCC flags Boost.Geometry's own rescale policy as maybe-uninitialized once inlined into our code.
+target_compile_options(hg_capture PUBLIC $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# Boost 1.74's math constants include a header it has since deprecated: no note in every build.
+target_compile_definitions(hg_capture PUBLIC BOOST_ALLOW_DEPRECATED_HEADERS)
 
 # Segmentation scored against ground truth beside OpenCV's subtractors.
 add_library(hg_segment_eval STATIC segment/segment_eval.cpp)
@@ -162,9 +186,9 @@ target_link_libraries(hg_cli_support PUBLIC hg_backends hg_io nlohmann_json::nlo
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(hg_host INTERFACE)
 target_link_libraries(hg_host INTERFACE hg_server hg_distance hg_distance_fcl hg_camera_node hg_export hg_evaluation hg_io hg_occlusion_tools
-  hg_planning hg_loop hg_net hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
+  hg_planning hg_loop hg_net hg_capture hg_synth hg_segment_eval hg_conformance hg_cli_support hg_backends)
 
-add_executable(hullgraph cli/main.cpp cli/camera_node_command.cpp cli/distance_command.cpp cli/node_processes.cpp cli/remote_cameras.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
+add_executable(hullgraph cli/main.cpp cli/camera_node_command.cpp cli/capture_command.cpp cli/distance_command.cpp cli/node_processes.cpp cli/remote_cameras.cpp cli/distance_kernel_check.cpp cli/occlusion_command.cpp cli/reconstruct_command.cpp
   cli/run_command.cpp cli/run_media.cpp cli/segment_command.cpp cli/sequence_replay.cpp cli/synth_command.cpp)
 add_dependencies(hullgraph hg_backend_modules)
 target_link_libraries(hullgraph PRIVATE hg_host CLI11::CLI11)

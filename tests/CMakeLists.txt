@@ -91,6 +91,11 @@ hg_test(test_dataset unit test_dataset.cpp)
 target_link_libraries(test_dataset PRIVATE hg_host)
 hg_test(test_synth unit test_synth.cpp)
 target_link_libraries(test_synth PRIVATE hg_host)
+# The offline B-Rep capture: the sensor model and readers, the per-frame steps, fusion, scoring.
+foreach(t test_depth_sensor test_capture test_brep_score)
+  hg_test(${t} unit ${t}.cpp)
+  target_link_libraries(${t} PRIVATE hg_capture)
+endforeach()
 
 # The synthetic workcell end to end: a small dataset, its validation, and each broken variant.
 set(HG_SYNTH_DIR ${CMAKE_CURRENT_BINARY_DIR}/synth-small)

@@ -23,6 +23,7 @@
 #include "host/cli/reconstruct_command.h"
 #include "host/cli/segment_command.h"
 #include "host/cli/synth_command.h"
+#include "host/cli/capture_command.h"
 #include "host/cli/quadtree_preview.h"
 #include "host/conformance/conformance.h"
 #include "host/conformance/fault_injection.h"
@@ -285,6 +286,8 @@ int run(int argc, char** argv) {
   auto* serverCmd = addServerCommand(app, serverArgs);
   CameraNodeArgs nodeArgs;
   auto* nodeCmd = addCameraNodeCommand(app, nodeArgs);
+  CaptureArgs captureArgs;
+  auto* captureCmd = addCaptureCommand(app, captureArgs);
 
   // CLI11 reports a mistyped subcommand as "A subcommand is required"; name it instead.
   for (int i = 1; i < argc; ++i) {
@@ -327,6 +330,7 @@ int run(int argc, char** argv) {
   if (*runCmd) return runClosedLoop(runArgs, g.backend, g.threads);
   if (*serverCmd) return runReconstruct(serverArgs, g.backend, g.threads);
   if (*nodeCmd) return runCameraNode(nodeArgs, g.backend, g.threads);
+  if (*captureCmd) return runCapture(captureArgs, g.threads);
   return 2;
 }
 

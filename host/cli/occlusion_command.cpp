@@ -7,6 +7,7 @@
 
 #include "engine/error.h"
 #include "engine/file_io.h"
+#include "host/capture/brep_export.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
 #include "host/dataset/dataset.h"
@@ -227,6 +228,9 @@ CLI::App* addStaticOcclusionCommand(CLI::App& app, StaticOcclusionArgs& a) {
                                "Build the static occlusion octree of a dataset's rig and B-Reps, save it, check it by ray casting");
   c->add_option("--dataset", a.dataset, "Dataset folder (cameras and scene.json with the static obstacles)")->required();
   c->add_option("--out", a.out, "Write the octree to FILE")->required();
+  c->add_option("--static-breps", a.staticBreps,
+                "Build from these static obstacles instead of the scene's (hullgraph capture's .json, or an OBJ); the "
+                "ray-cast check still holds the octree to the scene's own obstacles");
   c->add_option("--depth", a.depth, "Maximum octree depth (9: 512^3)")->check(CLI::Range(0, 12));
   c->add_option("--samples", a.samples, "Random points checked against ray casting")->check(CLI::Range(0, 100000000));
   c->add_option("--report", a.report, "Write a JSON report to FILE");
@@ -234,15 +238,18 @@ CLI::App* addStaticOcclusionCommand(CLI::App& app, StaticOcclusionArgs& a) {
 }
 
 int runStaticOcclusion(const StaticOcclusionArgs& a, int threads) {
-  const DatasetScene opened = openDatasetScene(a.dataset);
+  DatasetScene opened = openDatasetScene(a.dataset);
   const Scene& scene = opened.scene;
   const std::vector<Camera>& cams = opened.cameras;
-  std::vector<PolygonMesh> obstacles;
+  // The scene's own obstacles are the truth the ray-cast check holds the octree to, also when
+  // the octree is built from other B-Reps (a capture): then a hidden-but-clear pair is a place
+  // where the capture would let a camera vote free behind a real obstacle.
+  std::vector<PolygonMesh> truth;
+  for (const auto& o : scene.statics) truth.push_back(o.mesh);
+  if (!a.staticBreps.empty()) opened.staticOverride = readStaticBreps(a.staticBreps);
+  const std::vector<PolygonMesh> obstacles = opened.obstacles();
   size_t faces = 0;
-  for (const auto& o : scene.statics) {
-    obstacles.push_back(o.mesh);
-    faces += o.mesh.faces.size();
-  }
+  for (const auto& o : obstacles) faces += o.faces.size();
   {  // fail on an unwritable output before the build, not after it
     const OutputFile probe(a.out);  // a temporary beside it, removed again; the old file stays
   }
@@ -257,7 +264,7 @@ int runStaticOcclusion(const StaticOcclusionArgs& a, int threads) {
     throw DeviceError(a.out + ": did not read back what was written");
   uint64_t leaves = 0;
   for (const auto& n : so.nodes()) leaves += n.firstChild == 0;
-  const StaticOcclusionCheck chk = checkStaticOcclusion(so, cams, obstacles, a.samples, 1);
+  const StaticOcclusionCheck chk = checkStaticOcclusion(so, cams, truth, a.samples, 1);
   std::printf("static occlusion octree: %zu cameras %ux%u, %zu obstacle faces, depth %u (%u^3)\n", cams.size(),
               cams[0].width, cams[0].height, faces, a.depth, 1u << a.depth);
   std::printf("  build %.0f ms, %zu nodes (%llu leaves), %.2f MB; saved to %s, loaded in %.1f ms\n", buildMs,

@@ -16,7 +16,7 @@ struct OcclusionArgs {
 };
 
 struct StaticOcclusionArgs {
-  std::string dataset, out, report;
+  std::string dataset, out, report, staticBreps;
   uint32_t depth = 9, samples = 100000;
 };
 

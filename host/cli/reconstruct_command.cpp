@@ -7,6 +7,7 @@
 
 #include "engine/disk_cache.h"
 #include "engine/error.h"
+#include "host/capture/brep_export.h"
 #include "host/cli/cli_common.h"
 #include "host/cli/progress.h"
 #include "host/cli/remote_cameras.h"
@@ -131,6 +132,9 @@ void addReconstructOptions(CLI::App* c, ReconstructArgs& a) {
   c->add_option("--unknown-depth", a.unknownDepth,
                 "Deepest level split only to resolve what no camera sees (default: depth - 2)")
       ->check(CLI::Range(0, 11));
+  c->add_option("--static-breps", a.staticBreps,
+                "Static obstacles in place of the scene's: a captured B-Rep (hullgraph capture's .json, its conservative "
+                "copy) or an OBJ of polygon faces");
   c->add_option("--static-depth", a.staticDepth, "Depth of the static occlusion octree (default: min(depth, 8))")
       ->check(CLI::Range(1, 11));
   c->add_option("--silhouettes", a.silhouettes,
@@ -181,6 +185,7 @@ int runReconstruct(const ReconstructArgs& a, const BackendOptions& backendOption
   const OutputFolder outputFolder(a.out);
   const std::string dir = a.dataset.empty() ? defaultDataset(threads) : a.dataset;
   DatasetScene d = openDatasetScene(dir);
+  if (!a.staticBreps.empty()) d.staticOverride = readStaticBreps(a.staticBreps);
   if (!a.rig.empty()) {
     // The rig file's calibrations, where it gives them, are the server's cameras: a node whose
     // own differs is refused by its calibration id.

@@ -12,6 +12,7 @@ namespace hg {
 
 struct ReconstructArgs {
   std::string dataset, out = "hullgraph-reconstruct", backend = "cpu", report, silhouettes = "segment";
+  std::string staticBreps;  // replaces the scene's static obstacles (hullgraph capture's JSON or an OBJ)
   uint32_t depth = 9, staticDepth = 0, frames = 0;
   int previewFrame = -1, unknownDepth = -1;
   bool fullUpdate = false;

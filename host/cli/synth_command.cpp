@@ -15,6 +15,21 @@ namespace hg {
 
 using json = nlohmann::json;
 
+namespace {
+
+void parseImageSize(const std::string& text, const char* option, uint32_t& w, uint32_t& h) {
+  unsigned long pw = 0, ph = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%lu%c%lu%c", &pw, &x, &ph, &rest) != 3 || (x != 'x' && x != 'X') ||
+      text.find_first_of("+- ") != std::string::npos || pw < 1 || ph < 1 || pw > kMaxImageSide || ph > kMaxImageSide)
+    throw InputError(std::string(option) + " " + text + ": expected WxH, each side 1 to " +
+                     std::to_string(kMaxImageSide) + " (e.g. 640x480)");
+  w = uint32_t(pw);
+  h = uint32_t(ph);
+}
+
+}  // namespace
+
 CLI::App* addSynthCommand(CLI::App& app, SynthArgs& a) {
   auto* c = app.add_subcommand(
       "synth", "Render a synthetic workcell (cameras, robot, people) with exact ground truth");
@@ -29,8 +44,13 @@ CLI::App* addSynthCommand(CLI::App& app, SynthArgs& a) {
                 "Write a PNG contact sheet of all cameras with ground-truth overlays");
   c->add_option("--preview-frame", a.previewFrame, "Frame shown in the preview (default 0)");
   c->add_option("--sweep", a.sweep,
-                "Also write N depth images of a hand-held sensor's loop under OUT/sweep")
+                "Also write N depth images of a hand-held sensor's loop under OUT/sweep, with depth noise "
+                "and tracking error")
       ->check(CLI::Range(0, 100000));
+  c->add_option("--sweep-size", a.sweepSize, "The sweep's image size WxH (default 640x480; 58 degrees wide)");
+  c->add_flag("--sweep-perfect", a.sweepPerfect, "Sweep without depth noise and tracking error (the reference run)");
+  c->add_flag("--sweep-world-frame", a.sweepWorldFrame,
+              "Write the sweep's tracked poses in the world frame, not the tracker's gravity-aligned frame");
   c->add_option("--png-level", a.pngLevel, "zlib level of the PNGs (0-9)")->check(CLI::Range(0, 9));
   c->add_flag("--no-gt", a.noGroundTruth, "Skip the ground-truth masks and depth");
   c->add_flag("--print-scene", a.printScene, "Print the default scene JSON and exit");
@@ -54,6 +74,9 @@ int runSynth(const SynthArgs& a, int threads) {
   }
   if (a.out.empty() && a.preview.empty()) throw InputError("synth needs --out DIR, --preview FILE, or both");
   if ((a.width == 0) != (a.height == 0)) throw InputError("give --width and --height together");
+  uint32_t sweepWidth = 0, sweepHeight = 0;
+  parseImageSize(a.sweepSize, "--sweep-size", sweepWidth, sweepHeight);
+  if (a.sweep && a.out.empty()) throw InputError("--sweep needs --out DIR");
   json sceneJson;
   Scene scene;
   if (a.scene.empty()) {
@@ -98,14 +121,26 @@ int runSynth(const SynthArgs& a, int threads) {
       report["preview"] = a.preview;
     }
     if (a.sweep) {
-      if (a.out.empty()) throw InputError("--sweep needs --out DIR");
       renderer.setFrame(0);
+      SweepOptions sweep = a.sweepPerfect ? SweepOptions::perfect() : SweepOptions{};
+      sweep.worldFrame = a.sweepWorldFrame;
+      sweep.seed = scene.seed;
       ProgressBar bar("depth sweep", a.sweep);
       opt.progress = [&](uint32_t done, uint32_t) { bar.update(done); };
-      writeDepthSweep(renderer, depthSweepPath(scene, a.sweep), a.out, opt);
+      const SweepStats ss =
+          writeDepthSweep(renderer, depthSweepPath(scene, a.sweep, sweepWidth, sweepHeight), a.out, opt, sweep);
       bar.finish();
-      std::printf("  depth sweep: %u images in %s/sweep\n", a.sweep, a.out.c_str());
+      std::printf("  depth sweep: %u images %ux%u in %s/sweep (%s, poses in the %s frame, %.1f %% of pixels missing)\n",
+                  a.sweep, ss.width, ss.height, a.out.c_str(),
+                  a.sweepPerfect ? "perfect" : "depth noise and tracking error", a.sweepWorldFrame ? "world" : "tracker",
+                  100 * ss.missingFraction);
       report["sweep_frames"] = a.sweep;
+      report["sweep"] = {{"frames", ss.frames},
+                         {"width", ss.width},
+                         {"height", ss.height},
+                         {"perfect", a.sweepPerfect},
+                         {"frame", a.sweepWorldFrame ? "world" : "tracker"},
+                         {"missing_fraction", ss.missingFraction}};
     }
   }
   writeReport(a.report, report);

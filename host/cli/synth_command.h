@@ -9,8 +9,11 @@ namespace hg {
 struct SynthArgs {
   std::string scene, out, preview, report;
   uint32_t frames = 0, width = 0, height = 0, sweep = 0, previewFrame = 0;
+  std::string sweepSize = "640x480";  // WxH of the depth sweep
   int pngLevel = 1;
   bool noGroundTruth = false, printScene = false;
+  bool sweepPerfect = false;     // no depth noise, no tracking error
+  bool sweepWorldFrame = false;  // tracked poses in the world frame instead of the tracker's
 };
 
 struct DatasetArgs {

@@ -8,13 +8,14 @@
 namespace hg {
 
 std::vector<PolygonMesh> DatasetScene::obstacles() const {
+  if (staticOverride) return *staticOverride;
   std::vector<PolygonMesh> out;
   for (const auto& o : scene.statics) out.push_back(o.mesh);
   return out;
 }
 
 DatasetScene openDatasetScene(const std::string& dir) {
-  DatasetScene d{openDataset(dir), {}, {}};
+  DatasetScene d{openDataset(dir), {}, {}, {}};
   d.scene = parseScene(d.dataset.scene, d.dataset.dir, (std::filesystem::path(d.dataset.dir) / "scene.json").string());
   const std::string joints = dir + "/robot/joints.csv";
   const RobotModel& robot = d.scene.robot;

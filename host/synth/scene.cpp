@@ -429,11 +429,7 @@ Scene parseScene(const json& j, const std::string& baseDir, const std::string& o
       s.doors.push_back(d);
     }
   }
-  if (const json* obs = r.find(j, "$", "static_obstacles")) {
-    if (!obs->is_array()) r.fail("$.static_obstacles", "expected an array");
-    for (size_t i = 0; i < obs->size(); ++i)
-      s.statics.push_back(parseObstacle(r, (*obs)[i], "$.static_obstacles[" + std::to_string(i) + "]"));
-  }
+  if (const json* obs = r.find(j, "$", "static_obstacles")) s.statics = parseStaticObstacles(*obs, baseDir, origin);
   const json* robot = r.find(j, "$", "robot");
   if (!robot) r.fail("$", "missing robot");
   parseRobot(r, *robot, "$.robot", s);
@@ -511,6 +507,16 @@ void checkRig(const std::vector<Camera>& cameras, const Box3& cell, const std::s
 
 Scene loadScene(const std::string& path) {
   return parseScene(parseJsonFile(path, "scene description"), fs::path(path).parent_path().string(), path);
+}
+
+std::vector<StaticObstacle> parseStaticObstacles(const json& obstacles, const std::string& baseDir,
+                                                const std::string& origin) {
+  const Reader r{origin, baseDir};
+  if (!obstacles.is_array()) r.fail("$.static_obstacles", "expected an array");
+  std::vector<StaticObstacle> out;
+  for (size_t i = 0; i < obstacles.size(); ++i)
+    out.push_back(parseObstacle(r, obstacles[i], "$.static_obstacles[" + std::to_string(i) + "]"));
+  return out;
 }
 
 const char* defaultSceneJson() { return hg_default_scene_json; }

@@ -114,6 +114,9 @@ void checkRig(const std::vector<Camera>& cameras, const Box3& cell, const std::s
 // InputError naming `origin` and the JSON path of the first bad value.
 Scene parseScene(const nlohmann::json& j, const std::string& baseDir, const std::string& origin);
 Scene loadScene(const std::string& path);
+// A scene's "static_obstacles" array alone (what a captured B-Rep file holds), same rules.
+std::vector<StaticObstacle> parseStaticObstacles(const nlohmann::json& obstacles, const std::string& baseDir,
+                                                const std::string& origin);
 // The shipped default (host/synth/default_scene.json, embedded in the binary).
 const char* defaultSceneJson();
 Scene defaultScene();

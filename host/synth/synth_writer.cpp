@@ -1,11 +1,13 @@
 #include "host/synth/synth_writer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <memory>
 #include <sstream>
 
 #include <unistd.h>
@@ -199,37 +201,132 @@ RgbImage contactSheet(const Scene& scene, WorkcellRenderer& renderer, uint32_t f
   return contactSheet(tiles, thumbWidth);
 }
 
-std::vector<Camera> depthSweepPath(const Scene& scene, uint32_t count) {
+std::vector<Camera> depthSweepPath(const Scene& scene, uint32_t count, uint32_t width, uint32_t height) {
   std::vector<Camera> path;
   const Eigen::Vector3d centre = 0.5 * (scene.cell.lo + scene.cell.hi);
   const Eigen::Vector3d ext = scene.cell.hi - scene.cell.lo;
   for (uint32_t i = 0; i < count; ++i) {
-    // A person carrying the sensor around the cell at chest height, bobbing a little and
-    // aiming at the lower half of the cell, where tables and shelves stand.
+    // A person carrying the sensor around the cell at chest height, bobbing a little, aiming
+    // across the cell and scanning it up and down (from the floor to the tops of shelves, nine
+    // times a loop) and side to side, as one does to cover furniture from several heights.
     const double a = 2 * M_PI * i / std::max(1u, count);
     const Eigen::Vector3d eye(centre.x() + 0.38 * ext.x() * std::cos(a), centre.y() + 0.38 * ext.y() * std::sin(a),
                               scene.cell.lo.z() + 1.35 + 0.15 * std::sin(3 * a));
-    const Eigen::Vector3d target(centre.x() - 0.1 * ext.x() * std::cos(a), centre.y() - 0.1 * ext.y() * std::sin(a),
-                                 scene.cell.lo.z() + 0.5);
-    Camera c = Camera::lookAt(eye, target, {0, 0, 1}, 320, 240, 58);
+    const Eigen::Vector3d tangent(-std::sin(a), std::cos(a), 0);
+    const Eigen::Vector3d target =
+        Eigen::Vector3d(centre.x() - 0.1 * ext.x() * std::cos(a), centre.y() - 0.1 * ext.y() * std::sin(a),
+                        scene.cell.lo.z() + 0.6 + 0.5 * std::sin(9 * a)) +
+        0.15 * std::min(ext.x(), ext.y()) * std::sin(4 * a) * tangent;
+    Camera c = Camera::lookAt(eye, target, {0, 0, 1}, width, height, 58);
     c.name = indexName("sweep_%06u", i);
     path.push_back(c);
   }
   return path;
 }
 
-void writeDepthSweep(WorkcellRenderer& renderer, const std::vector<Camera>& path,
-                     const std::string& outDir, const SynthOptions& opt) {
-  const fs::path out = fs::path(outDir) / "sweep";
+SweepOptions SweepOptions::perfect() {
+  SweepOptions o;
+  o.noise = DepthNoiseModel::perfect();
+  o.tracking = TrackingErrorModel::perfect();
+  return o;
+}
+
+namespace {
+
+constexpr uint64_t kSweepTrackingSalt = 0x7377656570747261ull;  // "sweeptra"
+constexpr uint64_t kSweepNoiseSalt = 0x73776565706e6f69ull;     // "sweepnoi"
+constexpr double kSweepDepthScale = 0.001;                      // millimetres
+
+// The folder a sweep may replace: absent, empty, or an earlier sweep.
+void checkSweepReplaceable(const fs::path& out) {
+  std::error_code ec;
+  const auto st = fs::status(out, ec);
+  if (st.type() == fs::file_type::not_found) return;
+  if (st.type() != fs::file_type::directory) throw InputError(out.string() + ": exists and is not a folder");
+  if (fs::is_empty(out, ec) || fs::is_directory(out / "depth", ec)) return;
+  throw InputError(out.string() + ": not empty and not a depth sweep; refusing to write into it");
+}
+
+}  // namespace
+
+SweepStats writeDepthSweep(WorkcellRenderer& renderer, const std::vector<Camera>& path, const std::string& outDir,
+                           const SynthOptions& opt, const SweepOptions& sw) {
+  if (path.empty()) throw InputError("a depth sweep needs at least one pose");
+  const fs::path final = fs::path(outDir) / "sweep";
+  checkSweepReplaceable(final);
+  // Written beside the target and moved into place at the end, so no frame of a longer earlier
+  // sweep survives next to the new one and a failed run leaves the earlier sweep whole.
+  const fs::path out = final.string() + ".partial-" + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  struct Cleanup {
+    const fs::path& p;
+    ~Cleanup() {
+      std::error_code e;
+      fs::remove_all(p, e);
+    }
+  } cleanup{out};
   makeDirs(out / "cameras");
+  makeDirs(out / "truth");
   makeDirs(out / "depth");
+
+  SweepStats st;
+  st.frames = uint32_t(path.size());
+  st.width = path[0].width;
+  st.height = path[0].height;
+  const std::vector<Camera> tracked = applyTrackingError(path, sw.tracking, mixSeed(sw.seed, kSweepTrackingSalt));
+  // The tracker's frame is where tracking started: the first true pose (no drift yet).
+  st.trackerToWorld = sw.worldFrame ? Eigen::Isometry3d::Identity() : trackerFrame(path[0]);
+
+  uint64_t missing = 0, pixels = 0;
+  // Noise and PNG encoding overlap the rendering of the next frame on their own thread.
+  std::future<uint64_t> pending;
+  auto waitPending = [&] {
+    if (pending.valid()) missing += pending.get();
+  };
   for (uint32_t i = 0; i < path.size(); ++i) {
     const std::string stem = indexName("%06u", i);
-    writeCameraYaml((out / "cameras" / (stem + ".yml")).string(), path[i]);
-    writePngGray16((out / "depth" / (stem + ".png")).string(), path[i].width, path[i].height,
-                   renderer.renderDepth(path[i]), opt.pngLevel);
+    const Camera& truth = path[i];
+    writeCameraYaml((out / "cameras" / (stem + ".yml")).string(),
+                    sw.worldFrame ? tracked[i] : expressInFrame(tracked[i], st.trackerToWorld));
+    writeCameraYaml((out / "truth" / (stem + ".yml")).string(), truth);
+    auto mm = std::make_shared<std::vector<uint16_t>>(renderer.renderDepth(truth));
+    pixels += mm->size();
+    waitPending();
+    pending = std::async(std::launch::async, [=, &sw, &opt] {
+      const std::vector<float> clean = depthToMetres(mm->data(), mm->size(), kSweepDepthScale);
+      const std::vector<uint16_t> noisy =
+          depthToUnits(applyDepthNoise(truth, clean, sw.noise, mixSeed(sw.seed, kSweepNoiseSalt + i)), kSweepDepthScale);
+      writePngGray16((out / "depth" / (stem + ".png")).string(), truth.width, truth.height, noisy, opt.pngLevel);
+      return uint64_t(std::count(noisy.begin(), noisy.end(), uint16_t(0)));
+    });
     if (opt.progress) opt.progress(i + 1, uint32_t(path.size()));
   }
+  waitPending();
+  st.missingFraction = pixels ? double(missing) / pixels : 0;
+
+  json rows = json::array();
+  const Eigen::Matrix4d m = st.trackerToWorld.matrix();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) rows.push_back(m(r, c));
+  const json meta = {{"frames", st.frames},
+                     {"width", st.width},
+                     {"height", st.height},
+                     {"depth_scale", kSweepDepthScale},
+                     {"frame", sw.worldFrame ? "world" : "tracker"},
+                     {"tracker_to_world", rows},
+                     {"noise", toJson(sw.noise)},
+                     {"tracking", toJson(sw.tracking)},
+                     {"seed", sw.seed}};
+  writeFileWhole((out / "sweep.json").string(), meta.dump(2) + "\n");
+
+  if (fs::exists(final, ec)) {
+    fs::remove_all(final, ec);
+    if (ec) throw InputError(final.string() + ": cannot replace the earlier sweep (" + ec.message() + ")");
+  }
+  fs::rename(out, final, ec);
+  if (ec) throw InputError(final.string() + ": cannot move the new sweep into place (" + ec.message() + ")");
+  return st;
 }
 
 }  // namespace hg

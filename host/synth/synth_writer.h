@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "host/synth/depth_sensor_model.h"
 #include "host/synth/renderer.h"
 #include "host/synth/scene.h"
 
@@ -37,11 +38,39 @@ SynthStats writeDataset(const Scene& scene, const nlohmann::json& sceneJson, con
 RgbImage contactSheet(const Scene& scene, WorkcellRenderer& renderer, uint32_t frame,
                       uint32_t thumbWidth);
 
-// A hand-held depth sensor's path: `count` poses on a loop around the cell centre, looking at
-// the static obstacles (320x240, 58 degrees, like consumer depth cameras).
-std::vector<Camera> depthSweepPath(const Scene& scene, uint32_t count);
-// Writes sweep/cameras/NNNNNN.yml and sweep/depth/NNNNNN.png (16-bit millimetres) under outDir.
-void writeDepthSweep(WorkcellRenderer& renderer, const std::vector<Camera>& path,
-                     const std::string& outDir, const SynthOptions& opt);
+// A hand-held depth sensor's path: `count` poses on a loop around the cell centre at chest
+// height, looking at the static obstacles, width x height with a 58 degree horizontal field of
+// view (like consumer depth cameras and phones' depth streams).
+std::vector<Camera> depthSweepPath(const Scene& scene, uint32_t count, uint32_t width = 640, uint32_t height = 480);
+
+struct SweepOptions {
+  DepthNoiseModel noise;        // applied to every rendered frame
+  TrackingErrorModel tracking;  // applied to the path: the poses written to cameras/
+  bool worldFrame = false;      // write the tracked poses in the world frame, not the tracker's
+  uint64_t seed = 1;            // the scene's; frame i's noise and the tracker's drift derive from it
+  // Neither noise nor tracking error (the reference run).
+  static SweepOptions perfect();
+};
+
+struct SweepStats {
+  uint32_t frames = 0, width = 0, height = 0;
+  double missingFraction = 0;  // of all pixels, after the noise model (0 = missing)
+  Eigen::Isometry3d trackerToWorld = Eigen::Isometry3d::Identity();
+};
+
+// Renders the path's depth at the renderer's current frame and writes, under outDir/sweep
+// (replacing an earlier sweep whole; anything else there is refused):
+//   cameras/NNNNNN.yml  the tracked poses (what a capture sees), in the tracker's frame (see
+//                       trackerFrame: gravity-aligned, origin and heading of the first true pose)
+//                       or, with worldFrame, the world frame;
+//   truth/NNNNNN.yml    the true world poses, for scoring;
+//   depth/NNNNNN.png    the noisy depth, 16-bit millimetres, 0 = missing;
+//   sweep.json          frames, width, height, depth_scale (0.001), frame ("tracker" | "world"),
+//                       tracker_to_world (4x4 row-major, the identity with worldFrame), noise,
+//                       tracking, seed.
+// opt.pngLevel and opt.progress (per frame) are used. Throws InputError for an empty path or a
+// folder it cannot write.
+SweepStats writeDepthSweep(WorkcellRenderer& renderer, const std::vector<Camera>& path, const std::string& outDir,
+                           const SynthOptions& opt, const SweepOptions& sweep = {});
 
 }  // namespace hg

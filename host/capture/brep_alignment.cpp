@@ -1,0 +1,215 @@
+#include "host/capture/brep_alignment.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "host/capture/plane_geometry.h"
+#include "host/distance/distance_geometry.h"
+
+namespace hg {
+
+namespace {
+
+const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
+
+Polygon2 facePolygon(const CapturedFace& f, PlaneFrame& frame) {
+  Plane p{f.normal, f.offset};
+  frame = PlaneFrame::of(p, f.outline.empty() ? Eigen::Vector3d::Zero() : f.outline[0]);
+  return projectOutline(frame, f.outline);
+}
+
+Eigen::Isometry3d rotationZ(double a) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(a, kUp).toRotationMatrix();
+  return T;
+}
+
+// Captured area (m^2) lying within `dist` of the robot's surface.
+double areaOnRobot(const CapturedFace& f, const std::vector<Triangle3>& tris, const Box3& box, double dist) {
+  PlaneFrame fr;
+  const Polygon2 poly = facePolygon(f, fr);
+  const std::vector<Eigen::Vector3d> pts = samplePolygon(fr, poly, 0.02, 400);
+  if (pts.empty()) return 0;
+  size_t near = 0;
+  for (const auto& p : pts) {
+    if ((p.array() < box.lo.array() - dist).any() || (p.array() > box.hi.array() + dist).any()) continue;
+    for (const auto& t : tris)
+      if ((closestPointOnTriangle(p, t) - p).squaredNorm() <= dist * dist) {
+        ++near;
+        break;
+      }
+  }
+  return f.area * double(near) / double(pts.size());
+}
+
+}  // namespace
+
+void transformBrep(CapturedBrep& brep, const Eigen::Isometry3d& T) {
+  for (auto& f : brep.faces) {
+    Plane p{f.normal, f.offset};
+    p = p.transformed(T);
+    f.normal = p.normal;
+    f.offset = p.offset;
+    for (auto& v : f.outline) v = T * v;
+  }
+}
+
+std::string AlignmentResult::summary() const {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "floor %s, %u walls, yaw quarter %d (robot area %.3f/%.3f/%.3f/%.3f m^2)",
+                floorFound ? "found" : "missing", walls, yawQuarter, robotArea[0], robotArea[1], robotArea[2],
+                robotArea[3]);
+  return buf;
+}
+
+AlignmentResult alignToCell(CapturedBrep& brep, const Box3& cell, const RobotModel* robot, const std::vector<double>& q,
+                            const AlignmentOptions& o) {
+  AlignmentResult res;
+  Eigen::Isometry3d T = o.initial.value_or(Eigen::Isometry3d::Identity());
+  transformBrep(brep, T);
+
+  std::vector<Triangle3> tris;
+  Box3 robotBox{Eigen::Vector3d::Constant(1e30), Eigen::Vector3d::Constant(-1e30)};
+  if (robot) {
+    const TriangleMesh m = robot->worldMesh(q, true);
+    for (const auto& t : m.triangles) {
+      Triangle3 tri;
+      for (int k = 0; k < 3; ++k) {
+        tri.v[k] = m.vertices[t[k]].cast<double>();
+        robotBox.lo = robotBox.lo.cwiseMin(tri.v[k]);
+        robotBox.hi = robotBox.hi.cwiseMax(tri.v[k]);
+      }
+      tris.push_back(tri);
+    }
+  }
+
+  if (o.automatic) {
+    // 1. Floor: level, and at the cell's floor height.
+    int floor = -1;
+    for (size_t i = 0; i < brep.faces.size(); ++i) {
+      const auto& f = brep.faces[i];
+      if (f.area < o.floorMinArea || angleDeg(f.normal, kUp) > 15) continue;
+      if (floor < 0 || f.offset < brep.faces[floor].offset) floor = int(i);
+    }
+    if (floor >= 0) {
+      res.floorFound = true;
+      Eigen::Isometry3d L = Eigen::Isometry3d::Identity();
+      L.linear() = Eigen::Quaterniond::FromTwoVectors(brep.faces[floor].normal, kUp).toRotationMatrix();
+      transformBrep(brep, L);
+      Eigen::Isometry3d H = Eigen::Isometry3d::Identity();
+      H.translation().z() = cell.lo.z() - brep.faces[floor].offset;
+      transformBrep(brep, H);
+      T = H * L * T;
+    }
+    // 2. Walls: yaw modulo 90 degrees from the area-weighted mean of 4 x heading.
+    std::vector<int> walls;
+    double c4 = 0, s4 = 0;
+    for (size_t i = 0; i < brep.faces.size(); ++i) {
+      const auto& f = brep.faces[i];
+      if (f.area < o.wallMinArea || std::abs(f.normal.z()) > std::sin(10 * M_PI / 180)) continue;
+      walls.push_back(int(i));
+      const double a = std::atan2(f.normal.y(), f.normal.x());
+      c4 += f.area * std::cos(4 * a);
+      s4 += f.area * std::sin(4 * a);
+    }
+    if (!walls.empty()) {
+      const double yaw = std::atan2(s4, c4) / 4;
+      const Eigen::Isometry3d Y = rotationZ(-yaw);
+      transformBrep(brep, Y);
+      T = Y * T;
+      // 3. Four yaws; per candidate the offset from the outermost wall of each direction.
+      double bestScore = -1e30;
+      Eigen::Isometry3d best = Eigen::Isometry3d::Identity();
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Isometry3d Rk = rotationZ(k * M_PI / 2);
+        // direction index: 0 +x, 1 -x, 2 +y, 3 -y (the normal, i.e. facing into the cell)
+        double outer[4] = {1e30, 1e30, 1e30, 1e30};
+        double outerArea[4] = {0, 0, 0, 0};
+        for (int w : walls) {
+          const Eigen::Vector3d n = Rk.linear() * brep.faces[w].normal;
+          const int dir = std::abs(n.x()) > std::abs(n.y()) ? (n.x() > 0 ? 0 : 1) : (n.y() > 0 ? 2 : 3);
+          if (brep.faces[w].offset < outer[dir]) {
+            outer[dir] = brep.faces[w].offset;
+            outerArea[dir] = brep.faces[w].area;
+          }
+        }
+        // Cell walls: normal +x at x = lo.x (n.x = offset -> shift = lo.x - offset), -x at
+        // x = hi.x (-x = offset -> shift = hi.x + offset).
+        double sx = 0, sy = 0, wx = 0, wy = 0, mismatch = 0;
+        if (outerArea[0] > 0) { sx += outerArea[0] * (cell.lo.x() - outer[0]); wx += outerArea[0]; }
+        if (outerArea[1] > 0) { sx += outerArea[1] * (cell.hi.x() + outer[1]); wx += outerArea[1]; }
+        if (outerArea[2] > 0) { sy += outerArea[2] * (cell.lo.y() - outer[2]); wy += outerArea[2]; }
+        if (outerArea[3] > 0) { sy += outerArea[3] * (cell.hi.y() + outer[3]); wy += outerArea[3]; }
+        if (outerArea[0] > 0 && outerArea[1] > 0)
+          mismatch += std::abs((-outer[1] - outer[0]) - (cell.hi.x() - cell.lo.x()));
+        if (outerArea[2] > 0 && outerArea[3] > 0)
+          mismatch += std::abs((-outer[3] - outer[2]) - (cell.hi.y() - cell.lo.y()));
+        Eigen::Isometry3d S = Eigen::Isometry3d::Identity();
+        S.translation() = Eigen::Vector3d(wx > 0 ? sx / wx : 0, wy > 0 ? sy / wy : 0, 0);
+        const Eigen::Isometry3d C = S * Rk;
+        double onRobot = 0;
+        if (!tris.empty())
+          for (const auto& f : brep.faces) {
+            if (f.area >= o.wallMinArea) continue;
+            CapturedFace g = f;
+            CapturedBrep one;
+            one.faces.push_back(g);
+            transformBrep(one, C);
+            onRobot += areaOnRobot(one.faces[0], tris, robotBox, o.robotDistance);
+          }
+        res.robotArea[k] = onRobot;
+        // Wall spacing decides where it differs by more than a few centimetres; the robot
+        // decides the rest.
+        const double score = onRobot - 10.0 * std::max(0.0, mismatch - 0.05);
+        if (score > bestScore + 1e-9) {
+          bestScore = score;
+          best = C;
+          res.yawQuarter = k;
+        }
+      }
+      transformBrep(brep, best);
+      T = best * T;
+      res.walls = uint32_t(walls.size());
+    }
+  }
+  res.trackerToWorld = T;
+  if (o.automatic || o.initial) brep.floorHeight = cell.lo.z();
+
+  // 4. Roles, and what lies outside the cell.
+  std::vector<CapturedFace> kept;
+  const double e = o.enclosureDistance;
+  for (auto& f : brep.faces) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
+    for (const auto& v : f.outline) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    if ((hi.array() < cell.lo.array() - e).any() || (lo.array() > cell.hi.array() + e).any()) {
+      ++res.outsideFaces;
+      continue;
+    }
+    const bool vertical = std::abs(f.normal.z()) < std::sin(10 * M_PI / 180);
+    if (angleDeg(f.normal, kUp) < 10 && std::abs(f.offset - cell.lo.z()) < e) {
+      f.role = FaceRole::Floor;
+      ++res.floorFaces;
+    } else if (vertical && ((std::abs(f.normal.x()) > 0.98 &&
+                             (std::abs(lo.x() - cell.lo.x()) < e || std::abs(hi.x() - cell.hi.x()) < e) &&
+                             hi.x() - lo.x() < e) ||
+                            (std::abs(f.normal.y()) > 0.98 &&
+                             (std::abs(lo.y() - cell.lo.y()) < e || std::abs(hi.y() - cell.hi.y()) < e) &&
+                             hi.y() - lo.y() < e))) {
+      f.role = FaceRole::Wall;
+      ++res.wallFaces;
+    } else if (!tris.empty() && areaOnRobot(f, tris, robotBox, o.robotDistance) >= o.robotFraction * f.area) {
+      f.role = FaceRole::Robot;
+      ++res.robotFaces;
+    } else {
+      f.role = FaceRole::Obstacle;
+    }
+    kept.push_back(std::move(f));
+  }
+  brep.faces = std::move(kept);
+  return res;
+}
+
+}  // namespace hg
