@@ -37,7 +37,7 @@ find_package(PNG REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
 find_package(octomap REQUIRED)
-set(HG_OPENCV_MODULES core imgproc imgcodecs videoio video bgsegm)
+set(HG_OPENCV_MODULES core imgproc imgcodecs videoio video bgsegm rgbd)
 include(cmake/OpenCVModules.cmake)
 
 set(HG_HAVE_VULKAN 0)

@@ -119,6 +119,28 @@ hg_cli_error(cli.synth_bad_scene synth --scene ${CMAKE_CURRENT_BINARY_DIR}/bad_s
 hg_cli_error(cli.synth_no_output synth --frames 2)
 hg_cli_error(cli.synth_width_only synth --width 64 --preview x.png)
 hg_cli_error(cli.dataset_missing dataset /nonexistent/dataset)
+# The capture's bad input: no source, a missing one, a sweep too short for any face (not an
+# error: an empty model), a malformed transform, a TUM folder with a broken ground truth, and
+# --static-breps files that are not B-Reps.
+hg_cli_error(cli.capture_no_source capture --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
+hg_cli_error(cli.capture_missing_sweep capture --sweep /nonexistent/sweep --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
+hg_cli_error(cli.capture_bad_transform capture --sweep ${HG_SYNTH_DIR}/sweep --transform "1 2"
+  --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
+add_test(NAME cli.capture_two_frames COMMAND ${HG_EXPECT} 0 "faces: 0 obstacle" -- $<TARGET_FILE:hullgraph>
+  capture --sweep ${HG_SYNTH_DIR}/sweep --out ${CMAKE_CURRENT_BINARY_DIR}/capture-two/b.obj
+  --report ${CMAKE_CURRENT_BINARY_DIR}/capture-two/report.json)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tum-broken/depth)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tum-broken/groundtruth.txt "# timestamp tx ty tz qx qy qz qw\n1.0 0 0 0 0 0 0\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tum-broken/associations.txt "1.0 rgb/1.0.png 1.0 depth/1.0.png\n")
+hg_cli_error(cli.capture_tum_broken capture --tum ${CMAKE_CURRENT_BINARY_DIR}/tum-broken --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/not_breps.json "{\"static_obstacles\": [{\"vertices\": [[0, 0, 0]], \"faces\": [[0, 1, 2]]}]}")
+hg_cli_error(cli.reconstruct_bad_static_breps reconstruct --dataset ${HG_SYNTH_DIR} --static-breps ${CMAKE_CURRENT_BINARY_DIR}/not_breps.json
+  --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+hg_cli_error(cli.static_occlusion_missing_breps static-occlusion --dataset ${HG_SYNTH_DIR} --static-breps /nonexistent/b.json
+  --out ${CMAKE_CURRENT_BINARY_DIR}/x.hgso)
+set_tests_properties(cli.capture_bad_transform cli.capture_two_frames cli.reconstruct_bad_static_breps
+  cli.static_occlusion_missing_breps PROPERTIES FIXTURES_REQUIRED synth_small)
+set_tests_properties(cli.capture_two_frames PROPERTIES LABELS "unit;cli" ENVIRONMENT "${HG_TEST_ENV}")
 hg_test(test_mesh_io unit test_mesh_io.cpp)
 target_link_libraries(test_mesh_io PRIVATE hg_host)
 hg_test(test_raster unit test_raster.cpp)
@@ -249,12 +271,31 @@ set_tests_properties(cli.server_restart PROPERTIES LABELS "cli" ENVIRONMENT "${H
 # after start-up (the paper's rule, --free-votes 1 --no-abstain, frees up to 20 litres a frame).
 set(HG_SAFETY_DIR ${CMAKE_CURRENT_BINARY_DIR}/synth-safety)
 add_test(NAME cli.synth_safety COMMAND ${HG_EXPECT} 0 "wrote .*Mrays/s" -- $<TARGET_FILE:hullgraph>
-  synth --width 240 --height 136 --out ${HG_SAFETY_DIR})
+  synth --width 240 --height 136 --out ${HG_SAFETY_DIR} --sweep 120)
 add_test(NAME cli.reconstruct_safety COMMAND ${HG_EXPECT} 0 "frames with a false negative: 0 of 76" --
   $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_SAFETY_DIR} --depth 8 --fail-on-false-negative
   --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-safety --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-safety.json)
 set_tests_properties(cli.synth_safety PROPERTIES FIXTURES_SETUP synth_safety LABELS "cli;safety")
 set_tests_properties(cli.reconstruct_safety PROPERTIES FIXTURES_REQUIRED synth_safety LABELS "cli;safety")
+# The offline capture on the same cell (issue 20): the default sweep (120 frames, 640x480, sensor
+# noise and tracking drift) captured into B-Reps that find every required face; their
+# conservative closure leaves no point the true obstacles hide from a camera unmarked, and the
+# reconstruction on them frees no ground-truth occupied voxel with ground-truth silhouettes.
+set(HG_CAPTURED ${CMAKE_CURRENT_BINARY_DIR}/capture-safety/captured)
+add_test(NAME cli.capture_default_cell COMMAND ${HG_EXPECT} 0 "Required faces found: 8 / 8" -- $<TARGET_FILE:hullgraph>
+  capture --sweep ${HG_SAFETY_DIR}/sweep --out ${HG_CAPTURED}.obj --preview ${HG_CAPTURED}.png
+  --report ${HG_CAPTURED}-report.json)
+add_test(NAME cli.static_occlusion_captured COMMAND ${HG_EXPECT} 0 "hidden but clear: 0;" -- $<TARGET_FILE:hullgraph>
+  static-occlusion --dataset ${HG_SAFETY_DIR} --static-breps ${HG_CAPTURED}.json --depth 8
+  --out ${HG_CAPTURED}.hgso --report ${HG_CAPTURED}-static.json)
+add_test(NAME cli.reconstruct_captured COMMAND ${HG_EXPECT} 0 "frames with a false negative: 0 of 76" --
+  $<TARGET_FILE:hullgraph> reconstruct --dataset ${HG_SAFETY_DIR} --silhouettes gt --static-breps ${HG_CAPTURED}.json
+  --depth 8 --fail-on-false-negative --out ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-captured
+  --report ${CMAKE_CURRENT_BINARY_DIR}/reconstruct-captured.json)
+set_tests_properties(cli.capture_default_cell PROPERTIES FIXTURES_REQUIRED synth_safety FIXTURES_SETUP captured_breps
+  LABELS "cli;safety")
+set_tests_properties(cli.static_occlusion_captured cli.reconstruct_captured PROPERTIES
+  FIXTURES_REQUIRED "synth_safety;captured_breps" LABELS "cli;safety")
 # The camouflage scene (bench/scenes/camouflage.json: shirt in the wall's colour, trousers in the
 # doorway's darkness) at 240x136: no voxel of the worker comes out free on any frame either.
 set(HG_CAMOUFLAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/synth-camouflage)

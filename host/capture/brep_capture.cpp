@@ -44,7 +44,8 @@ nlohmann::json CaptureResult::toJson() const {
                          {"floor_faces", alignment.floorFaces}, {"wall_faces", alignment.wallFaces},
                          {"robot_faces", alignment.robotFaces}, {"outside_faces", alignment.outsideFaces}}},
           {"pose_error_mm", {{"registered_mean", poseErrorMeanMm}, {"registered_max", poseErrorMaxMm},
-                             {"tracked_mean", trackedErrorMeanMm}, {"tracked_max", trackedErrorMaxMm}}}};
+                             {"tracked_mean", trackedErrorMeanMm}, {"tracked_max", trackedErrorMaxMm},
+                             {"registered_per_frame", poseErrorMm}}}};
 }
 
 CaptureResult captureBrep(const DepthSweep& sweep, const Box3& cell, const RobotModel* robot, const std::vector<double>& q,
@@ -105,6 +106,7 @@ CaptureResult captureBrep(const DepthSweep& sweep, const Box3& cell, const Robot
       const Eigen::Vector3d truth = sweep.truth[use[k]].center();
       const double er = ((T * fusion.pose(k)).translation() - truth).norm();
       const double et = ((T * cameraToWorld(sweep.cameras[use[k]])).translation() - truth).norm();
+      res.poseErrorMm.push_back(1e3 * er);
       sr += er; mr = std::max(mr, er);
       st += et; mt = std::max(mt, et);
     }

@@ -24,7 +24,7 @@ struct CaptureOptions {
   // How far (metres) a true face may lie outside its captured polygon or off its plane: the
   // conservative copy is grown by it (brep_export.h). Checked against the ground truth's
   // boundary Hausdorff distances in bench/README.md.
-  double errorBound = 0.03;
+  double errorBound = 0.05;
   // After each fused frame: frames done, frames in all, the fusion so far (for previews).
   std::function<void(uint32_t, uint32_t, const BrepFusion&)> progress;
 };
@@ -38,6 +38,8 @@ struct CaptureResult {
   double loadMs = 0, fuseMs = 0, refineMs = 0, alignMs = 0, totalMs = 0;
   // With the sweep's true poses: registered (and aligned) camera centres against the truth.
   double poseErrorMeanMm = -1, poseErrorMaxMm = -1, trackedErrorMeanMm = -1, trackedErrorMaxMm = -1;
+  std::vector<double> poseErrorMm;  // per frame used, registered
+
   nlohmann::json toJson() const;
 };
 

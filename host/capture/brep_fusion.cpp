@@ -20,6 +20,7 @@ struct Observation {
   Plane plane;     // camera frame
   std::vector<Eigen::Vector3d> outline;
   double meanDepth = 0;
+  uint32_t pixels = 0;
   int face = -1;
 };
 
@@ -110,6 +111,11 @@ struct BrepFusion::Impl {
         const double w = obsWeight(fr.obs[k]);
         const Eigen::Vector3d& n = f.plane.normal;
         const double d = f.plane.offset;
+        // A segment whose points lie far off its face's plane after the motion so far is a
+        // wrong match (a robot facet next to a board), not drift: it sits this one out.
+        const double ms = (n.dot(M.outer * n) - 2 * d * n.dot(M.sum) + M.weight * d * d) / M.weight;
+        const double limit = std::max(o.matchDistance / 2, 4 * o.sigma(fr.obs[k].meanDepth));
+        if (it > 0 && ms > limit * limit) continue;
         const Eigen::Matrix3d K = skew(n);
         A.topLeftCorner<3, 3>() += w * K * M.outer * K.transpose();
         const Eigen::Matrix3d cross = -w * K * M.sum * n.transpose();
@@ -254,14 +260,21 @@ void BrepFusion::addFrame(const Camera& tracked, const FramePlanes& planes) {
     ob.plane = s.plane;
     ob.outline = s.outline;
     ob.meanDepth = s.meanDepth;
+    ob.pixels = s.pixels;
     fr.obs.push_back(std::move(ob));
   }
   const uint32_t index = uint32_t(I.frames.size());
   fr.pose = I.correction * fr.tracked;
   if (I.o.registerFrames && !I.faces.empty()) {
     for (int round = 0; round < 2; ++round) {
+      // Registration trusts faces seen in two frames or more, and segments of some size:
+      // small ones (a robot's facets, a board's edge) fit any nearby plane.
       std::vector<int> faceOf(fr.obs.size(), -1);
-      for (size_t k = 0; k < fr.obs.size(); ++k) faceOf[k] = I.bestFace(fr.obs[k], fr.pose);
+      for (size_t k = 0; k < fr.obs.size(); ++k) {
+        if (fr.obs[k].pixels < I.o.minRegistrationPixels) continue;
+        const int f = I.bestFace(fr.obs[k], fr.pose);
+        if (f >= 0 && I.faces[f].frames.size() >= 2) faceOf[k] = f;
+      }
       fr.pose = I.registerPose(fr, fr.pose, faceOf);
     }
     I.correction = fr.pose * fr.tracked.inverse();
@@ -297,7 +310,10 @@ void BrepFusion::refine(int rounds) {
       for (auto& fr : I.frames) {
         std::vector<int> faceOf;
         for (const auto& ob : fr.obs)
-          faceOf.push_back(ob.face >= 0 && I.faces[ob.face].alive && I.faces[ob.face].frames.size() >= I.o.minFrames ? ob.face : -1);
+          faceOf.push_back(ob.face >= 0 && I.faces[ob.face].alive && I.faces[ob.face].frames.size() >= I.o.minFrames &&
+                                   ob.pixels >= I.o.minRegistrationPixels
+                               ? ob.face
+                               : -1);
         fr.pose = I.registerPose(fr, fr.pose, faceOf);
       }
     I.rebuild();

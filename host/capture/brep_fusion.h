@@ -35,6 +35,7 @@ struct FusionOptions {
   double matchGap = 0.10;         // metres, between the polygons in the plane
   bool registerFrames = true;
   int registrationIterations = 3;
+  uint32_t minRegistrationPixels = 400;  // segments registration uses (640 x 480: 0.13 % of a frame)
   double maxStep = 0.03;          // metres per frame and iteration: a larger fit is a wrong match
   double maxStepDeg = 1.5;
   uint32_t minFrames = 3;

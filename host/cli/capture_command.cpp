@@ -74,7 +74,7 @@ CLI::App* addCaptureCommand(CLI::App& app, CaptureArgs& a) {
   c->add_option("--transform", a.transform, "Tracker to world: \"tx ty tz yaw_deg\" or a row-major 4x4, applied first");
   c->add_flag("--no-align", a.noAlign, "No automatic alignment to the floor, walls and robot (only --transform)");
   c->add_flag("--no-register", a.noRegister, "Trust the tracked poses (no frame-to-model registration)");
-  c->add_option("--error-bound", a.errorBound, "Metres the conservative copy is grown by (default 0.03)")
+  c->add_option("--error-bound", a.errorBound, "Metres the conservative closure is grown by (default 0.05: what the default sweep at 320x240 needs for no hidden point to go unmarked; 0.04 suffices at 640x480)")
       ->check(CLI::Range(0.0, 1.0));
   c->add_flag("--no-score", a.noScore, "Skip the score against the scene's ground truth");
   c->add_option("--preview", a.preview, "Write a PNG of the model (top and front views)");

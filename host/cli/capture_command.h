@@ -12,7 +12,7 @@ struct CaptureArgs {
   std::string sweep, tum, intrinsics, out, scene, report, preview, transform;
   uint32_t every = 1, frames = 0, previewEvery = 0;
   int refine = 3;
-  double errorBound = 0.03;
+  double errorBound = 0.05;
   bool noAlign = false, noRegister = false, noScore = false;
 };
 
