@@ -69,3 +69,14 @@ done
 cmp build/reports/reconstruct-cpu/octree.bt build/reports/reconstruct-distributed/octree.bt
 ./build/host/hullgraph reconstruct --dataset build/reports/dataset --depth 8 --distributed --live --silhouettes gt \
   --out build/reports/reconstruct-live --report build/reports/reconstruct-live.json
+# The offline B-Rep capture (paper 000 section 2.1): a hand-held depth sweep of the default cell
+# (640x480, sensor noise, a phone's tracking drift), fused into planar B-Reps, aligned to the
+# cell and the robot, scored against the ground truth; then the default sequence reconstructed
+# on the captured B-Reps in place of the scene's (ground-truth silhouettes: exit 1 if any
+# occupied voxel comes out free).
+./build/host/hullgraph synth --frames 1 --out build/reports/sweep-cell --sweep 120 \
+  --report build/reports/synth-sweep.json
+./build/host/hullgraph capture --sweep build/reports/sweep-cell/sweep --out build/reports/capture/captured.obj \
+  --preview build/reports/capture/captured.png --preview-every 40 --report build/reports/capture.json
+./build/host/hullgraph reconstruct --silhouettes gt --static-breps build/reports/capture/captured.json \
+  --out build/reports/reconstruct-captured --report build/reports/reconstruct-captured.json

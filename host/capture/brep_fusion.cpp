@@ -71,15 +71,18 @@ struct BrepFusion::Impl {
     const double ang = angleDeg(wp.normal, f.plane.normal);
     if (ang > o.matchAngleDeg) return -1;
     const Eigen::Vector3d c = pose * ob.m.mean();
+    // Parallel planes a few centimetres apart are different faces (a table top's edge and the
+    // leg under it): the tolerance is the noise at the segment's depth, not a fixed slab.
+    const double limit = std::max(o.matchDistance, 3 * o.sigma(ob.meanDepth));
     const double dist = std::abs(f.plane.distance(c));
-    if (dist > o.matchDistance) return -1;
+    if (dist > limit) return -1;
     std::vector<Eigen::Vector3d> w;
     for (const auto& p : ob.outline) w.push_back(pose * p);
     const Polygon2 poly = projectOutline(f.frame, w);
     if (bg::area(poly) <= 0) return -1;
     const double gap = bg::distance(poly, f.area);
     if (gap > o.matchGap) return -1;
-    return ang / o.matchAngleDeg + dist / o.matchDistance + gap / o.matchGap;
+    return ang / o.matchAngleDeg + dist / limit + gap / o.matchGap;
   }
 
   int bestFace(const Observation& ob, const Eigen::Isometry3d& pose, std::vector<int>* all = nullptr) const {

@@ -31,7 +31,7 @@ namespace hg {
 
 struct FusionOptions {
   double matchAngleDeg = 10;
-  double matchDistance = 0.05;    // metres, segment centroid to the face's plane
+  double matchDistance = 0.02;    // metres, segment centroid to the face's plane (or 3 sigma(z))
   double matchGap = 0.10;         // metres, between the polygons in the plane
   bool registerFrames = true;
   int registrationIterations = 3;
