@@ -2,7 +2,8 @@
 // model on: per-frame plane extraction by hullgraph beside OpenCV's organised plane finder
 // (opencv_contrib rgbd's RgbdPlane, with and without its normals: what a user with OpenCV
 // already installed would pick; PCL's OrganizedMultiPlaneSegmentation is the other peer, see
-// bench/README.md), a memory copy of the depth image as the baseline, and one frame's fusion.
+// bench/README.md; built with -DHG_WITH_PCL=ON after scripts/install-peers.sh), a memory copy of
+// the depth image as the baseline, and one frame's fusion.
 // Each extraction also reports its accuracy on the same frames as counters: segments per
 // frame, the share of valid pixels put on a plane, and the pixel-weighted mean and the worst
 // angle between a segment's plane and the true plane it lies on (from the frame's true pose).
@@ -13,6 +14,13 @@
 #include <cstring>
 #include <opencv2/rgbd.hpp>
 #include <vector>
+
+#ifdef HG_HAVE_PCL
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/organized_multi_plane_segmentation.h>
+#endif
 
 #include "host/capture/brep_fusion.h"
 #include "host/capture/plane_extraction.h"
@@ -78,11 +86,12 @@ const CaptureBench& bench() {
 }
 
 struct Accuracy {
-  double segments = 0, covered = 0, meanDeg = 0, worstDeg = 0, unmatched = 0;
+  double segments = 0, covered = 0, meanDeg = 0, medianDeg = 0, worstDeg = 0, unmatched = 0;
   void report(benchmark::State& state) const {
     state.counters["segments"] = segments;
     state.counters["pixels_on_planes"] = covered;
     state.counters["mean_err_deg"] = meanDeg;
+    state.counters["median_err_deg"] = medianDeg;
     state.counters["worst_err_deg"] = worstDeg;
     state.counters["unmatched"] = unmatched;
   }
@@ -94,6 +103,7 @@ Accuracy score(const PerFrame& perFrame) {
   const CaptureBench& b = bench();
   Accuracy acc;
   double weighted = 0, weight = 0;
+  std::vector<std::pair<double, size_t>> errors;  // (degrees, pixels) of every matched segment
   for (size_t f = 0; f < b.depth.size(); ++f) {
     size_t valid = 0, labelled = 0;
     for (float z : b.depth[f]) valid += z > 0;
@@ -107,6 +117,7 @@ Accuracy score(const PerFrame& perFrame) {
       }
       weighted += e * pixels;
       weight += pixels;
+      errors.push_back({e, pixels});
       acc.worstDeg = std::max(acc.worstDeg, e);
     }
     acc.covered += double(labelled) / double(std::max<size_t>(1, valid));
@@ -115,6 +126,15 @@ Accuracy score(const PerFrame& perFrame) {
   acc.unmatched /= b.depth.size();
   acc.covered /= b.depth.size();
   acc.meanDeg = weight > 0 ? weighted / weight : 0;
+  std::sort(errors.begin(), errors.end());
+  double run = 0;
+  for (const auto& [e, px] : errors) {
+    run += px;
+    if (run >= weight / 2) {
+      acc.medianDeg = e;
+      break;
+    }
+  }
   return acc;
 }
 
@@ -205,6 +225,90 @@ void BM_CapturePlanesOpenCvRgbd(benchmark::State& state) {
   }).report(state);
 }
 BENCHMARK(BM_CapturePlanesOpenCvRgbd)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+#ifdef HG_HAVE_PCL
+// PCL's organised multi-plane segmentation as its tutorial sets it up: integral-image normals
+// (covariance matrix, 2 cm depth-change factor, smoothing 20), then planes of at least 1000
+// inliers within 3 degrees and 2 cm, refined (curvature limit raised to 0.1: its default 0.001
+// takes no point of this sensor). Timed whole: normals are its input. Arg 0: the sensor's depth
+// as it comes (2 % random holes leave most windows of its integral-image normals invalid and it
+// finds no plane); arg 1: the holes filled first by hullgraph's own filler (not timed).
+void BM_CapturePlanesPcl(benchmark::State& state) {
+  const CaptureBench& b = bench();
+  const Camera& c = b.truth[0];
+  std::vector<std::vector<float>> input = b.depth;
+  if (state.range(0))
+    for (auto& d : input) fillDepthHoles(d, c.width, c.height);
+  auto run = [&](size_t i, std::vector<pcl::ModelCoefficients>& coeffs, std::vector<pcl::PointIndices>& inliers) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->width = c.width;
+    cloud->height = c.height;
+    cloud->is_dense = false;
+    cloud->points.resize(size_t(c.width) * c.height);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (uint32_t v = 0; v < c.height; ++v)
+      for (uint32_t u = 0; u < c.width; ++u) {
+        const size_t k = size_t(v) * c.width + u;
+        const float z = input[i][k];
+        pcl::PointXYZ& p = cloud->points[k];
+        if (z > 0) {
+          p.x = float((u - c.cx) / c.fx) * z;
+          p.y = float((v - c.cy) / c.fy) * z;
+          p.z = z;
+        } else {
+          p.x = p.y = p.z = nan;
+        }
+      }
+    pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+    ne.setMaxDepthChangeFactor(0.02f);
+    ne.setNormalSmoothingSize(20.0f);
+    ne.setInputCloud(cloud);
+    ne.compute(*normals);
+    pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> mps;
+    mps.setMinInliers(1000);
+    mps.setAngularThreshold(3.0 * M_PI / 180);
+    mps.setDistanceThreshold(0.02);
+    // Its default curvature limit (0.001) takes no point of a sensor this noisy.
+    mps.setMaximumCurvature(0.1);
+    mps.setInputNormals(normals);
+    mps.setInputCloud(cloud);
+    std::vector<pcl::PlanarRegion<pcl::PointXYZ>, Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>> regions;
+    pcl::PointCloud<pcl::Label>::Ptr labels(new pcl::PointCloud<pcl::Label>);
+    std::vector<pcl::PointIndices> labelIndices, boundaryIndices;
+    coeffs.clear();
+    inliers.clear();
+    mps.segmentAndRefine(regions, coeffs, inliers, labels, labelIndices, boundaryIndices);
+  };
+  std::vector<pcl::ModelCoefficients> coeffs;
+  std::vector<pcl::PointIndices> inliers;
+  size_t f = 0;
+  for (auto _ : state) {
+    run(f, coeffs, inliers);
+    benchmark::DoNotOptimize(coeffs.data());
+    f = (f + 1) % b.depth.size();
+  }
+  state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  score([&](size_t i) {
+    run(i, coeffs, inliers);
+    std::vector<std::pair<Plane, size_t>> out;
+    for (size_t k = 0; k < coeffs.size() && k < inliers.size(); ++k) {
+      if (coeffs[k].values.size() < 4) continue;
+      Plane p;
+      p.normal = Eigen::Vector3d(coeffs[k].values[0], coeffs[k].values[1], coeffs[k].values[2]);
+      const double n = p.normal.norm();
+      if (n <= 0) continue;
+      p.normal /= n;
+      p.offset = -coeffs[k].values[3] / n;
+      if (p.offset > 0) p.flip();  // normal towards the sensor, as the others report it
+      out.push_back({p, inliers[k].indices.size()});
+    }
+    return out;
+  }).report(state);
+}
+BENCHMARK(BM_CapturePlanesPcl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+#endif
 
 // One frame's fusion into a model built from the frames before it (registration included).
 void BM_CaptureFuseFrame(benchmark::State& state) {

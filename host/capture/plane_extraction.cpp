@@ -33,6 +33,31 @@ int findRoot(std::vector<int>& parent, int a) {
 
 }  // namespace
 
+uint32_t fillDepthHoles(std::vector<float>& z, uint32_t W, uint32_t H, const PlaneExtractionOptions& opt) {
+  uint32_t filled = 0;
+  auto fillLine = [&](size_t start, size_t stride, uint32_t count) {
+    int64_t last = -1;
+    for (uint32_t i = 0; i < count; ++i) {
+      const float zi = z[start + i * stride];
+      if (zi <= 0) continue;
+      if (last >= 0 && i - last > 1 && uint32_t(i - last - 1) <= opt.holeGap) {
+        const float zl = z[start + size_t(last) * stride];
+        if (std::abs(zi - zl) <= jumpLimit(std::max(zi, zl), opt) * float(i - last)) {
+          for (int64_t k = last + 1; k < i; ++k) {
+            const float t = float(k - last) / float(i - last);
+            z[start + size_t(k) * stride] = zl + t * (zi - zl);
+            ++filled;
+          }
+        }
+      }
+      last = i;
+    }
+  };
+  for (uint32_t v = 0; v < H; ++v) fillLine(size_t(v) * W, 1, W);
+  for (uint32_t u = 0; u < W; ++u) fillLine(u, W, H);
+  return filled;
+}
+
 PlaneExtractor::PlaneExtractor(const Camera& intrinsics, const PlaneExtractionOptions& o) : cam_(intrinsics), opt_(o) {
   if (cam_.width == 0 || cam_.height == 0) throw InputError("plane extraction: the depth camera has no image size");
   if (opt_.cellSize < 3) throw InputError("plane extraction: cells must be at least 3 pixels wide");
@@ -58,27 +83,7 @@ FramePlanes PlaneExtractor::extract(const std::vector<float>& depthIn) const {
   for (auto& d : z)
     if (!(d > 0 && d <= opt_.maxDepth)) d = 0;
 
-  // Holes: rows, then columns, only between neighbours on one surface.
-  auto fillLine = [&](size_t start, size_t stride, uint32_t count) {
-    int64_t last = -1;
-    for (uint32_t i = 0; i < count; ++i) {
-      const float zi = z[start + i * stride];
-      if (zi <= 0) continue;
-      if (last >= 0 && i - last > 1 && uint32_t(i - last - 1) <= opt_.holeGap) {
-        const float zl = z[start + size_t(last) * stride];
-        if (std::abs(zi - zl) <= jumpLimit(std::max(zi, zl), opt_) * float(i - last)) {
-          for (int64_t k = last + 1; k < i; ++k) {
-            const float t = float(k - last) / float(i - last);
-            z[start + size_t(k) * stride] = zl + t * (zi - zl);
-            ++out.filledPixels;
-          }
-        }
-      }
-      last = i;
-    }
-  };
-  for (uint32_t v = 0; v < H; ++v) fillLine(size_t(v) * W, 1, W);
-  for (uint32_t u = 0; u < W; ++u) fillLine(u, W, H);
+  out.filledPixels = fillDepthHoles(z, W, H, opt_);
 
   // Cells.
   const uint32_t CW = (W + C - 1) / C, CH = (H + C - 1) / C;

@@ -54,6 +54,9 @@ struct FramePlanes {
   uint32_t filledPixels = 0, planarCells = 0, cells = 0;
 };
 
+// Step 2 alone, in place (for peers that need the same input): returns the pixels filled.
+uint32_t fillDepthHoles(std::vector<float>& depth, uint32_t width, uint32_t height, const PlaneExtractionOptions& o = {});
+
 class PlaneExtractor {
  public:
   PlaneExtractor(const Camera& intrinsics, const PlaneExtractionOptions& o = {});
