@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <opencv2/rgbd.hpp>
 #include <vector>
 
@@ -83,6 +84,18 @@ struct CaptureBench {
 const CaptureBench& bench() {
   static const CaptureBench b;
   return b;
+}
+
+// a x + b y + c z + d = 0 as a plane whose normal faces the sensor (the camera's origin).
+std::optional<Plane> planeFromCoefficients(double a, double b, double c, double d) {
+  Plane p;
+  p.normal = Eigen::Vector3d(a, b, c);
+  const double n = p.normal.norm();
+  if (!(n > 0)) return std::nullopt;
+  p.normal /= n;
+  p.offset = -d / n;
+  if (p.offset > 0) p.flip();
+  return p;
 }
 
 struct Accuracy {
@@ -213,13 +226,8 @@ void BM_CapturePlanesOpenCvRgbd(benchmark::State& state) {
       }
     std::vector<std::pair<Plane, size_t>> out;
     for (size_t k = 0; k < coeffs.size(); ++k) {
-      Plane p;
-      p.normal = Eigen::Vector3d(coeffs[k][0], coeffs[k][1], coeffs[k][2]);
-      const double n = p.normal.norm();
-      if (n <= 0) continue;
-      p.normal /= n;
-      p.offset = -coeffs[k][3] / n;
-      out.push_back({p, count[k]});
+      if (const auto p = planeFromCoefficients(coeffs[k][0], coeffs[k][1], coeffs[k][2], coeffs[k][3]))
+        out.push_back({*p, count[k]});
     }
     return out;
   }).report(state);
@@ -295,14 +303,8 @@ void BM_CapturePlanesPcl(benchmark::State& state) {
     std::vector<std::pair<Plane, size_t>> out;
     for (size_t k = 0; k < coeffs.size() && k < inliers.size(); ++k) {
       if (coeffs[k].values.size() < 4) continue;
-      Plane p;
-      p.normal = Eigen::Vector3d(coeffs[k].values[0], coeffs[k].values[1], coeffs[k].values[2]);
-      const double n = p.normal.norm();
-      if (n <= 0) continue;
-      p.normal /= n;
-      p.offset = -coeffs[k].values[3] / n;
-      if (p.offset > 0) p.flip();  // normal towards the sensor, as the others report it
-      out.push_back({p, inliers[k].indices.size()});
+      const auto& v = coeffs[k].values;
+      if (const auto p = planeFromCoefficients(v[0], v[1], v[2], v[3])) out.push_back({*p, inliers[k].indices.size()});
     }
     return out;
   }).report(state);

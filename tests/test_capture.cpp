@@ -9,12 +9,15 @@
 
 #include "engine/error.h"
 #include "host/capture/brep_alignment.h"
+#include "host/capture/brep_capture.h"
 #include "host/capture/brep_export.h"
 #include "host/capture/brep_fusion.h"
 #include "host/capture/plane_extraction.h"
 #include "host/occlusion/static_occlusion.h"
 #include "host/synth/depth_sensor_model.h"
 #include "host/synth/scene.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace hg {
 namespace {
@@ -385,6 +388,53 @@ TEST(BrepExport, GrownCopyKeepsStaticOcclusionConservative) {
   };
   EXPECT_EQ(hiddenClear(0.04), 0u);
   EXPECT_GT(hiddenClear(0.0), 0u);  // the check can fail: without the bound the gap shows
+}
+
+// A recording in the TUM RGB-D layout (16-bit depth / 5000, groundtruth.txt, associations.txt)
+// through the whole capture: what a real sensor's files take.
+TEST(BrepCapture, RunsOnATumRecording) {
+  const BoxScene scene;
+  const fs::path dir = fs::temp_directory_path() / "hg_test_capture_tum";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "depth");
+  std::ofstream gt(dir / "groundtruth.txt"), assoc(dir / "associations.txt");
+  gt << "# timestamp tx ty tz qx qy qz qw\n";
+  char line[256];
+  const int frames = 10;
+  Camera intr;
+  for (int i = 0; i < frames; ++i) {
+    const double a = -0.6 + 1.2 * i / (frames - 1);
+    const Camera c = viewFrom({1.9 * std::cos(a), 1.9 * std::sin(a), 1.3});
+    intr = c;
+    const std::vector<float> d = scene.depth(c);
+    cv::Mat png(int(c.height), int(c.width), CV_16U);
+    for (uint32_t k = 0; k < d.size(); ++k) png.at<uint16_t>(int(k / c.width), int(k % c.width)) = uint16_t(std::lround(d[k] * 5000));
+    const double t = 1.0 + i / 30.0;
+    std::snprintf(line, sizeof line, "depth/%.6f.png", t);
+    cv::imwrite((dir / line).string(), png);
+    const Eigen::Isometry3d T = cameraToWorld(c);
+    const Eigen::Quaterniond q(T.linear());
+    std::snprintf(line, sizeof line, "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", t, T.translation().x(),
+                  T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
+    gt << line;
+    std::snprintf(line, sizeof line, "%.6f rgb/%.6f.png %.6f depth/%.6f.png\n", t, t, t, t);
+    assoc << line;
+  }
+  gt.close();
+  assoc.close();
+  const DepthSweep sweep = readTumSequence(dir.string(), &intr);
+  ASSERT_EQ(sweep.size(), size_t(frames));
+  CaptureOptions o;
+  o.extraction = exactSensor();
+  o.alignment.automatic = false;
+  o.alignment.initial = Eigen::Isometry3d::Identity();
+  const CaptureResult r = captureBrep(sweep, Box3{{-2, -2, 0}, {2, 2, 2.5}}, nullptr, {}, o);
+  EXPECT_EQ(r.frames, uint32_t(frames));
+  double off = 0;
+  ASSERT_GE(r.brep.faces.size(), 3u);
+  EXPECT_LT(worstPlaneError(r.brep, &off), 0.3);
+  EXPECT_LT(off, 0.003);
+  fs::remove_all(dir);
 }
 
 }  // namespace
