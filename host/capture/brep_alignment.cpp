@@ -55,10 +55,12 @@ void transformBrep(CapturedBrep& brep, const Eigen::Isometry3d& T) {
 }
 
 std::string AlignmentResult::summary() const {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "floor %s, %u walls, yaw quarter %d (robot area %.3f/%.3f/%.3f/%.3f m^2)",
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "floor %s, %u walls, yaw quarter %d (robot area %.3f/%.3f/%.3f/%.3f m^2), fine fit to the robot %.1f mm "
+                "%.3f deg (%u point pairs)",
                 floorFound ? "found" : "missing", walls, yawQuarter, robotArea[0], robotArea[1], robotArea[2],
-                robotArea[3]);
+                robotArea[3], 1e3 * fineShift, fineYawDeg, finePairs);
   return buf;
 }
 
@@ -209,6 +211,66 @@ AlignmentResult alignToCell(CapturedBrep& brep, const Box3& cell, const RobotMod
     kept.push_back(std::move(f));
   }
   brep.faces = std::move(kept);
+
+  // 5. The fine fit: the robot stands where its controller says, so the faces on it pin the
+  // model to the robot's frame more closely than walls metres away. Points on the robot's faces
+  // against its surface (closest points, pairs beyond robotDistance left out), solved for yaw
+  // and horizontal shift only (the floor already fixed tilt and height), a few rounds.
+  if (o.automatic && o.fineFit && !tris.empty()) {
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& f : brep.faces) {
+      if (f.role != FaceRole::Robot) continue;
+      PlaneFrame fr;
+      const Polygon2 poly = facePolygon(f, fr);
+      for (const auto& p : samplePolygon(fr, poly, 0.02, 200)) pts.push_back(p);
+    }
+    Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
+    for (int round = 0; round < 8 && pts.size() >= 20; ++round) {
+      // Least squares of the 2D rigid motion (yaw, x, y) taking the points to their closest
+      // robot points.
+      Eigen::Vector2d ms = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
+      std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
+      for (const auto& p0 : pts) {
+        const Eigen::Vector3d p = F * p0;
+        double best = o.robotDistance * o.robotDistance;
+        Eigen::Vector3d q = p;
+        bool found = false;
+        for (const auto& t : tris) {
+          const Eigen::Vector3d c = closestPointOnTriangle(p, t);
+          const double d2 = (c - p).squaredNorm();
+          if (d2 < best) { best = d2; q = c; found = true; }
+        }
+        if (found) pairs.push_back({p.head<2>(), q.head<2>()});
+      }
+      if (pairs.size() < 20) break;
+      for (const auto& [a, b2] : pairs) { ms += a; mt += b2; }
+      ms /= double(pairs.size());
+      mt /= double(pairs.size());
+      double sxx = 0, sxy = 0;
+      for (const auto& [a, b2] : pairs) {
+        const Eigen::Vector2d da = a - ms, db = b2 - mt;
+        sxx += da.dot(db);
+        sxy += da.x() * db.y() - da.y() * db.x();
+      }
+      const double yaw = std::atan2(sxy, sxx);
+      Eigen::Isometry3d D = rotationZ(yaw);
+      const Eigen::Vector2d shift = mt - Eigen::Rotation2Dd(yaw) * ms;
+      D.translation() = Eigen::Vector3d(shift.x(), shift.y(), 0);
+      F = D * F;
+      res.fineShift = F.translation().head<2>().norm();
+      res.fineYawDeg = std::atan2(F.linear()(1, 0), F.linear()(0, 0)) * 180 / M_PI;
+      res.finePairs = uint32_t(pairs.size());
+      if (shift.norm() < 1e-5 && std::abs(yaw) < 1e-6) break;
+    }
+    // A fit that would move the model by more than the robot distance found the wrong surface.
+    if (res.fineShift <= 2 * o.robotDistance && std::abs(res.fineYawDeg) < 2) {
+      transformBrep(brep, F);
+      res.trackerToWorld = F * res.trackerToWorld;
+    } else {
+      res.fineShift = 0;
+      res.fineYawDeg = 0;
+    }
+  }
   return res;
 }
 

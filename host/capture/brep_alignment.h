@@ -9,7 +9,10 @@
 //      spacing counts too);
 //   4. roles: floor and wall faces, faces on the robot (most of their area within robotDistance
 //      of its surface), and faces outside the cell (seen through a door) are dropped from the
-//      obstacles.
+//      obstacles;
+//   5. the fine fit: the robot's faces against its surface at the known pose (closest points,
+//      yaw and horizontal shift), since the model has to be in the robot's frame and the robot
+//      is nearer the obstacles than the walls are.
 // A user transform (tracker to world) applies first; with automatic off it is all there is.
 #include <Eigen/Geometry>
 #include <optional>
@@ -29,6 +32,7 @@ struct AlignmentOptions {
   double robotDistance = 0.03;  // metres
   double robotFraction = 0.5;   // of a face's area on the robot, for it to be the robot's
   double enclosureDistance = 0.05;  // metres, a face this close to the floor / a wall plane is it
+  bool fineFit = true;              // step 5: yaw and shift fitted to the robot's faces
 };
 
 struct AlignmentResult {
@@ -38,6 +42,8 @@ struct AlignmentResult {
   int yawQuarter = 0;                // which of the four yaws won
   double robotArea[4] = {0, 0, 0, 0};  // captured area on the robot under each yaw, m^2
   uint32_t floorFaces = 0, wallFaces = 0, robotFaces = 0, outsideFaces = 0;
+  double fineShift = 0, fineYawDeg = 0;  // what the fine fit to the robot moved (metres, degrees)
+  uint32_t finePairs = 0;
   std::string summary() const;
 };
 

@@ -42,7 +42,9 @@ nlohmann::json CaptureResult::toJson() const {
           {"alignment", {{"floor", alignment.floorFound}, {"walls", alignment.walls}, {"yaw_quarter", alignment.yawQuarter},
                          {"robot_area_m2", {alignment.robotArea[0], alignment.robotArea[1], alignment.robotArea[2], alignment.robotArea[3]}},
                          {"floor_faces", alignment.floorFaces}, {"wall_faces", alignment.wallFaces},
-                         {"robot_faces", alignment.robotFaces}, {"outside_faces", alignment.outsideFaces}}},
+                         {"robot_faces", alignment.robotFaces}, {"outside_faces", alignment.outsideFaces},
+                         {"fine_shift_m", alignment.fineShift}, {"fine_yaw_deg", alignment.fineYawDeg},
+                         {"fine_pairs", alignment.finePairs}}},
           {"pose_error_mm", {{"registered_mean", poseErrorMeanMm}, {"registered_max", poseErrorMaxMm},
                              {"tracked_mean", trackedErrorMeanMm}, {"tracked_max", trackedErrorMaxMm},
                              {"registered_per_frame", poseErrorMm}}}};
