@@ -124,6 +124,8 @@ hg_cli_error(cli.dataset_missing dataset /nonexistent/dataset)
 # --static-breps files that are not B-Reps.
 hg_cli_error(cli.capture_no_source capture --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
 hg_cli_error(cli.capture_missing_sweep capture --sweep /nonexistent/sweep --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
+hg_cli_error(cli.capture_report_over_brep capture --sweep /nonexistent/sweep --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj
+  --report ${CMAKE_CURRENT_BINARY_DIR}/x.json)
 hg_cli_error(cli.capture_bad_transform capture --sweep ${HG_SYNTH_DIR}/sweep --transform "1 2"
   --out ${CMAKE_CURRENT_BINARY_DIR}/x.obj)
 add_test(NAME cli.capture_two_frames COMMAND ${HG_EXPECT} 0 "faces: 0 obstacle" -- $<TARGET_FILE:hullgraph>

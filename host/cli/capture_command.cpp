@@ -89,9 +89,22 @@ int runCapture(const CaptureArgs& a, int /*threads*/) {
   if (!a.intrinsics.empty() && a.tum.empty()) throw InputError("--intrinsics goes with --tum");
   if (a.previewEvery && a.preview.empty()) throw InputError("--preview-every needs --preview FILE.png");
   const auto wall = Clock::now();
+  const std::string obj = fs::path(a.out).replace_extension(".obj").string();
+  const std::string json = fs::path(a.out).replace_extension(".json").string();
+  // --out FILE.obj also writes FILE.json: a report or preview of that name would overwrite it.
+  for (const std::string& f : {a.report, a.preview})
+    if (!f.empty() && (fs::weakly_canonical(f) == fs::weakly_canonical(json) || fs::weakly_canonical(f) == fs::weakly_canonical(obj)))
+      throw InputError(f + ": is where --out " + a.out + " writes the B-Rep; give the report or preview another name");
   std::optional<Camera> intr;
   if (!a.intrinsics.empty()) intr = readCameraYaml(a.intrinsics);
   const DepthSweep sweep = a.tum.empty() ? readSweepFolder(a.sweep) : readTumSequence(a.tum, intr ? &*intr : nullptr);
+  for (const std::string& f : {obj, json, a.preview}) {
+    if (f.empty()) continue;
+    const fs::path parent = fs::path(f).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    const OutputFile probe(f);  // fail on an unwritable output before the work, not after it
+  }
   // The scene: given, else the synthetic dataset the sweep belongs to, else the default cell.
   Scene scene;
   std::string sceneOrigin = "the embedded default scene";
@@ -108,15 +121,6 @@ int runCapture(const CaptureArgs& a, int /*threads*/) {
     sceneOrigin = scenePath;
   } else {
     scene = defaultScene();
-  }
-  const std::string obj = fs::path(a.out).replace_extension(".obj").string();
-  const std::string json = fs::path(a.out).replace_extension(".json").string();
-  for (const std::string& f : {obj, json, a.preview}) {
-    if (f.empty()) continue;
-    const fs::path parent = fs::path(f).parent_path();
-    std::error_code ec;
-    if (!parent.empty()) fs::create_directories(parent, ec);
-    const OutputFile probe(f);  // fail on an unwritable output before the work, not after it
   }
   const std::vector<double> q = scene.jointsAt(0);
 
