@@ -335,6 +335,19 @@ TEST(BrepExport, ConservativeCopyCoversTheFaceAndRoundTrips) {
   EXPECT_NEAR(zmin, -0.02, 1e-9);
   EXPECT_NEAR(zmax, 0.72, 1e-9);
   EXPECT_NEAR(xmax, 0.52, 1e-6);
+  // A vertical face alone (a shelf's side panel seen from one side) still becomes a slab.
+  CapturedBrep panel;
+  panel.errorBound = 0.02;
+  panel.faces.push_back(rectFace({0, -1, 0}, {1.5, 0.4, 0.8}, {0.2, 0, 0}, {0, 0, 0.8}));
+  const auto slab = conservativeObstacles(panel);
+  ASSERT_EQ(slab.size(), 1u);
+  double ylo = 1e9, yhi = -1e9;
+  for (const auto& v : slab[0].vertices) {
+    ylo = std::min(ylo, v.y());
+    yhi = std::max(yhi, v.y());
+  }
+  EXPECT_NEAR(ylo, 0.38, 1e-6);
+  EXPECT_NEAR(yhi, 0.42, 1e-6);
   const fs::path dir = fs::temp_directory_path() / "hg_test_capture_export";
   fs::create_directories(dir);
   writeBrepSceneJson((dir / "b.json").string(), b);

@@ -175,7 +175,10 @@ AlignmentResult alignToCell(CapturedBrep& brep, const Box3& cell, const RobotMod
     }
   }
   res.trackerToWorld = T;
-  if (o.automatic || o.initial) brep.floorHeight = cell.lo.z();
+  if (o.automatic || o.initial) {
+    brep.floorHeight = cell.lo.z();
+    brep.cell = cell;
+  }
 
   // 4. Roles, and what lies outside the cell.
   std::vector<CapturedFace> kept;
@@ -190,16 +193,22 @@ AlignmentResult alignToCell(CapturedBrep& brep, const Box3& cell, const RobotMod
       ++res.outsideFaces;
       continue;
     }
+    // A face is the floor or a wall when every vertex lies near that plane of the cell: within
+    // the enclosure distance, or 2 % of the face's extent (a 4 m wall bent by left-over drift).
+    const double tol = std::max(e, 0.02 * (hi - lo).maxCoeff());
+    auto allNear = [&](int axis, double value) {
+      for (const auto& v : f.outline)
+        if (std::abs(v(axis) - value) > tol) return false;
+      return true;
+    };
     const bool vertical = std::abs(f.normal.z()) < std::sin(10 * M_PI / 180);
-    if (angleDeg(f.normal, kUp) < 10 && std::abs(f.offset - cell.lo.z()) < e) {
+    bool wall = false;
+    if (vertical && std::abs(f.normal.x()) > 0.98) wall = allNear(0, f.normal.x() > 0 ? cell.lo.x() : cell.hi.x());
+    if (vertical && std::abs(f.normal.y()) > 0.98) wall = allNear(1, f.normal.y() > 0 ? cell.lo.y() : cell.hi.y());
+    if (angleDeg(f.normal, kUp) < 10 && allNear(2, cell.lo.z())) {
       f.role = FaceRole::Floor;
       ++res.floorFaces;
-    } else if (vertical && ((std::abs(f.normal.x()) > 0.98 &&
-                             (std::abs(lo.x() - cell.lo.x()) < e || std::abs(hi.x() - cell.hi.x()) < e) &&
-                             hi.x() - lo.x() < e) ||
-                            (std::abs(f.normal.y()) > 0.98 &&
-                             (std::abs(lo.y() - cell.lo.y()) < e || std::abs(hi.y() - cell.hi.y()) < e) &&
-                             hi.y() - lo.y() < e))) {
+    } else if (wall) {
       f.role = FaceRole::Wall;
       ++res.wallFaces;
     } else if (!tris.empty() && areaOnRobot(f, tris, robotBox, o.robotDistance) >= o.robotFraction * f.area) {

@@ -1,6 +1,7 @@
 #include "host/capture/brep_export.h"
 
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <sstream>
 
@@ -77,38 +78,30 @@ std::vector<PolygonMesh> conservativeObstacles(const CapturedBrep& brep) {
                           (bounds[j].lo.array() - join > bounds[i].hi.array())).any();
       if (!apart) parent[findRoot(parent, int(j))] = findRoot(parent, int(i));
     }
+  // The prism of a group of faces (indices into idx), or nothing when it has no area.
   std::vector<PolygonMesh> out;
-  for (size_t r = 0; r < idx.size(); ++r) {
-    if (findRoot(parent, int(r)) != int(r)) continue;
+  auto prism = [&](const std::vector<size_t>& members) -> std::optional<PolygonMesh> {
     bg::model::multi_point<Point2> footprint;
     double top = -1e30;
-    for (size_t i = 0; i < idx.size(); ++i) {
-      if (findRoot(parent, int(i)) != int(r)) continue;
+    for (size_t i : members)
       for (const auto& v : brep.faces[idx[i]].outline) {
         bg::append(footprint, Point2(v.x(), v.y()));
         top = std::max(top, v.z());
       }
-    }
+    // The footprint's points grown by the bound (squares around each), then their hull: a
+    // cluster of vertical faces alone (a shelf's side panel) has a footprint of no area, and
+    // must still become a slab, not vanish.
+    MultiPolygon2 grown;
+    bg::buffer(footprint, grown, bg::strategy::buffer::distance_symmetric<double>(std::max(m, kMinSlab)),
+               bg::strategy::buffer::side_straight(), bg::strategy::buffer::join_miter(),
+               bg::strategy::buffer::end_flat(), bg::strategy::buffer::point_square());
     Polygon2 hull;
-    bg::convex_hull(footprint, hull);
+    bg::convex_hull(grown, hull);
     bg::correct(hull);
-    if (m > 0 && bg::area(hull) > 0) {
-      MultiPolygon2 grown;
-      bg::buffer(hull, grown, bg::strategy::buffer::distance_symmetric<double>(m),
-                 bg::strategy::buffer::side_straight(), bg::strategy::buffer::join_miter(),
-                 bg::strategy::buffer::end_flat(), bg::strategy::buffer::point_square());
-      if (!grown.empty()) {
-        Polygon2 g;
-        bg::convex_hull(grown, g);
-        bg::correct(g);
-        hull = g;
-      }
-    }
     std::vector<Point2> ring(hull.outer().begin(), hull.outer().end());
     if (ring.size() >= 2 && bg::equals(ring.front(), ring.back())) ring.pop_back();
-    if (ring.size() < 3 || bg::area(hull) <= 0) continue;  // a vertical face alone: no footprint
+    if (ring.size() < 3 || bg::area(hull) <= 0) return std::nullopt;
     PolygonMesh mesh;
-    mesh.name = "captured_obstacle_" + std::to_string(out.size());
     const uint32_t n = uint32_t(ring.size());
     const double z0 = floorZ - m, z1 = top + m;
     for (const auto& p : ring) mesh.vertices.emplace_back(p.x(), p.y(), z0);
@@ -122,7 +115,36 @@ std::vector<PolygonMesh> conservativeObstacles(const CapturedBrep& brep) {
     }
     mesh.faces.push_back(bottom);
     mesh.faces.push_back(lid);
-    out.push_back(std::move(mesh));
+    return mesh;
+  };
+  // A group spanning much of the cell is not one obstacle but faces chained together (a wall
+  // left bent by drift and taken for an obstacle): its prism would hold the cameras themselves
+  // and hide nothing. Its faces then become prisms one by one.
+  const double cellFloor = brep.cell ? (brep.cell->hi.x() - brep.cell->lo.x()) * (brep.cell->hi.y() - brep.cell->lo.y()) : 0;
+  auto emit = [&](std::optional<PolygonMesh> mesh) {
+    if (!mesh) return;
+    mesh->name = "captured_obstacle_" + std::to_string(out.size());
+    out.push_back(std::move(*mesh));
+  };
+  for (size_t r = 0; r < idx.size(); ++r) {
+    if (findRoot(parent, int(r)) != int(r)) continue;
+    std::vector<size_t> members;
+    for (size_t i = 0; i < idx.size(); ++i)
+      if (findRoot(parent, int(i)) == int(r)) members.push_back(i);
+    std::optional<PolygonMesh> whole = prism(members);
+    double footprint = 0;
+    if (whole) {
+      bg::model::multi_point<Point2> pts;
+      for (const auto& v : whole->vertices) bg::append(pts, Point2(v.x(), v.y()));
+      Polygon2 h;
+      bg::convex_hull(pts, h);
+      footprint = bg::area(h);
+    }
+    if (cellFloor > 0 && footprint > kMaxClusterShare * cellFloor && members.size() > 1) {
+      for (size_t i : members) emit(prism({i}));
+    } else {
+      emit(std::move(whole));
+    }
   }
   return out;
 }

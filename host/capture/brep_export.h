@@ -22,6 +22,10 @@ namespace hg {
 
 void writeBrepObj(const std::string& path, const CapturedBrep& brep);
 inline constexpr double kClusterGap = 0.05;  // metres between faces of one obstacle
+inline constexpr double kMinSlab = 0.001;     // metres a footprint is grown by at the least
+// A group of faces whose footprint exceeds this share of the cell's floor is split into one
+// prism per face (brep_export.cpp says why).
+inline constexpr double kMaxClusterShare = 0.25;
 // The conservative closure as polygon meshes (convex faces), one prism per obstacle.
 std::vector<PolygonMesh> conservativeObstacles(const CapturedBrep& brep);
 nlohmann::json brepSceneJson(const CapturedBrep& brep);

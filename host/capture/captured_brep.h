@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/geometry.h"
+
 namespace hg {
 
 // What a face was recognised as after alignment: the cell's own enclosure (floor, walls), the
@@ -34,6 +36,8 @@ struct CapturedBrep {
   // The floor's height in the model's frame (set by the alignment): where the conservative
   // closure's prisms start (brep_export.h). Without it, the lowest face's lowest point.
   std::optional<double> floorHeight;
+  // The cell the model was aligned to, where known (bounds what one obstacle may span).
+  std::optional<Box3> cell;
 };
 
 }  // namespace hg
