@@ -40,6 +40,8 @@ void drawPanel(cv::Mat& img, const CapturedBrep& brep, const Box3& cell, const s
   });
   for (size_t i : order) {
     const auto& f = brep.faces[i];
+    // A wall facing the viewer would cover everything in front of it.
+    if (f.role == FaceRole::Wall && std::abs(f.normal(depthAxis)) > 0.9) continue;
     std::vector<cv::Point> pts;
     for (const auto& v : f.outline) pts.push_back(px(v));
     if (pts.size() < 3) continue;
