@@ -138,8 +138,18 @@ int runCapture(const CaptureArgs& a, int /*threads*/) {
   opt.progress = [&](uint32_t done, uint32_t all, const BrepFusion& fusion) {
     bar.update(done);
     if (a.previewEvery && (done % a.previewEvery == 0) && done < all) {
-      CapturedBrep partial = fusion.model();
-      writeBrepPreview(previewName(a.preview, done), partial, scene.cell);
+      // Before alignment the model is in the tracker's frame: framed by its own extent.
+      const CapturedBrep partial = fusion.model();
+      Box3 box{Eigen::Vector3d::Constant(1e30), Eigen::Vector3d::Constant(-1e30)};
+      for (const auto& f : partial.faces)
+        for (const auto& v : f.outline) {
+          box.lo = box.lo.cwiseMin(v);
+          box.hi = box.hi.cwiseMax(v);
+        }
+      if (partial.faces.empty()) box = scene.cell;
+      box.lo.array() -= 0.2;
+      box.hi.array() += 0.2;
+      writeBrepPreview(previewName(a.preview, done), partial, box);
     }
   };
   std::printf("capture: %zu depth frames %ux%u from %s (%s poses), cell and robot from %s\n", sweep.size(),
