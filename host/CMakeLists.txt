@@ -108,7 +108,6 @@ add_library(hg_capture STATIC
   capture/brep_score.cpp
   capture/captured_brep.cpp
   capture/plane_geometry.cpp
-  capture/depth_sensor.cpp
   capture/plane_extraction.cpp
   capture/sweep_reader.cpp)
 target_link_libraries(hg_capture PUBLIC hg_synth hg_distance hg_io Boost::headers OpenCV::core OpenCV::imgproc OpenCV::imgcodecs)

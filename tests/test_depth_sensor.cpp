@@ -10,7 +10,7 @@
 #include <fstream>
 
 #include "engine/error.h"
-#include "host/capture/depth_sensor.h"
+#include "host/synth/depth_sensor_model.h"
 #include "host/capture/sweep_reader.h"
 #include "host/synth/synth_writer.h"
 #include "test_support.h"

@@ -150,15 +150,12 @@ AlignmentResult alignToCell(CapturedBrep& brep, const Box3& cell, const RobotMod
         S.translation() = Eigen::Vector3d(wx > 0 ? sx / wx : 0, wy > 0 ? sy / wy : 0, 0);
         const Eigen::Isometry3d C = S * Rk;
         double onRobot = 0;
-        if (!tris.empty())
-          for (const auto& f : brep.faces) {
-            if (f.area >= o.wallMinArea) continue;
-            CapturedFace g = f;
-            CapturedBrep one;
-            one.faces.push_back(g);
-            transformBrep(one, C);
-            onRobot += areaOnRobot(one.faces[0], tris, robotBox, o.robotDistance);
-          }
+        if (!tris.empty()) {
+          CapturedBrep moved = brep;
+          transformBrep(moved, C);
+          for (const auto& f : moved.faces)
+            if (f.area < o.wallMinArea) onRobot += areaOnRobot(f, tris, robotBox, o.robotDistance);
+        }
         res.robotArea[k] = onRobot;
         // Wall spacing decides where it differs by more than a few centimetres; the robot
         // decides the rest.

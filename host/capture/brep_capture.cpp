@@ -5,6 +5,7 @@
 #include <future>
 
 #include "engine/error.h"
+#include "host/common/distribution.h"
 
 namespace hg {
 
@@ -12,25 +13,18 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(p * (v.size() - 1) + 0.5))];
-}
 }  // namespace
 
 nlohmann::json CaptureResult::toJson() const {
   uint32_t obstacles = 0;
   for (const auto& f : brep.faces) obstacles += f.role == FaceRole::Obstacle;
-  double sum = 0;
-  for (double v : extractMs) sum += v;
+  const Distribution ex = Distribution::of(extractMs);
   return {{"frames", frames},
           {"faces", brep.faces.size()},
           {"obstacle_faces", obstacles},
           {"error_bound_m", brep.errorBound},
-          {"extract_ms", {{"p50", percentile(extractMs, 0.5)}, {"p95", percentile(extractMs, 0.95)},
-                          {"mean", extractMs.empty() ? 0 : sum / extractMs.size()},
-                          {"fps_one_core", sum > 0 ? 1000.0 * extractMs.size() / sum : 0}}},
+          {"extract_ms", {{"p50", ex.p50}, {"p95", ex.p95}, {"max", ex.max}, {"mean", ex.mean},
+                          {"fps_one_core", ex.mean > 0 ? 1000.0 / ex.mean : 0}}},
           {"load_ms", loadMs},
           {"fuse_ms", fuseMs},
           {"refine_ms", refineMs},

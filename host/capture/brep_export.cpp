@@ -133,12 +133,10 @@ std::vector<PolygonMesh> conservativeObstacles(const CapturedBrep& brep) {
       if (findRoot(parent, int(i)) == int(r)) members.push_back(i);
     std::optional<PolygonMesh> whole = prism(members);
     double footprint = 0;
-    if (whole) {
-      bg::model::multi_point<Point2> pts;
-      for (const auto& v : whole->vertices) bg::append(pts, Point2(v.x(), v.y()));
-      Polygon2 h;
-      bg::convex_hull(pts, h);
-      footprint = bg::area(h);
+    if (whole) {  // the lid, the mesh's last face, is the footprint
+      std::vector<Eigen::Vector3d> lid;
+      for (uint32_t v : whole->faces.back()) lid.push_back(whole->vertices[v]);
+      footprint = outlineArea(lid, Eigen::Vector3d::UnitZ());
     }
     if (cellFloor > 0 && footprint > kMaxClusterShare * cellFloor && members.size() > 1) {
       for (size_t i : members) emit(prism({i}));

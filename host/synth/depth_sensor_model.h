@@ -3,7 +3,7 @@
 // consumer structured-light / phone depth camera and the pose error of a phone's visual-inertial
 // tracking. The synthetic sweep (synth --sweep) renders exact depth from the true path and passes
 // it through both; the capture reads what a real sensor would have delivered. Lives in hg_synth
-// (the writer needs it); host/capture/depth_sensor.h is the capture side's name for it.
+// (the writer needs it); the capture includes it from here too.
 //
 // Everything here is deterministic given the seed, byte for byte across standard libraries: the
 // random numbers come from std::mt19937_64 (fully specified by the standard) turned into uniform
